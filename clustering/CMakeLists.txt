@@ -1,0 +1,7 @@
+file(GLOB_RECURSE WAVELUX_CLUSTERING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(WAVELUX_CLUSTERING_SOURCES)
+  add_library(wavelux_clustering STATIC ${WAVELUX_CLUSTERING_SOURCES})
+else()
+  add_library(wavelux_clustering INTERFACE)
+endif()
+add_library(wavelux::clustering ALIAS wavelux_clustering)

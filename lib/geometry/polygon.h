@@ -1,0 +1,52 @@
+#pragma once
+// A planar triangle or quad: the shape of every input surface and every element.
+//
+// Parameterization over [0,1]^2:
+//   quad     P(u,v) = bilinear(v0, v1, v2, v3) with v0=(0,0), v1=(1,0), v2=(1,1), v3=(0,1);
+//   triangle P(u,v) = v0 + u (v1 - v0) + v (v2 - v0) on the half square u + v <= 1.
+// Midpoint subdivision of either shape gives four children of the same kind whose own
+// parameterizations are the parent's restricted to a sub-square (quads) or sub-triangle.
+
+#include <array>
+
+#include "geometry/vec.h"
+
+namespace wavelux {
+
+struct Polygon {
+    std::array<Vec3, 4> v{};
+    int count = 0;  // 3 or 4
+
+    static Polygon Triangle(const Vec3& a, const Vec3& b, const Vec3& c);
+    static Polygon Quad(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d);
+
+    bool IsQuad() const { return count == 4; }
+    // Area-weighted (unnormalized) normal: its length is the polygon's area (Newell's method).
+    Vec3 AreaVector() const;
+    double Area() const { return Length(AreaVector()); }
+    Vec3 Normal() const { return Normalize(AreaVector()); }
+    Vec3 Centroid() const;  // area centroid
+    Bounds3 Bounds() const;
+    // Largest distance from the centroid to a vertex.
+    double Radius() const;
+
+    // Point at parameter (u,v) (see above); for triangles (u,v) must satisfy u + v <= 1.
+    Vec3 At(double u, double v) const;
+    // Surface-area Jacobian |dP/du x dP/dv| at (u,v).
+    double Jacobian(double u, double v) const;
+    // Uniformly distributed point on the polygon from two uniform numbers in [0,1).
+    Vec3 Sample(double s, double t) const;
+
+    // The four children of midpoint subdivision, in a fixed order:
+    //   quad: (0,0) (1/2,0) (1/2,1/2) (0,1/2) sub-squares;
+    //   triangle: the three corner triangles, then the inverted middle one.
+    std::array<Polygon, 4> Subdivide() const;
+
+    // Largest distance of any vertex from the plane through v0 with the polygon's normal,
+    // relative to the polygon's size; 0 for a planar polygon.
+    double NonPlanarity() const;
+};
+
+std::ostream& operator<<(std::ostream& os, const Polygon& p);
+
+}  // namespace wavelux

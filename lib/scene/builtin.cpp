@@ -1,0 +1,115 @@
+// Built-in scenes and the loader dispatch.
+
+#include <filesystem>
+#include <fmt/format.h>
+
+#include "scene/loader.h"
+
+namespace wavelux {
+namespace {
+
+Material Diffuse(const char* name, Rgb rho) {
+    Material m;
+    m.name = name;
+    m.diffuse = rho;
+    m.origin = {"builtin:cornell", 0, {}};
+    return m;
+}
+
+// Orients a surface so its normal points toward (inward = true) or away from `center`.
+std::vector<Vec3> Oriented(std::vector<Vec3> v, const Vec3& center, bool toward) {
+    const Polygon p = Polygon::Quad(v[0], v[1], v[2], v[3]);
+    const bool faces = Dot(p.Normal(), center - p.Centroid()) > 0;
+    if (faces != toward) std::swap(v[1], v[3]);
+    return v;
+}
+
+}  // namespace
+
+Camera FramingCamera(const Scene& scene) {
+    Camera cam;
+    const Bounds3 b = scene.Bounds();
+    if (b.Empty()) return cam;
+    const Vec3 c = b.Center();
+    const double radius = 0.5 * Length(b.Diagonal());
+    const double dist = radius / std::tan(0.5 * cam.fov_deg * 3.14159265358979323846 / 180.0);
+    cam.target = c;
+    cam.eye = c - Vec3{0, 0, dist * 1.05 + 0.5 * b.Diagonal().z};
+    cam.up = {0, 1, 0};
+    return cam;
+}
+
+std::vector<std::string> BuiltinSceneNames() { return {"builtin:cornell"}; }
+
+Scene BuiltinCornellBox() {
+    Scene s;
+    s.source = "builtin:cornell";
+    const std::uint32_t white = s.AddMaterial(Diffuse("white", {0.73f, 0.73f, 0.73f}));
+    const std::uint32_t red = s.AddMaterial(Diffuse("red", {0.63f, 0.06f, 0.04f}));
+    const std::uint32_t green = s.AddMaterial(Diffuse("green", {0.15f, 0.48f, 0.09f}));
+    Material light = Diffuse("light", {0.78f, 0.78f, 0.78f});
+    light.emission = {17.0f, 12.0f, 4.0f};
+    const std::uint32_t lamp = s.AddMaterial(std::move(light));
+
+    const SourceLocation at{"builtin:cornell", 0, {}};
+    const Vec3 room{278, 274.4, 279.6};
+    auto wall = [&](const char* name, std::vector<Vec3> v, std::uint32_t m) {
+        s.AddPolygon(Oriented(std::move(v), room, true), m, name, at);
+    };
+    // The classic Cornell box measurements (millimetres); the open side faces −z.
+    wall("floor", {{552.8, 0, 0}, {0, 0, 0}, {0, 0, 559.2}, {549.6, 0, 559.2}}, white);
+    wall("ceiling", {{556, 548.8, 0}, {556, 548.8, 559.2}, {0, 548.8, 559.2}, {0, 548.8, 0}}, white);
+    wall("back_wall", {{549.6, 0, 559.2}, {0, 0, 559.2}, {0, 548.8, 559.2}, {556, 548.8, 559.2}}, white);
+    wall("right_wall", {{0, 0, 559.2}, {0, 0, 0}, {0, 548.8, 0}, {0, 548.8, 559.2}}, green);
+    wall("left_wall", {{552.8, 0, 0}, {549.6, 0, 559.2}, {556, 548.8, 559.2}, {556, 548.8, 0}}, red);
+    // The light sits just below the ceiling so the two are not coplanar.
+    wall("light", {{343, 548.7, 227}, {343, 548.7, 332}, {213, 548.7, 332}, {213, 548.7, 227}}, lamp);
+
+    auto block = [&](const char* name, const std::vector<std::vector<Vec3>>& faces) {
+        Vec3 c{};
+        int n = 0;
+        for (const auto& f : faces)
+            for (const Vec3& v : f) c += v, ++n;
+        c = c / double(n);
+        for (const auto& f : faces) s.AddPolygon(Oriented(f, c, false), white, name, at);
+    };
+    block("short_block", {{{130, 165, 65}, {82, 165, 225}, {240, 165, 272}, {290, 165, 114}},
+                          {{290, 0, 114}, {290, 165, 114}, {240, 165, 272}, {240, 0, 272}},
+                          {{130, 0, 65}, {130, 165, 65}, {290, 165, 114}, {290, 0, 114}},
+                          {{82, 0, 225}, {82, 165, 225}, {130, 165, 65}, {130, 0, 65}},
+                          {{240, 0, 272}, {240, 165, 272}, {82, 165, 225}, {82, 0, 225}}});
+    block("tall_block", {{{423, 330, 247}, {265, 330, 296}, {314, 330, 456}, {472, 330, 406}},
+                         {{423, 0, 247}, {423, 330, 247}, {472, 330, 406}, {472, 0, 406}},
+                         {{472, 0, 406}, {472, 330, 406}, {314, 330, 456}, {314, 0, 456}},
+                         {{314, 0, 456}, {314, 330, 456}, {265, 330, 296}, {265, 0, 296}},
+                         {{265, 0, 296}, {265, 330, 296}, {423, 330, 247}, {423, 0, 247}}});
+    s.camera = Camera{};  // eye (278, 273, −800) looking at +z, 39.3° vertical field of view
+    s.has_camera = true;
+    s.Finalize();
+    return s;
+}
+
+Scene LoadScene(const std::string& spec) {
+    if (spec.empty() || spec == "builtin:cornell") return BuiltinCornellBox();
+    if (spec.rfind("builtin:", 0) == 0) {
+        std::string names;
+        for (const auto& n : BuiltinSceneNames()) names += (names.empty() ? "" : ", ") + n;
+        throw SceneError({spec, 0, {}}, fmt::format("unknown built-in scene (available: {})", names));
+    }
+    namespace fs = std::filesystem;
+    if (!fs::exists(spec)) throw SceneError({spec, 0, {}}, "file does not exist");
+    std::string ext = fs::path(spec).extension().string();
+    for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+    if (ext == ".json") return LoadJsonScene(spec);
+    if (ext == ".obj") {
+        Scene scene;
+        scene.source = spec;
+        LoadObjInto(spec, scene);
+        scene.Finalize();
+        scene.camera = FramingCamera(scene);
+        return scene;
+    }
+    throw SceneError({spec, 0, {}}, fmt::format("unsupported scene format '{}' (use .obj or .json)", ext));
+}
+
+}  // namespace wavelux

@@ -1,0 +1,29 @@
+#pragma once
+// Scene loading: one entry point that dispatches on the file kind, plus the individual
+// loaders. Every loader throws SceneError naming the file and line (or JSON path) on bad
+// input and returns a finalized Scene.
+
+#include <string>
+
+#include "scene/scene.h"
+
+namespace wavelux {
+
+// Names of built-in scenes accepted by LoadScene ("builtin:cornell", ...).
+std::vector<std::string> BuiltinSceneNames();
+
+// A camera that frames the scene's bounding box from the −z side (used when a file has none).
+Camera FramingCamera(const Scene& scene);
+
+// Loads `spec`: an .obj or .json file, or "builtin:NAME"; an empty spec is the built-in Cornell
+// box. The returned scene is finalized.
+Scene LoadScene(const std::string& spec);
+
+// Adds the surfaces and materials of an OBJ (+MTL) file to `scene` (not finalized).
+void LoadObjInto(const std::string& path, Scene& scene);
+// Loads a JSON scene file (see README "Scene format"); finalized.
+Scene LoadJsonScene(const std::string& path);
+// The classic Cornell box (Cornell University measurements, 555-unit box), finalized.
+Scene BuiltinCornellBox();
+
+}  // namespace wavelux

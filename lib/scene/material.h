@@ -1,0 +1,51 @@
+#pragma once
+// Surface materials: diffuse reflectance, emitted radiance, sidedness and at most one glossy
+// lobe. The glossy parameters are kept here for the radiance module; the radiosity core uses
+// only the diffuse part.
+
+#include <optional>
+#include <string>
+
+#include "geometry/vec.h"
+#include "util/error.h"
+#include "util/rgb.h"
+
+namespace wavelux {
+
+// Modified Phong lobe: f = Ks (n+2)/(2π) cos^n(α).
+struct PhongLobe {
+    Rgb specular;
+    float exponent = 1;
+};
+
+// Ward lobe (isotropic when alpha_x == alpha_y), tangent gives the alpha_x direction.
+struct WardLobe {
+    Rgb specular;
+    float alpha_x = 0.2f, alpha_y = 0.2f;
+    Vec3 tangent{1, 0, 0};
+};
+
+// Trowbridge–Reitz (GGX) conductor with normal-incidence reflectance and roughness α.
+struct GgxLobe {
+    Rgb reflectance;
+    float roughness = 0.5f;
+};
+
+struct Material {
+    std::string name;
+    Rgb diffuse;   // ρ per channel, each in [0, 1)
+    Rgb emission;  // emitted radiance L_e per channel, ≥ 0
+    bool two_sided = false;
+    std::optional<PhongLobe> phong;
+    std::optional<WardLobe> ward;
+    std::optional<GgxLobe> ggx;
+    SourceLocation origin;  // where it was defined
+
+    bool IsEmitter() const { return !emission.IsBlack(); }
+    bool IsGlossy() const { return phong || ward || ggx; }
+};
+
+// Throws SceneError at the material's origin if a value is outside its physical range.
+void ValidateMaterial(const Material& m);
+
+}  // namespace wavelux

@@ -1,0 +1,188 @@
+#include "scene/scene.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "util/check.h"
+#include "util/log.h"
+
+namespace wavelux {
+namespace {
+
+// A quad stays one surface only when it is planar and strictly convex.
+constexpr double kPlanarityTolerance = 1e-6;
+
+bool IsConvexQuad(const Polygon& q) {
+    const Vec3 n = q.AreaVector();
+    for (int i = 0; i < 4; ++i) {
+        const Vec3 e0 = q.v[(i + 1) % 4] - q.v[i];
+        const Vec3 e1 = q.v[(i + 2) % 4] - q.v[(i + 1) % 4];
+        if (Dot(Cross(e0, e1), n) <= 0) return false;
+    }
+    return true;
+}
+
+// Ear-clipping triangulation of a simple polygon in its own plane. Returns index triples.
+std::vector<std::array<int, 3>> Triangulate(const std::vector<Vec3>& p) {
+    const int n = int(p.size());
+    Vec3 normal{};
+    for (int i = 0; i < n; ++i) normal += Cross(p[i], p[(i + 1) % n]);
+    std::vector<int> idx(n);
+    for (int i = 0; i < n; ++i) idx[i] = i;
+    std::vector<std::array<int, 3>> tris;
+    auto is_ear = [&](int a, int b, int c) {
+        if (Dot(Cross(p[b] - p[a], p[c] - p[b]), normal) <= 0) return false;  // reflex corner
+        for (int k : idx) {
+            if (k == a || k == b || k == c) continue;
+            // Is p[k] inside triangle (a, b, c)? Same-side tests against the polygon normal.
+            const Vec3& x = p[k];
+            if (Dot(Cross(p[b] - p[a], x - p[a]), normal) >= 0 &&
+                Dot(Cross(p[c] - p[b], x - p[b]), normal) >= 0 &&
+                Dot(Cross(p[a] - p[c], x - p[c]), normal) >= 0)
+                return false;
+        }
+        return true;
+    };
+    int guard = 0;
+    while (idx.size() > 3 && guard < 4 * n * n) {
+        const int m = int(idx.size());
+        bool clipped = false;
+        for (int i = 0; i < m; ++i) {
+            const int a = idx[(i + m - 1) % m], b = idx[i], c = idx[(i + 1) % m];
+            if (is_ear(a, b, c)) {
+                tris.push_back({a, b, c});
+                idx.erase(idx.begin() + i);
+                clipped = true;
+                break;
+            }
+        }
+        if (!clipped) break;  // degenerate or self-intersecting: fall back to a fan below
+        ++guard;
+    }
+    if (idx.size() == 3) {
+        tris.push_back({idx[0], idx[1], idx[2]});
+    } else {
+        for (std::size_t i = 1; i + 1 < idx.size(); ++i) tris.push_back({idx[0], idx[i], idx[i + 1]});
+    }
+    return tris;
+}
+
+}  // namespace
+
+std::uint32_t Scene::AddMaterial(Material m) {
+    const std::int64_t existing = FindMaterial(m.name);
+    if (existing >= 0) {
+        materials[std::size_t(existing)] = std::move(m);
+        return std::uint32_t(existing);
+    }
+    materials.push_back(std::move(m));
+    return std::uint32_t(materials.size() - 1);
+}
+
+std::int64_t Scene::FindMaterial(const std::string& name) const {
+    for (std::size_t i = 0; i < materials.size(); ++i)
+        if (materials[i].name == name) return std::int64_t(i);
+    return -1;
+}
+
+void Scene::AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material,
+                       const std::string& name, const SourceLocation& origin) {
+    WAVELUX_CHECK(!finalized_);
+    for (const Vec3& v : vertices) {
+        if (!IsFinite(v)) {
+            throw SceneError(origin, fmt::format("surface '{}' has a non-finite vertex ({}, {}, {})",
+                                                 name, v.x, v.y, v.z));
+        }
+    }
+    if (vertices.size() < 3) {
+        throw SceneError(origin,
+                         fmt::format("surface '{}' has {} vertices; a polygon needs at least 3",
+                                     name, vertices.size()));
+    }
+    auto add = [&](const Polygon& shape, const std::string& piece_name) {
+        const double area = shape.Area();
+        const double size = shape.Bounds().Diagonal().x + shape.Bounds().Diagonal().y +
+                            shape.Bounds().Diagonal().z;
+        if (!(area > 1e-12 * size * size) || area <= 0) {
+            warnings.push_back(fmt::format("{}: dropped degenerate (zero-area) surface '{}'",
+                                           origin.ToString(), piece_name));
+            return;
+        }
+        Surface s;
+        s.name = piece_name;
+        s.shape = shape;
+        s.material = material;
+        s.origin = origin;
+        surfaces.push_back(std::move(s));
+    };
+    if (vertices.size() == 3) {
+        add(Polygon::Triangle(vertices[0], vertices[1], vertices[2]), name);
+        return;
+    }
+    if (vertices.size() == 4) {
+        const Polygon q = Polygon::Quad(vertices[0], vertices[1], vertices[2], vertices[3]);
+        if (q.NonPlanarity() <= kPlanarityTolerance && IsConvexQuad(q)) {
+            add(q, name);
+            return;
+        }
+    }
+    const auto tris = Triangulate(vertices);
+    for (const auto& t : tris)
+        add(Polygon::Triangle(vertices[t[0]], vertices[t[1]], vertices[t[2]]), name);
+}
+
+void Scene::Finalize() {
+    WAVELUX_CHECK(!finalized_);
+    for (const Material& m : materials) ValidateMaterial(m);
+    const std::size_t n = surfaces.size();
+    for (std::size_t i = 0; i < n; ++i) {
+        Surface& s = surfaces[i];
+        WAVELUX_CHECK(s.material < materials.size());
+        s.area = s.shape.Area();
+        s.normal = s.shape.Normal();
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!materials[surfaces[i].material].two_sided) continue;
+        Surface back = surfaces[i];
+        // Reverse the winding so the back copy faces the other way; keep v0 first.
+        const int c = back.shape.count;
+        for (int k = 1; k <= (c - 1) / 2; ++k) std::swap(back.shape.v[k], back.shape.v[c - k]);
+        back.normal = back.shape.Normal();
+        back.back_side = true;
+        back.twin = std::int32_t(i);
+        back.name = surfaces[i].name;
+        surfaces[i].twin = std::int32_t(surfaces.size());
+        surfaces.push_back(std::move(back));
+    }
+    if (surfaces.empty()) warnings.push_back(source + ": the scene has no surfaces");
+    finalized_ = true;
+}
+
+double Scene::TotalArea() const {
+    double a = 0;
+    for (const Surface& s : surfaces) a += s.area;
+    return a;
+}
+
+Bounds3 Scene::Bounds() const {
+    Bounds3 b;
+    for (const Surface& s : surfaces) b.Extend(s.shape.Bounds());
+    return b;
+}
+
+SceneStats Scene::Stats() const {
+    SceneStats st;
+    st.surfaces = surfaces.size();
+    st.materials = materials.size();
+    for (const Surface& s : surfaces) {
+        (s.shape.IsQuad() ? st.quads : st.triangles)++;
+        if (materials[s.material].IsEmitter()) st.emitters++;
+        if (s.back_side) st.two_sided++;
+        st.total_area += s.area;
+        st.bounds.Extend(s.shape.Bounds());
+    }
+    return st;
+}
+
+}  // namespace wavelux

@@ -1,0 +1,76 @@
+#pragma once
+// The scene model every module reads: input surfaces (planar quads and triangles), materials
+// and a camera. Loaders build it; Finalize() checks it and derives what the rest needs.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "geometry/polygon.h"
+#include "scene/material.h"
+
+namespace wavelux {
+
+struct Camera {
+    Vec3 eye{278, 273, -800};
+    Vec3 target{278, 273, 0};
+    Vec3 up{0, 1, 0};
+    double fov_deg = 39.3077;  // vertical field of view
+    int width = 512;
+    int height = 512;
+};
+
+struct Surface {
+    std::string name;      // source object/group name
+    Polygon shape;         // planar triangle or quad, counter-clockwise seen from the front
+    std::uint32_t material = 0;
+    Vec3 normal;           // unit front normal
+    double area = 0;
+    SourceLocation origin;  // file and line it came from
+    // Two-sided surfaces appear twice: the front and a mirrored back copy. `twin` links them.
+    std::int32_t twin = -1;
+    bool back_side = false;
+};
+
+struct SceneStats {
+    std::size_t surfaces = 0, quads = 0, triangles = 0, emitters = 0, two_sided = 0;
+    std::size_t materials = 0;
+    double total_area = 0;
+    Bounds3 bounds;
+};
+
+struct Scene {
+    std::string source;  // file name or "builtin:cornell"
+    std::vector<Material> materials;
+    std::vector<Surface> surfaces;
+    Camera camera;
+    bool has_camera = false;
+    std::vector<std::string> warnings;
+    // Solver settings given by the scene file, as a JSON object text ("{}" when none).
+    std::string solver_settings_json = "{}";
+
+    // Adds a material and returns its index; a material of the same name is replaced.
+    std::uint32_t AddMaterial(Material m);
+    // Index of the named material, or -1.
+    std::int64_t FindMaterial(const std::string& name) const;
+
+    // Adds a polygon of any vertex count as one or more surfaces: planar convex quads stay one
+    // quad, non-planar or non-convex quads and larger polygons are triangulated, zero-area
+    // pieces are dropped with a warning. Throws SceneError on non-finite coordinates.
+    void AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material,
+                    const std::string& name, const SourceLocation& origin);
+
+    // Validates materials, creates back copies of two-sided surfaces, computes normals and
+    // areas. Call once after loading; afterwards the surface list is fixed.
+    void Finalize();
+    bool finalized() const { return finalized_; }
+
+    SceneStats Stats() const;
+    double TotalArea() const;
+    Bounds3 Bounds() const;
+
+private:
+    bool finalized_ = false;
+};
+
+}  // namespace wavelux

@@ -1,0 +1,7 @@
+file(GLOB_RECURSE WAVELUX_RADIANCE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(WAVELUX_RADIANCE_SOURCES)
+  add_library(wavelux_radiance STATIC ${WAVELUX_RADIANCE_SOURCES})
+else()
+  add_library(wavelux_radiance INTERFACE)
+endif()
+add_library(wavelux::radiance ALIAS wavelux_radiance)

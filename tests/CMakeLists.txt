@@ -1,0 +1,9 @@
+find_package(Catch2 2 CONFIG REQUIRED)
+include(Catch)
+file(GLOB WAVELUX_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(wavelux_tests ${WAVELUX_TEST_SOURCES})
+target_link_libraries(wavelux_tests PRIVATE wavelux_warnings wavelux::core wavelux::clustering
+                      wavelux::radiance Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
+target_compile_definitions(wavelux_tests PRIVATE
+  WAVELUX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" WAVELUX_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+catch_discover_tests(wavelux_tests)

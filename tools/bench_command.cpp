@@ -1,0 +1,4 @@
+#include "commands.h"
+namespace wavelux::tools {
+void RegisterBench(CLI::App&, CommandRegistry&) {}
+}

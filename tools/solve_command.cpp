@@ -1,0 +1,4 @@
+#include "commands.h"
+namespace wavelux::tools {
+void RegisterSolve(CLI::App&, CommandRegistry&) {}
+}
