@@ -1,4 +1,96 @@
+// `wavelux solve [SCENE] ...`: hierarchical radiosity end to end — load, link, solve, render,
+// report. The main job of the program.
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
 #include "commands.h"
+#include "io/atomic_file.h"
+#include "io/exr.h"
+#include "io/png.h"
+#include "render/display.h"
+#include "render/mesh_export.h"
+#include "scene_json.h"
+#include "solve_pipeline.h"
+#include "terminal.h"
+#include "util/log.h"
+#include "util/parallel.h"
+#include "util/stats.h"
+#include "util/timer.h"
+
 namespace wavelux::tools {
-void RegisterSolve(CLI::App&, CommandRegistry&) {}
+
+void RegisterSolve(CLI::App& app, CommandRegistry& registry) {
+    auto opt = std::make_shared<SolveCliOptions>();
+    CLI::App* sub = app.add_subcommand("solve", "Solve a scene by hierarchical radiosity and render it");
+    AddSolveOptions(*sub, *opt);
+    sub->add_option("--out", opt->out, "Output image (OpenEXR); a PNG preview is written beside it")
+        ->capture_default_str();
+    sub->add_option("--report", opt->report, "Write a JSON report");
+    sub->add_option("--export-mesh", opt->mesh, "Write the leaf elements as a PLY mesh with radiance colours");
+    sub->add_option("--exposure", opt->exposure, "Exposure (stops) of the PNG preview")->capture_default_str();
+    sub->add_option("--spp", opt->spp, "Samples per pixel of the image")->capture_default_str();
+    sub->add_flag("--quiet,-q", opt->quiet, "No progress or informational output");
+    sub->add_flag("--verbose,-v", opt->verbose, "Debug output");
+    sub->add_flag("--stats", opt->stats, "Print named counters at the end");
+    registry.Add(sub, [opt]() { return RunSolve(*opt); });
 }
+
+int RunSolve(const SolveCliOptions& opt) {
+    InstallStderrLog(opt.quiet, opt.verbose);
+    TerminalProgress progress(opt.quiet);
+    const ThreadLimit threads(opt.threads);
+    stats::ResetAll();
+    Timer total;
+
+    // Check output paths before any work so a typo does not cost a whole solve.
+    for (const std::string* p : {&opt.out, &opt.report, &opt.mesh}) {
+        if (p->empty()) continue;
+        const auto dir = std::filesystem::path(*p).parent_path();
+        if (!dir.empty() && !std::filesystem::is_directory(dir))
+            throw IoError(*p, "output directory does not exist");
+    }
+
+    SolveRun run = RunSolvePipeline(opt, &progress);
+
+    Timer render_timer;
+    DisplaySettings ds;
+    ds.spp = opt.spp;
+    ds.seed = run.settings.seed;
+    const Image image = RenderDisplay(*run.system, *run.visibility, run.scene.camera, ds, &progress);
+    run.times["render"] = render_timer.Seconds();
+
+    Timer write_timer;
+    if (!opt.out.empty()) {
+        WriteExr(opt.out, image, {{"display", &image}});
+        std::filesystem::path png = opt.out;
+        png.replace_extension(".png");
+        WritePngPreview(png.string(), image, opt.exposure);
+        Log::Info("wrote {} and {}", opt.out, png.string());
+    }
+    if (!opt.mesh.empty()) {
+        const std::size_t faces = ExportRadianceMesh(*run.system, opt.mesh, opt.exposure);
+        Log::Info("wrote {} ({} faces)", opt.mesh, faces);
+    }
+    run.times["write"] = write_timer.Seconds();
+    run.times["total"] = total.Seconds();
+    if (!opt.report.empty()) {
+        WriteFileAtomic(opt.report, SolveReportJson(run).dump(2) + "\n");
+        Log::Info("wrote {}", opt.report);
+    }
+    if (!opt.quiet) {
+        std::fprintf(stderr, "%s: %zu elements, %zu links, %d iterations, residual %.3g (%s), %.2f s\n",
+                     run.scene.source.c_str(), run.system->hierarchy().size(),
+                     run.system->links().size(), run.result.total_iterations,
+                     run.result.last.residual, run.result.converged ? "converged" : "not converged",
+                     run.times["total"]);
+    }
+    if (opt.stats) PrintStats();
+    return 0;
+}
+
+}  // namespace wavelux::tools

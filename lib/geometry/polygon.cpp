@@ -1,5 +1,6 @@
 #include "geometry/polygon.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace wavelux {
@@ -52,6 +53,41 @@ double Polygon::Radius() const {
 Vec3 Polygon::At(double u, double w) const {
     if (count == 3) return v[0] + (v[1] - v[0]) * u + (v[2] - v[0]) * w;
     return v[0] * ((1 - u) * (1 - w)) + v[1] * (u * (1 - w)) + v[2] * (u * w) + v[3] * ((1 - u) * w);
+}
+
+Vec2 Polygon::ParameterOf(const Vec3& p) const {
+    if (count == 3) {
+        // Barycentric coordinates by least squares in the triangle's plane.
+        const Vec3 e1 = v[1] - v[0], e2 = v[2] - v[0], d = p - v[0];
+        const double a = Dot(e1, e1), b = Dot(e1, e2), c = Dot(e2, e2);
+        const double r1 = Dot(d, e1), r2 = Dot(d, e2);
+        const double det = a * c - b * b;
+        if (!(std::abs(det) > 0)) return {0, 0};
+        double u = (c * r1 - b * r2) / det, w = (a * r2 - b * r1) / det;
+        u = std::clamp(u, 0.0, 1.0);
+        w = std::clamp(w, 0.0, 1.0);
+        if (u + w > 1) {
+            const double s = u + w;
+            u /= s, w /= s;
+        }
+        return {u, w};
+    }
+    // Gauss–Newton on the bilinear map; converges in a few steps for convex quads.
+    double u = 0.5, w = 0.5;
+    for (int it = 0; it < 12; ++it) {
+        const Vec3 r = At(u, w) - p;
+        const Vec3 du = (v[1] - v[0]) * (1 - w) + (v[2] - v[3]) * w;
+        const Vec3 dw = (v[3] - v[0]) * (1 - u) + (v[2] - v[1]) * u;
+        const double a = Dot(du, du), b = Dot(du, dw), c = Dot(dw, dw);
+        const double g1 = Dot(du, r), g2 = Dot(dw, r);
+        const double det = a * c - b * b;
+        if (!(std::abs(det) > 0)) break;
+        const double su = (c * g1 - b * g2) / det, sw = (a * g2 - b * g1) / det;
+        u -= su;
+        w -= sw;
+        if (std::abs(su) + std::abs(sw) < 1e-12) break;
+    }
+    return {std::clamp(u, 0.0, 1.0), std::clamp(w, 0.0, 1.0)};
 }
 
 double Polygon::Jacobian(double u, double w) const {

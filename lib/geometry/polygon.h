@@ -32,6 +32,9 @@ struct Polygon {
 
     // Point at parameter (u,v) (see above); for triangles (u,v) must satisfy u + v <= 1.
     Vec3 At(double u, double v) const;
+    // Inverse of At() for a point on (or near) the polygon's plane: the parameter (u, v)
+    // whose image is closest to p, clamped to the parameter domain.
+    Vec2 ParameterOf(const Vec3& p) const;
     // Surface-area Jacobian |dP/du x dP/dv| at (u,v).
     double Jacobian(double u, double v) const;
     // Uniformly distributed point on the polygon from two uniform numbers in [0,1).

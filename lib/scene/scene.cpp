@@ -10,8 +10,18 @@
 namespace wavelux {
 namespace {
 
-// A quad stays one surface only when it is planar and strictly convex.
-constexpr double kPlanarityTolerance = 1e-6;
+// A quad stays one surface only when it is planar and strictly convex. Measured models are
+// rarely exactly planar (the Cornell box's walls deviate by ~0.4% of their size), so quads
+// within this relative tolerance are projected onto their mean plane; others are split.
+constexpr double kPlanarityTolerance = 5e-3;
+
+Polygon ProjectToPlane(const Polygon& q) {
+    const Vec3 n = q.Normal();
+    const Vec3 c = (q.v[0] + q.v[1] + q.v[2] + q.v[3]) * 0.25;
+    Polygon out = q;
+    for (int i = 0; i < 4; ++i) out.v[i] = q.v[i] - n * Dot(q.v[i] - c, n);
+    return out;
+}
 
 bool IsConvexQuad(const Polygon& q) {
     const Vec3 n = q.AreaVector();
@@ -123,7 +133,7 @@ void Scene::AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material
     if (vertices.size() == 4) {
         const Polygon q = Polygon::Quad(vertices[0], vertices[1], vertices[2], vertices[3]);
         if (q.NonPlanarity() <= kPlanarityTolerance && IsConvexQuad(q)) {
-            add(q, name);
+            add(q.NonPlanarity() > 0 ? ProjectToPlane(q) : q, name);
             return;
         }
     }

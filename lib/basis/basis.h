@@ -1,0 +1,53 @@
+#pragma once
+// Basis: the functions an element's radiosity is expanded in. Order M gives M² coefficients
+// per colour channel on a quad element (tensor products of M 1D functions). The refiner and
+// solver only see this interface: push (parent → child), pull (children → parent),
+// evaluation, and the coupling block of a link.
+//
+// Coefficients are per element and normalized over the element's own parameter square, so a
+// constant function has coefficient 0 equal to its value on every element.
+
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "geometry/polygon.h"
+
+namespace wavelux {
+
+class Basis {
+public:
+    virtual ~Basis() = default;
+    virtual std::string_view name() const = 0;
+    // Functions per parametric direction (1 for Haar).
+    virtual int order() const = 0;
+    // Coefficients per channel on one element.
+    int size() const { return order() * order(); }
+
+    // Expresses the parent's function on child `child` (0..3, see Polygon::Subdivide) of an
+    // element with `vertex_count` vertices: child = push(parent). One channel.
+    virtual void Push(int vertex_count, int child, std::span<const float> parent,
+                      std::span<float> child_coeffs) const = 0;
+    // Projects the children's functions back onto the parent: parent = pull(children).
+    // Areas let constant bases weight by true area on non-parallelogram quads.
+    virtual void Pull(int vertex_count, const std::span<const float> children[4],
+                      const float child_area[4], float parent_area,
+                      std::span<float> parent) const = 0;
+    // Value of the expansion at element parameter (u, v).
+    virtual double Evaluate(std::span<const float> coeffs, double u, double v) const = 0;
+
+    // Coupling block K (size()×size(), row-major receiver × source) such that the receiver's
+    // gathered coefficients are E_r += K · B_s, for the unoccluded kernel between two planar
+    // elements, scaled by the visibility fraction.
+    virtual void Coupling(const Polygon& receiver, const Vec3& receiver_normal,
+                          const Polygon& source, const Vec3& source_normal, double visibility,
+                          std::span<float> block) const = 0;
+};
+
+// Creates a basis by name ("haar"); throws SettingsError for unknown names.
+std::unique_ptr<Basis> MakeBasis(std::string_view name);
+// Names MakeBasis accepts.
+std::string_view BasisNames();
+
+}  // namespace wavelux

@@ -1,0 +1,25 @@
+#pragma once
+// Pinhole camera rays (DESIGN.md §5): image right = normalize(forward × up), (0,0) top-left,
+// vertical field of view, square pixels.
+
+#include "geometry/vec.h"
+#include "scene/scene.h"
+
+namespace wavelux {
+
+class CameraRays {
+public:
+    explicit CameraRays(const Camera& camera);
+    // Direction (not normalized) through image position (px, py) in pixels, (0,0) top-left.
+    Vec3 Direction(double px, double py) const;
+    const Vec3& eye() const { return eye_; }
+    int width() const { return width_; }
+    int height() const { return height_; }
+
+private:
+    Vec3 eye_, forward_, right_, up_;
+    double tan_half_ = 1, aspect_ = 1;
+    int width_ = 1, height_ = 1;
+};
+
+}  // namespace wavelux

@@ -1,0 +1,127 @@
+#include "solver/gather_push_pull.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "solver/system.h"
+#include "util/check.h"
+#include "util/stats.h"
+
+namespace wavelux {
+namespace {
+StatCounter g_gathers("Solve/link transfers");
+
+constexpr int kMaxStride = 3 * 81;
+
+// Push-pull below `node` with `down` = irradiance coefficients inherited from ancestors.
+double PushPullNode(RadiositySystem& system, NodeId node, const float* down, bool gather_inline) {
+    Hierarchy& h = system.hierarchy();
+    Solution& sol = system.solution();
+    const Basis& basis = system.basis();
+    const int m = sol.basis_size;
+    const int stride = sol.stride();
+    float* e = sol.E.data() + std::size_t(node) * stride;
+    if (gather_inline) {
+        std::fill(e, e + stride, 0.0f);
+        for (const Link& l : system.links().Into(node)) GatherLink(system, l, {e, std::size_t(stride)});
+    }
+    float total[kMaxStride];
+    for (int k = 0; k < stride; ++k) total[k] = e[k] + (down ? down[k] : 0.0f);
+    float* b = sol.B.data() + std::size_t(node) * stride;
+    const Node& n = h.node(node);
+    if (n.IsLeaf()) {
+        WAVELUX_DCHECK(n.kind == NodeKind::Element);
+        const std::uint32_t surface = h.Surface(node);
+        const Rgb& rho = system.Reflectance(surface);
+        const Rgb& be = system.EmittedRadiosity(surface);
+        double change = 0;
+        for (int c = 0; c < 3; ++c) {
+            for (int k = 0; k < m; ++k) {
+                const float value = (k == 0 ? be[c] : 0.0f) + rho[c] * total[c * m + k];
+                change = std::max(change, double(std::abs(value - b[c * m + k])));
+                b[c * m + k] = value;
+            }
+        }
+        return change;
+    }
+    const auto kids = h.Children(node);
+    WAVELUX_CHECK(kids.size() == 4 && n.kind == NodeKind::Element);
+    const int count = h.shape(node).count;
+    double change = 0;
+    float child_down[kMaxStride];
+    for (int c = 0; c < 4; ++c) {
+        for (int ch = 0; ch < 3; ++ch)
+            basis.Push(count, c, {total + ch * m, std::size_t(m)},
+                       {child_down + ch * m, std::size_t(m)});
+        change = std::max(change, PushPullNode(system, kids[c], child_down, gather_inline));
+    }
+    float areas[4];
+    for (int c = 0; c < 4; ++c) areas[c] = h.node(kids[c]).area;
+    for (int ch = 0; ch < 3; ++ch) {
+        const std::span<const float> child_b[4] = {
+            sol.Bc(kids[0], ch), sol.Bc(kids[1], ch), sol.Bc(kids[2], ch), sol.Bc(kids[3], ch)};
+        basis.Pull(count, child_b, areas, n.area, sol.Bc(node, ch));
+    }
+    return change;
+}
+}  // namespace
+
+void GatherLink(const RadiositySystem& system, const Link& link, std::span<float> gathered) {
+    const Solution& sol = system.solution();
+    const int m = sol.basis_size;
+    WAVELUX_DCHECK(link.kind == LinkKind::Surface);
+    const std::span<const float> k = system.links().Block(link, std::size_t(m * m));
+    for (int c = 0; c < 3; ++c) {
+        const std::span<const float> bs = sol.Bc(link.source, c);
+        for (int i = 0; i < m; ++i) {
+            float acc = 0;
+            for (int j = 0; j < m; ++j) acc += k[std::size_t(i * m + j)] * bs[std::size_t(j)];
+            gathered[std::size_t(c * m + i)] += acc;
+        }
+    }
+}
+
+void GatherAll(RadiositySystem& system) {
+    Solution& sol = system.solution();
+    std::fill(sol.E.begin(), sol.E.end(), 0.0f);
+    const auto& receivers = system.links().receivers();
+    const int stride = sol.stride();
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, receivers.size(), 256), [&](const auto& r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+            const NodeId node = receivers[i];
+            std::span<float> e{sol.E.data() + std::size_t(node) * stride, std::size_t(stride)};
+            for (const Link& l : system.links().Into(node)) GatherLink(system, l, e);
+        }
+    });
+    g_gathers += std::int64_t(system.links().size());
+}
+
+double PushPullTree(RadiositySystem& system, NodeId root, bool gather_inline) {
+    return PushPullNode(system, root, nullptr, gather_inline);
+}
+
+std::vector<NodeId> Roots(const RadiositySystem& system) {
+    std::vector<NodeId> roots;
+    const Hierarchy& h = system.hierarchy();
+    for (NodeId n = 0; n < h.size(); ++n)
+        if (h.node(n).parent == kNoNode) roots.push_back(n);
+    return roots;
+}
+
+double PushPullAll(RadiositySystem& system) {
+    const std::vector<NodeId> roots = Roots(system);
+    return tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, roots.size(), 8), 0.0,
+        [&](const auto& r, double best) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i)
+                best = std::max(best, PushPullTree(system, roots[i], false));
+            return best;
+        },
+        [](double a, double b) { return std::max(a, b); });
+}
+
+}  // namespace wavelux

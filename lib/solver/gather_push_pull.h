@@ -1,0 +1,38 @@
+#pragma once
+// The two operations of every iterative solve (seed §4.3.6):
+//
+//   Gather:   for each link r ← s:  E_r += K_rs · B_s        (matrix–vector product)
+//   PushPull: push E down the hierarchy (irradiance arrives at many levels), apply ρ at the
+//             leaves (B = B_e + ρ·E), pull B back up (area average / basis pull).
+//
+// Both run in parallel: Gather over receivers (links are grouped by receiver, so no atomics),
+// PushPull over root nodes.
+
+#include <span>
+#include <vector>
+
+#include "hierarchy/node.h"
+
+namespace wavelux {
+
+class RadiositySystem;
+struct Link;
+
+// Adds the transfer across one link into `gathered` (the receiver's stride-sized E buffer).
+void GatherLink(const RadiositySystem& system, const Link& link, std::span<float> gathered);
+
+// E = Σ over links into each node of K·B (E is overwritten). Jacobi's gather.
+void GatherAll(RadiositySystem& system);
+
+// Push-pull over the tree rooted at `root`; returns the largest change of any leaf radiosity
+// channel. When `gather_inline` is set, each node's E is first recomputed from its links using
+// the current B (Gauss–Seidel order).
+double PushPullTree(RadiositySystem& system, NodeId root, bool gather_inline);
+
+// PushPull over all roots in parallel; returns the largest leaf change.
+double PushPullAll(RadiositySystem& system);
+
+// Root nodes of the hierarchy (nodes without a parent), ascending.
+std::vector<NodeId> Roots(const RadiositySystem& system);
+
+}  // namespace wavelux

@@ -1,0 +1,247 @@
+#include "solver/refiner.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+
+#include "scene/scene.h"
+#include "solver/system.h"
+#include "util/interrupter.h"
+#include "util/rng.h"
+#include "util/stats.h"
+#include "util/timer.h"
+#include "visibility/element_visibility.h"
+
+namespace wavelux {
+namespace {
+
+StatCounter g_candidates("Refine/candidates evaluated");
+StatCounter g_links_created("Refine/links created");
+StatCounter g_links_kept("Refine/links kept");
+StatCounter g_splits("Refine/subdivisions");
+StatCounter g_accepted("Oracle/accepted");
+StatCounter g_refused("Oracle/refused");
+
+enum class Action : std::uint8_t { Drop, DropFacing, Accept, Keep, SplitReceiver, SplitSource };
+
+struct Decision {
+    Action action = Action::Drop;
+    bool for_visibility = false;
+    bool budget_bound = false;
+    float visibility = 1;
+    float error = 0;
+};
+
+constexpr std::size_t kChunk = 1 << 14;
+
+}  // namespace
+
+Refiner::Refiner(RadiositySystem& system, const Visibility& visibility, const Oracle& oracle,
+                 RefineSettings settings)
+    : system_(system), visibility_(visibility), oracle_(oracle), settings_(settings) {}
+
+bool Refiner::CanExchange(const RadiositySystem& system, NodeId receiver, NodeId source) {
+    const Hierarchy& h = system.hierarchy();
+    if (!h.IsElement(receiver) || !h.IsElement(source)) return true;
+    const ElementShape& r = h.shape(receiver);
+    const ElementShape& s = h.shape(source);
+    auto any_in_front = [](const ElementShape& plane, const ElementShape& pts) {
+        const Vec3 n(plane.normal), o(plane.v[0]);
+        double size = 0;
+        for (int i = 1; i < plane.count; ++i) size = std::max(size, Length(Vec3(plane.v[i]) - o));
+        for (int i = 1; i < pts.count; ++i)
+            size = std::max(size, Length(Vec3(pts.v[i]) - Vec3(pts.v[0])));
+        const double tol = 1e-6 * size;
+        for (int i = 0; i < pts.count; ++i)
+            if (Dot(Vec3(pts.v[i]) - o, n) > tol) return true;
+        return false;
+    };
+    return any_in_front(r, s) && any_in_front(s, r);
+}
+
+RefineStats Refiner::LinkSurfaces(Interrupter* interrupter) {
+    std::vector<Candidate> pairs;
+    const std::size_t k = system_.hierarchy().surface_count();
+    for (NodeId r = 0; r < k; ++r)
+        for (NodeId s = 0; s < k; ++s)
+            if (r != s && CanExchange(system_, r, s)) pairs.push_back({r, s, -1});
+    return Run(std::move(pairs), {}, {}, interrupter);
+}
+
+RefineStats Refiner::RefinePairs(const std::vector<std::pair<NodeId, NodeId>>& pairs,
+                                 Interrupter* interrupter) {
+    std::vector<Candidate> c;
+    c.reserve(pairs.size());
+    for (const auto& [r, s] : pairs) c.push_back({r, s, -1});
+    return Run(std::move(c), {}, {}, interrupter);
+}
+
+RefineStats Refiner::Rerefine(Interrupter* interrupter) {
+    std::vector<Link> old_links = system_.links().links();
+    std::vector<float> old_coupling = system_.links().coupling();
+    std::vector<Candidate> c;
+    c.reserve(old_links.size());
+    for (std::size_t i = 0; i < old_links.size(); ++i)
+        c.push_back({old_links[i].receiver, old_links[i].source, std::int64_t(i)});
+    return Run(std::move(c), old_links, old_coupling, interrupter);
+}
+
+RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Link>& old_links,
+                         const std::vector<float>& old_coupling, Interrupter* interrupter) {
+    Timer timer;
+    RefineStats stats;
+    Hierarchy& h = system_.hierarchy();
+    const Basis& basis = system_.basis();
+    const std::size_t block_size = std::size_t(basis.size() * basis.size());
+    const double eps = settings_.eps;
+    const double partial_eps = eps * settings_.partial_visibility_scale;
+
+    std::vector<Link> links;
+    std::vector<float> coupling;
+    ProgressTask progress(interrupter, "Refine", candidates.size());
+
+    // Which end to split: the oracle's preference if that end may still be subdivided,
+    // otherwise the other end; false when neither may (RecursionLimit).
+    auto choose_split = [&](SplitEnd preferred, NodeId r, NodeId s, double limit,
+                            SplitEnd* end) {
+        auto can = [&](NodeId n) {
+            return h.IsElement(n) && double(h.node(n).area) >= 4.0 * limit;
+        };
+        const bool cr = can(r), cs = can(s);
+        if (!cr && !cs) return false;
+        if (preferred == SplitEnd::Receiver) *end = cr ? SplitEnd::Receiver : SplitEnd::Source;
+        else *end = cs ? SplitEnd::Source : SplitEnd::Receiver;
+        return true;
+    };
+
+    std::vector<Decision> decisions;
+    std::vector<float> blocks;
+    std::vector<Candidate> next;
+    while (!candidates.empty()) {
+        ++stats.rounds;
+        next.clear();
+        for (std::size_t start = 0; start < candidates.size(); start += kChunk) {
+            const std::size_t n = std::min(kChunk, candidates.size() - start);
+            const bool budget = settings_.max_links > 0 && links.size() >= settings_.max_links;
+            if (budget) stats.budget_reached = true;
+            decisions.assign(n, Decision{});
+            blocks.assign(n * block_size, 0.0f);
+            system_.SyncSolutionSize();  // the oracle reads B of nodes created last chunk
+
+            tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 64), [&](const auto& range) {
+                for (std::size_t i = range.begin(); i != range.end(); ++i) {
+                    const Candidate& c = candidates[start + i];
+                    Decision& d = decisions[i];
+                    if (c.existing < 0 && !CanExchange(system_, c.receiver, c.source)) {
+                        d.action = Action::DropFacing;
+                        continue;
+                    }
+                    const OracleEstimate est = oracle_.Estimate(system_, c.receiver, c.source);
+                    d.error = float(est.error);
+                    SplitEnd end = est.preferred;
+                    if (est.error > eps &&
+                        choose_split(est.preferred, c.receiver, c.source, settings_.min_area, &end)) {
+                        if (budget) {
+                            d.budget_bound = true;
+                        } else {
+                            d.action = end == SplitEnd::Receiver ? Action::SplitReceiver
+                                                                 : Action::SplitSource;
+                            continue;
+                        }
+                    }
+                    const Polygon rp = h.shape(c.receiver).ToPolygon();
+                    const Polygon sp = h.shape(c.source).ToPolygon();
+                    if (c.existing >= 0) {
+                        d.visibility = old_links[std::size_t(c.existing)].visibility;
+                    } else {
+                        const std::uint64_t seed = HashSeed(settings_.seed, c.receiver, c.source);
+                        d.visibility = float(EstimateVisibility(visibility_, rp, sp,
+                                                                settings_.visibility_rays, seed));
+                    }
+                    if (d.visibility <= 0) {
+                        d.action = Action::Drop;
+                        continue;
+                    }
+                    if (d.visibility < 1 && est.error > partial_eps && !budget &&
+                        choose_split(est.preferred, c.receiver, c.source,
+                                     settings_.min_visibility_area, &end)) {
+                        d.action = end == SplitEnd::Receiver ? Action::SplitReceiver
+                                                             : Action::SplitSource;
+                        d.for_visibility = true;
+                        continue;
+                    }
+                    if (c.existing >= 0) {
+                        d.action = Action::Keep;
+                    } else {
+                        d.action = Action::Accept;
+                        basis.Coupling(rp, Vec3(h.shape(c.receiver).normal), sp,
+                                       Vec3(h.shape(c.source).normal), d.visibility,
+                                       {blocks.data() + i * block_size, block_size});
+                    }
+                }
+                progress.Advance(range.size());
+            });
+
+            // Apply the decisions in candidate order (deterministic).
+            for (std::size_t i = 0; i < n; ++i) {
+                const Candidate& c = candidates[start + i];
+                const Decision& d = decisions[i];
+                if (d.budget_bound) stats.budget_reached = true;
+                switch (d.action) {
+                    case Action::DropFacing: ++stats.dropped_facing; break;
+                    case Action::Drop: ++stats.dropped_invisible; break;
+                    case Action::Keep:
+                    case Action::Accept: {
+                        Link l;
+                        l.receiver = c.receiver;
+                        l.source = c.source;
+                        l.visibility = d.visibility;
+                        l.error = d.error;
+                        l.kind = LinkKind::Surface;
+                        l.block = std::uint32_t(coupling.size());
+                        const float* src = d.action == Action::Keep
+                                               ? old_coupling.data() +
+                                                     old_links[std::size_t(c.existing)].block
+                                               : blocks.data() + i * block_size;
+                        if (d.action == Action::Keep) l.kind = old_links[std::size_t(c.existing)].kind;
+                        coupling.insert(coupling.end(), src, src + block_size);
+                        links.push_back(l);
+                        (d.action == Action::Keep ? stats.kept : stats.new_links)++;
+                        break;
+                    }
+                    case Action::SplitReceiver:
+                    case Action::SplitSource: {
+                        const bool rec = d.action == Action::SplitReceiver;
+                        const NodeId split = rec ? c.receiver : c.source;
+                        h.Subdivide(split);
+                        for (NodeId child : h.Children(split))
+                            next.push_back(rec ? Candidate{child, c.source, -1}
+                                               : Candidate{c.receiver, child, -1});
+                        (rec ? stats.split_receiver : stats.split_source)++;
+                        if (d.for_visibility) ++stats.split_visibility;
+                        break;
+                    }
+                }
+            }
+            stats.candidates += n;
+        }
+        candidates.swap(next);
+        progress.SetTotal(stats.candidates + candidates.size());
+    }
+    system_.SyncSolutionSize();
+    stats.links = links.size();
+    g_candidates += std::int64_t(stats.candidates);
+    g_links_created += std::int64_t(stats.new_links);
+    g_links_kept += std::int64_t(stats.kept);
+    g_splits += std::int64_t(stats.split_receiver + stats.split_source);
+    g_accepted += std::int64_t(stats.new_links + stats.kept);
+    g_refused += std::int64_t(stats.split_receiver + stats.split_source);
+    stats.rays = (stats.new_links + stats.dropped_invisible + stats.split_visibility) *
+                 std::uint64_t(std::max(0, settings_.visibility_rays));
+    system_.links().Assign(std::move(links), std::move(coupling), h.size());
+    stats.seconds = timer.Seconds();
+    return stats;
+}
+
+}  // namespace wavelux

@@ -1,0 +1,204 @@
+#include "solver/solver.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "oracle/oracle.h"
+#include "solver/gather_push_pull.h"
+#include "solver/system.h"
+#include "util/error.h"
+#include "util/interrupter.h"
+#include "util/log.h"
+#include "util/stats.h"
+#include "util/timer.h"
+
+namespace wavelux {
+namespace {
+
+StatCounter g_iterations("Solve/iterations");
+StatCounter g_shots("Solve/southwell shots");
+
+double Norm(const RadiositySystem& system) {
+    return std::max(1e-30, double(system.MaxEmittedRadiosity()));
+}
+
+// Southwell relaxation over root trees: shoot the tree with the largest unshot power.
+IterationResult Southwell(RadiositySystem& system, const IterationSettings& settings,
+                          ProgressTask& progress) {
+    IterationResult result;
+    Hierarchy& h = system.hierarchy();
+    Solution& sol = system.solution();
+    const int stride = sol.stride();
+    const std::vector<NodeId> roots = Roots(system);
+    // Root of every node, and link indices grouped by the root of their source.
+    std::vector<NodeId> root_of(h.size());
+    std::vector<std::uint32_t> root_index(h.size(), 0);
+    for (std::size_t i = 0; i < roots.size(); ++i) root_index[roots[i]] = std::uint32_t(i);
+    for (NodeId n = 0; n < h.size(); ++n) {
+        NodeId r = n;
+        while (h.node(r).parent != kNoNode) r = h.node(r).parent;
+        root_of[n] = r;
+    }
+    const auto& links = system.links().links();
+    std::vector<std::vector<std::uint32_t>> by_source(roots.size());
+    for (std::uint32_t i = 0; i < links.size(); ++i)
+        by_source[root_index[root_of[links[i].source]]].push_back(i);
+
+    // Start from emission: B = B_e, E = 0, nothing shot yet.
+    system.ResetToEmission();
+    PushPullAll(system);
+    std::vector<float> shot(sol.B.size(), 0.0f);
+    auto unshot = [&](std::size_t t) {
+        double power = 0, peak = 0;
+        for (std::uint32_t li : by_source[t]) {
+            const NodeId s = links[li].source;
+            for (int k = 0; k < stride; ++k) {
+                const double d = std::abs(double(sol.B[std::size_t(s) * stride + k]) -
+                                          shot[std::size_t(s) * stride + k]);
+                peak = std::max(peak, d);
+                power = std::max(power, d * h.node(s).area);
+            }
+        }
+        return std::pair{power, peak};
+    };
+    std::vector<double> power(roots.size()), peak(roots.size());
+    for (std::size_t t = 0; t < roots.size(); ++t) std::tie(power[t], peak[t]) = unshot(t);
+    const double norm = Norm(system);
+    const long max_shots = long(settings.max_iterations) * long(std::max<std::size_t>(roots.size(), 1));
+    std::vector<char> touched(roots.size());
+    long shots = 0;
+    for (; shots < max_shots; ++shots) {
+        const std::size_t t = std::size_t(std::max_element(power.begin(), power.end()) - power.begin());
+        result.residual = *std::max_element(peak.begin(), peak.end()) / norm;
+        if (roots.empty() || result.residual < settings.tolerance) {
+            result.outcome = SolveOutcome::Converged;
+            break;
+        }
+        std::fill(touched.begin(), touched.end(), 0);
+        // Shoot: E_r += K (B_s − B_s,shot) across every link leaving tree t.
+        float delta_buf[3 * 81];
+        for (std::uint32_t li : by_source[t]) {
+            const Link& l = links[li];
+            Link tmp = l;
+            // Gather from a temporary "delta" source by swapping B in place for the call.
+            float* bs = sol.B.data() + std::size_t(l.source) * stride;
+            const float* ss = shot.data() + std::size_t(l.source) * stride;
+            for (int k = 0; k < stride; ++k) delta_buf[k] = bs[k], bs[k] -= ss[k];
+            GatherLink(system, tmp, {sol.E.data() + std::size_t(l.receiver) * stride, std::size_t(stride)});
+            for (int k = 0; k < stride; ++k) bs[k] = delta_buf[k];
+            touched[root_index[root_of[l.receiver]]] = 1;
+        }
+        for (std::uint32_t li : by_source[t]) {
+            const NodeId s = links[li].source;
+            std::copy_n(sol.B.data() + std::size_t(s) * stride, stride, shot.data() + std::size_t(s) * stride);
+        }
+        power[t] = 0;
+        peak[t] = 0;
+        for (std::size_t u = 0; u < roots.size(); ++u) {
+            if (!touched[u]) continue;
+            PushPullTree(system, roots[u], false);
+            std::tie(power[u], peak[u]) = unshot(u);
+        }
+        if (shots % 16 == 0) progress.Advance(16);
+    }
+    g_shots += shots;
+    result.iterations = int((shots + long(roots.size()) - 1) / long(std::max<std::size_t>(roots.size(), 1)));
+    return result;
+}
+
+}  // namespace
+
+SolverKind ParseSolverKind(std::string_view name) {
+    if (name == "jacobi") return SolverKind::Jacobi;
+    if (name == "gauss-seidel" || name == "gs") return SolverKind::GaussSeidel;
+    if (name == "southwell") return SolverKind::Southwell;
+    throw SettingsError("unknown solver '" + std::string(name) +
+                        "' (available: jacobi, gauss-seidel, southwell)");
+}
+
+const char* ToString(SolverKind kind) {
+    switch (kind) {
+        case SolverKind::Jacobi: return "jacobi";
+        case SolverKind::GaussSeidel: return "gauss-seidel";
+        case SolverKind::Southwell: return "southwell";
+    }
+    return "?";
+}
+
+const char* ToString(SolveOutcome outcome) {
+    switch (outcome) {
+        case SolveOutcome::Converged: return "converged";
+        case SolveOutcome::IterationLimit: return "iteration_limit";
+        case SolveOutcome::Cancelled: return "cancelled";
+    }
+    return "?";
+}
+
+IterationResult Iterate(RadiositySystem& system, const IterationSettings& settings,
+                        Interrupter* interrupter) {
+    Timer timer;
+    system.SyncSolutionSize();
+    ProgressTask progress(interrupter, "Solve", std::uint64_t(std::max(1, settings.max_iterations)));
+    IterationResult result;
+    const double norm = Norm(system);
+    if (settings.kind == SolverKind::Southwell) {
+        result = Southwell(system, settings, progress);
+    } else {
+        const std::vector<NodeId> roots = Roots(system);
+        for (int it = 0; it < settings.max_iterations; ++it) {
+            double change = 0;
+            if (settings.kind == SolverKind::Jacobi) {
+                GatherAll(system);
+                change = PushPullAll(system);
+            } else {
+                for (NodeId r : roots) change = std::max(change, PushPullTree(system, r, true));
+            }
+            ++g_iterations;
+            result.iterations = it + 1;
+            result.residual = change / norm;
+            progress.Advance();
+            if (result.residual < settings.tolerance) {
+                result.outcome = SolveOutcome::Converged;
+                break;
+            }
+        }
+    }
+    result.seconds = timer.Seconds();
+    return result;
+}
+
+HierarchicalResult SolveHierarchical(RadiositySystem& system, const Visibility& visibility,
+                                     const HierarchicalSettings& settings,
+                                     Interrupter* interrupter) {
+    if (!(settings.refine.eps > 0)) throw SettingsError("eps must be positive");
+    if (settings.refine.visibility_rays < 0 || settings.refine.visibility_rays > 256)
+        throw SettingsError("visibility rays must be in 0..256");
+    if (settings.iteration.max_iterations < 1) throw SettingsError("max iterations must be ≥ 1");
+    if (!(settings.iteration.tolerance > 0)) throw SettingsError("tolerance must be positive");
+    const std::unique_ptr<Oracle> oracle = MakeOracle(settings.oracle);
+    HierarchicalResult out;
+    const int levels = std::max(1, settings.multigrid_levels);
+    for (int level = 0; level < levels; ++level) {
+        RefineSettings rs = settings.refine;
+        rs.eps = settings.refine.eps * std::pow(4.0, levels - 1 - level);
+        Refiner refiner(system, visibility, *oracle, rs);
+        RefineStats st = level == 0 ? refiner.LinkSurfaces(interrupter) : refiner.Rerefine(interrupter);
+        Log::Info("refine   eps {:.3g}: {} links ({} kept, {} new), {} nodes, {:.2f} s", rs.eps,
+                  st.links, st.kept, st.new_links, system.hierarchy().size(), st.seconds);
+        out.refine_seconds += st.seconds;
+        out.budget_reached = out.budget_reached || st.budget_reached;
+        out.refinements.push_back(st);
+        // Coarse passes need only a rough solution to steer the next refinement.
+        IterationSettings is = settings.iteration;
+        if (level + 1 < levels) is.tolerance = std::max(is.tolerance, 1e-2);
+        out.last = Iterate(system, is, interrupter);
+        out.total_iterations += out.last.iterations;
+        out.solve_seconds += out.last.seconds;
+        Log::Info("solve    {}: {} iterations, residual {:.3g}, {:.2f} s", ToString(is.kind),
+                  out.last.iterations, out.last.residual, out.last.seconds);
+    }
+    out.converged = out.last.outcome == SolveOutcome::Converged;
+    return out;
+}
+
+}  // namespace wavelux

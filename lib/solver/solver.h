@@ -1,0 +1,67 @@
+#pragma once
+// Iterative solution of the linked system (Jacobi, Gauss–Seidel, Southwell) and the complete
+// hierarchical radiosity driver: initial linking, solve, and re-refinement with a
+// multigridding schedule of decreasing ε.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "solver/refiner.h"
+
+namespace wavelux {
+
+class RadiositySystem;
+class Visibility;
+class Interrupter;
+
+enum class SolverKind { Jacobi, GaussSeidel, Southwell };
+SolverKind ParseSolverKind(std::string_view name);  // throws SettingsError
+const char* ToString(SolverKind kind);
+
+enum class SolveOutcome { Converged, IterationLimit, Cancelled };
+const char* ToString(SolveOutcome outcome);
+
+struct IterationSettings {
+    SolverKind kind = SolverKind::Jacobi;
+    // Stop when the largest change of any leaf radiosity channel (Jacobi, Gauss–Seidel) or
+    // the largest unshot radiosity (Southwell) falls below tolerance × max emitted radiosity.
+    double tolerance = 1e-4;
+    int max_iterations = 200;  // sweeps; for Southwell, shots ÷ number of roots
+};
+
+struct IterationResult {
+    SolveOutcome outcome = SolveOutcome::IterationLimit;
+    int iterations = 0;
+    double residual = 0;  // last change, relative to max emitted radiosity
+    double seconds = 0;
+};
+
+// Iterates Gather + PushPull on the current links until converged.
+IterationResult Iterate(RadiositySystem& system, const IterationSettings& settings,
+                        Interrupter* interrupter);
+
+struct HierarchicalSettings {
+    std::string oracle = "bf";
+    RefineSettings refine;
+    IterationSettings iteration;
+    // Multigridding: the first pass uses eps × 4^(levels−1), each next pass divides it by 4,
+    // re-refining the existing links with the current solution; 1 disables it.
+    int multigrid_levels = 3;
+};
+
+struct HierarchicalResult {
+    IterationResult last;
+    int total_iterations = 0;
+    std::vector<RefineStats> refinements;
+    double refine_seconds = 0, solve_seconds = 0;
+    bool converged = false;
+    bool budget_reached = false;
+};
+
+// Links, solves and re-refines `system` as configured. Cancellation throws Cancelled.
+HierarchicalResult SolveHierarchical(RadiositySystem& system, const Visibility& visibility,
+                                     const HierarchicalSettings& settings,
+                                     Interrupter* interrupter);
+
+}  // namespace wavelux

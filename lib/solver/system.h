@@ -1,0 +1,87 @@
+#pragma once
+// RadiositySystem: everything a solve works on — the scene, its node hierarchy, the basis, the
+// links and the coefficients on every node. Refiner, oracles, Gather and PushPull all take
+// it; modules (clustering, radiance) extend it through node kinds and link kinds.
+
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "basis/basis.h"
+#include "hierarchy/hierarchy.h"
+#include "link/link.h"
+#include "util/rgb.h"
+
+namespace wavelux {
+
+struct Scene;
+
+// Coefficients on every node: radiosity B and gathered irradiance E (as radiosity reaching
+// the element before reflection, E = Σ K·B_source), basis-size coefficients per channel.
+struct Solution {
+    int basis_size = 1;
+    std::vector<float> B, E;
+
+    int stride() const { return 3 * basis_size; }
+    void Resize(std::size_t nodes) {
+        B.resize(nodes * std::size_t(stride()), 0.0f);
+        E.resize(nodes * std::size_t(stride()), 0.0f);
+    }
+    std::span<float> Bc(NodeId n, int channel) {
+        return {B.data() + std::size_t(n) * stride() + channel * basis_size, std::size_t(basis_size)};
+    }
+    std::span<const float> Bc(NodeId n, int channel) const {
+        return {B.data() + std::size_t(n) * stride() + channel * basis_size, std::size_t(basis_size)};
+    }
+    std::span<float> Ec(NodeId n, int channel) {
+        return {E.data() + std::size_t(n) * stride() + channel * basis_size, std::size_t(basis_size)};
+    }
+    std::span<const float> Ec(NodeId n, int channel) const {
+        return {E.data() + std::size_t(n) * stride() + channel * basis_size, std::size_t(basis_size)};
+    }
+    // Average radiosity of a node (coefficient 0 of each channel).
+    Rgb Average(NodeId n) const {
+        const float* b = B.data() + std::size_t(n) * stride();
+        return {b[0], b[basis_size], b[2 * basis_size]};
+    }
+};
+
+class RadiositySystem {
+public:
+    RadiositySystem(const Scene& scene, std::unique_ptr<Basis> basis);
+
+    const Scene& scene() const { return *scene_; }
+    Hierarchy& hierarchy() { return hierarchy_; }
+    const Hierarchy& hierarchy() const { return hierarchy_; }
+    const Basis& basis() const { return *basis_; }
+    LinkStore& links() { return links_; }
+    const LinkStore& links() const { return links_; }
+    Solution& solution() { return solution_; }
+    const Solution& solution() const { return solution_; }
+
+    // Per input surface: diffuse reflectance ρ and emitted radiosity B_e = π L_e.
+    const Rgb& Reflectance(std::uint32_t surface) const { return rho_[surface]; }
+    const Rgb& EmittedRadiosity(std::uint32_t surface) const { return emitted_[surface]; }
+    // Largest emitted radiosity channel over all surfaces (the BF oracle's norm).
+    float MaxEmittedRadiosity() const { return max_emitted_; }
+
+    // Grows the coefficient arrays after the hierarchy gained nodes; new nodes start from
+    // their parent's pushed radiosity so a re-refined solve continues where it was.
+    void SyncSolutionSize();
+    // Sets B to the emitted radiosity on every node and E to zero.
+    void ResetToEmission();
+
+    // Link memory per link in bytes for the current basis (Link plus its coupling block).
+    std::size_t BytesPerLink() const;
+
+private:
+    const Scene* scene_;
+    std::unique_ptr<Basis> basis_;
+    Hierarchy hierarchy_;
+    LinkStore links_;
+    Solution solution_;
+    std::vector<Rgb> rho_, emitted_;
+    float max_emitted_ = 0;
+};
+
+}  // namespace wavelux

@@ -1,0 +1,210 @@
+#include "solve_pipeline.h"
+
+#include <fmt/format.h>
+
+#include <numbers>
+
+#include "scene_json.h"
+#include "util/error.h"
+#include "util/log.h"
+#include "util/timer.h"
+
+namespace wavelux::tools {
+
+void AddSolveOptions(CLI::App& sub, SolveCliOptions& opt) {
+    SolveSettings& f = opt.flags;
+    sub.add_option("scene", opt.scene, "OBJ or JSON scene, or builtin:NAME (default: builtin:cornell)");
+    opt.o_basis = sub.add_option("--basis", f.basis, "Basis: haar")->capture_default_str();
+    opt.o_oracle = sub.add_option("--oracle", f.oracle, "Refinement oracle: bf (brightness-weighted) or ff (form factor)")
+                       ->capture_default_str();
+    opt.o_eps = sub.add_option("--eps", f.eps, "Oracle threshold ε (relative to the brightest emitter)")
+                    ->capture_default_str();
+    opt.o_min_area = sub.add_option("--min-area", f.min_area,
+                                    "Smallest element area, relative to the scene's total area")
+                         ->capture_default_str();
+    opt.o_solver = sub.add_option("--solver", f.solver, "jacobi, gauss-seidel or southwell")->capture_default_str();
+    opt.o_tolerance = sub.add_option("--tolerance", f.tolerance,
+                                     "Stop when the largest radiosity change is below this (relative)")
+                          ->capture_default_str();
+    opt.o_max_iter = sub.add_option("--max-iterations", f.max_iterations, "Iteration limit per solve")
+                         ->capture_default_str();
+    opt.o_rays = sub.add_option("--visibility-rays", f.visibility_rays, "Shadow rays per link")
+                     ->capture_default_str();
+    opt.o_levels = sub.add_option("--multigrid", f.multigrid_levels,
+                                  "Multigridding passes (ε × 4^(n−1) … ε); 1 disables")
+                       ->capture_default_str();
+    opt.o_seed = sub.add_option("--seed", f.seed, "Random seed")->capture_default_str();
+    opt.o_max_links = sub.add_option("--max-links", f.max_links, "Stop refining at this many links (0: no limit)")
+                          ->capture_default_str();
+    sub.add_option("--threads", opt.threads, "Worker threads (0: all cores)")->capture_default_str();
+}
+
+SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
+    SolveSettings s;
+    const nlohmann::json block = nlohmann::json::parse(scene.solver_settings_json);
+    auto fail = [&](const std::string& key, const std::string& what) -> void {
+        throw SceneError({scene.source, 0, "/solver/" + key}, what);
+    };
+    for (auto it = block.begin(); it != block.end(); ++it) {
+        const std::string& k = it.key();
+        const nlohmann::json& v = it.value();
+        auto num = [&]() {
+            if (!v.is_number()) fail(k, "expected a number");
+            return v.get<double>();
+        };
+        auto str = [&]() {
+            if (!v.is_string()) fail(k, "expected a string");
+            return v.get<std::string>();
+        };
+        if (k == "basis") s.basis = str();
+        else if (k == "oracle") s.oracle = str();
+        else if (k == "eps") s.eps = num();
+        else if (k == "min_area") s.min_area = num();
+        else if (k == "solver") s.solver = str();
+        else if (k == "tolerance") s.tolerance = num();
+        else if (k == "max_iterations") s.max_iterations = int(num());
+        else if (k == "visibility_rays") s.visibility_rays = int(num());
+        else if (k == "multigrid") s.multigrid_levels = int(num());
+        else if (k == "seed") s.seed = std::uint64_t(num());
+        else if (k == "max_links") s.max_links = std::size_t(num());
+        else
+            fail(k, "unknown solver setting (expected basis, oracle, eps, min_area, solver, "
+                    "tolerance, max_iterations, visibility_rays, multigrid, seed, max_links)");
+    }
+    const SolveSettings& f = opt.flags;
+    auto given = [](const CLI::Option* o) { return o && o->count() > 0; };
+    if (given(opt.o_basis)) s.basis = f.basis;
+    if (given(opt.o_oracle)) s.oracle = f.oracle;
+    if (given(opt.o_eps)) s.eps = f.eps;
+    if (given(opt.o_min_area)) s.min_area = f.min_area;
+    if (given(opt.o_solver)) s.solver = f.solver;
+    if (given(opt.o_tolerance)) s.tolerance = f.tolerance;
+    if (given(opt.o_max_iter)) s.max_iterations = f.max_iterations;
+    if (given(opt.o_rays)) s.visibility_rays = f.visibility_rays;
+    if (given(opt.o_levels)) s.multigrid_levels = f.multigrid_levels;
+    if (given(opt.o_seed)) s.seed = f.seed;
+    if (given(opt.o_max_links)) s.max_links = f.max_links;
+    if (!(s.eps > 0)) throw SettingsError("--eps must be positive");
+    if (!(s.min_area >= 0 && s.min_area < 1)) throw SettingsError("--min-area must be in [0, 1)");
+    if (!(s.tolerance > 0)) throw SettingsError("--tolerance must be positive");
+    if (s.max_iterations < 1) throw SettingsError("--max-iterations must be at least 1");
+    if (s.visibility_rays < 1 || s.visibility_rays > 256)
+        throw SettingsError("--visibility-rays must be in 1..256");
+    if (s.multigrid_levels < 1 || s.multigrid_levels > 8)
+        throw SettingsError("--multigrid must be in 1..8");
+    ParseSolverKind(s.solver);  // validates the name
+    return s;
+}
+
+SolveRun RunSolveOnScene(Scene scene, const SolveSettings& settings, Interrupter* interrupter) {
+    SolveRun run;
+    run.scene = std::move(scene);
+    run.settings = settings;
+    Timer bvh;
+    run.visibility = std::make_unique<Visibility>(run.scene);
+    run.times["bvh"] = bvh.Seconds();
+    run.system = std::make_unique<RadiositySystem>(run.scene, MakeBasis(settings.basis));
+
+    HierarchicalSettings hs;
+    hs.oracle = settings.oracle;
+    const double total_area = run.scene.TotalArea();
+    hs.refine.eps = settings.eps;
+    hs.refine.min_area = settings.min_area * total_area;
+    hs.refine.min_visibility_area = settings.min_area * total_area;
+    hs.refine.visibility_rays = settings.visibility_rays;
+    hs.refine.seed = settings.seed;
+    hs.refine.max_links = settings.max_links;
+    hs.iteration.kind = ParseSolverKind(settings.solver);
+    hs.iteration.tolerance = settings.tolerance;
+    hs.iteration.max_iterations = settings.max_iterations;
+    hs.multigrid_levels = settings.multigrid_levels;
+    run.result = SolveHierarchical(*run.system, *run.visibility, hs, interrupter);
+    const auto& refs = run.result.refinements;
+    run.times["linking"] = refs.empty() ? 0 : refs.front().seconds;
+    run.times["refinement"] = run.result.refine_seconds - run.times["linking"];
+    run.times["solve"] = run.result.solve_seconds;
+    return run;
+}
+
+SolveRun RunSolvePipeline(const SolveCliOptions& opt, Interrupter* interrupter) {
+    Timer load;
+    Scene scene = LoadSceneVerbose(opt.scene);
+    const double load_seconds = load.Seconds();
+    const SolveSettings settings = ResolveSettings(scene, opt);
+    const SceneStats st = scene.Stats();
+    Log::Info("scene    {}: {} surfaces, {} emitters, loaded in {:.3f} s", scene.source,
+              st.surfaces, st.emitters, load_seconds);
+    if (st.emitters == 0) Log::Warning("{}: the scene has no emitters; the image will be black", scene.source);
+    SolveRun run = RunSolveOnScene(std::move(scene), settings, interrupter);
+    run.times["load"] = load_seconds;
+    return run;
+}
+
+nlohmann::json SettingsJson(const SolveSettings& s) {
+    return {{"basis", s.basis},           {"oracle", s.oracle},
+            {"eps", s.eps},               {"min_area", s.min_area},
+            {"solver", s.solver},         {"tolerance", s.tolerance},
+            {"max_iterations", s.max_iterations}, {"visibility_rays", s.visibility_rays},
+            {"multigrid", s.multigrid_levels},    {"seed", s.seed},
+            {"max_links", s.max_links}};
+}
+
+nlohmann::json SurfacesJson(const SolveRun& run) {
+    nlohmann::json out = nlohmann::json::array();
+    const RadiositySystem& sys = *run.system;
+    for (std::uint32_t i = 0; i < run.scene.surfaces.size(); ++i) {
+        const Surface& s = run.scene.surfaces[i];
+        const Rgb b = sys.solution().Average(i);
+        const Rgb l = b * float(1.0 / std::numbers::pi);
+        out.push_back({{"index", i},
+                       {"name", s.name},
+                       {"side", s.back_side ? "back" : "front"},
+                       {"material", run.scene.materials[s.material].name},
+                       {"area", s.area},
+                       {"radiance", ToJson(l)},
+                       {"radiosity", ToJson(b)}});
+    }
+    return out;
+}
+
+nlohmann::json SolveReportJson(const SolveRun& run) {
+    const RadiositySystem& sys = *run.system;
+    nlohmann::json j;
+    j["wavelux_version"] = "0.1.0";
+    j["scene"] = SceneStatsJson(run.scene);
+    j["settings"] = SettingsJson(run.settings);
+    j["elements"] = sys.hierarchy().size();
+    std::size_t leaves = 0;
+    for (NodeId n = 0; n < sys.hierarchy().size(); ++n) leaves += sys.hierarchy().node(n).IsLeaf();
+    j["leaf_elements"] = leaves;
+    nlohmann::json links;
+    links["total"] = sys.links().size();
+    nlohmann::json kinds;
+    for (int k = 0; k < kLinkKindCount; ++k)
+        kinds[ToString(LinkKind(k))] = sys.links().CountKind(LinkKind(k));
+    links["by_kind"] = kinds;
+    links["bytes_per_link"] = sys.BytesPerLink();
+    j["links"] = links;
+    j["iterations"] = run.result.total_iterations;
+    j["residual"] = run.result.last.residual;
+    j["converged"] = run.result.converged;
+    j["budget_reached"] = run.result.budget_reached;
+    nlohmann::json passes = nlohmann::json::array();
+    for (const RefineStats& r : run.result.refinements) {
+        passes.push_back({{"links", r.links}, {"kept", r.kept}, {"new", r.new_links},
+                          {"split_receiver", r.split_receiver}, {"split_source", r.split_source},
+                          {"split_visibility", r.split_visibility},
+                          {"dropped_invisible", r.dropped_invisible}, {"rounds", r.rounds},
+                          {"seconds", r.seconds}});
+    }
+    j["refinement_passes"] = passes;
+    j["memory"] = {{"peak_rss_bytes", PeakRssBytes()},
+                   {"nodes_bytes", sys.hierarchy().MemoryBytes()},
+                   {"links_bytes", sys.links().MemoryBytes()}};
+    j["times"] = run.times;
+    j["counters"] = CountersJson();
+    j["surfaces"] = SurfacesJson(run);
+    return j;
+}
+
+}  // namespace wavelux::tools

@@ -1,0 +1,76 @@
+#pragma once
+// The solve pipeline shared by `solve` and `bench`: options, settings resolution (scene file
+// "solver" block, then command-line flags), load → BVH → link → solve, and the JSON report.
+
+#include <CLI/CLI.hpp>
+
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "scene/scene.h"
+#include "solver/solver.h"
+#include "solver/system.h"
+#include "util/interrupter.h"
+#include "visibility/visibility.h"
+
+namespace wavelux::tools {
+
+// Settings of one solve after defaults, the scene's "solver" block and flags were applied.
+struct SolveSettings {
+    std::string basis = "haar";
+    std::string oracle = "bf";
+    double eps = 2e-3;
+    double min_area = 1e-4;  // relative to the scene's total area
+    std::string solver = "jacobi";
+    double tolerance = 1e-4;
+    int max_iterations = 200;
+    int visibility_rays = 16;
+    int multigrid_levels = 3;
+    std::uint64_t seed = 1;
+    std::size_t max_links = 0;
+};
+
+struct SolveCliOptions {
+    std::string scene;
+    // Raw flag values; only flags given on the command line override the scene file.
+    SolveSettings flags;
+    CLI::Option *o_basis = nullptr, *o_oracle = nullptr, *o_eps = nullptr, *o_min_area = nullptr,
+                *o_solver = nullptr, *o_tolerance = nullptr, *o_max_iter = nullptr,
+                *o_rays = nullptr, *o_levels = nullptr, *o_seed = nullptr, *o_max_links = nullptr;
+    int threads = 0;
+    std::string out = "wavelux.exr";
+    std::string report, mesh;
+    double exposure = 0;
+    int spp = 4;
+    bool quiet = false, verbose = false, stats = false;
+};
+
+void AddSolveOptions(CLI::App& sub, SolveCliOptions& opt);
+
+// Applies the scene's "solver" block, then the flags that were given. Unknown keys in the
+// block are SceneErrors naming "/solver/<key>".
+SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt);
+
+struct SolveRun {
+    Scene scene;
+    SolveSettings settings;
+    std::unique_ptr<Visibility> visibility;
+    std::unique_ptr<RadiositySystem> system;
+    HierarchicalResult result;
+    std::map<std::string, double> times;  // seconds per phase
+};
+
+SolveRun RunSolvePipeline(const SolveCliOptions& opt, Interrupter* interrupter);
+// Runs an already loaded scene with explicit settings (bench uses this).
+SolveRun RunSolveOnScene(Scene scene, const SolveSettings& settings, Interrupter* interrupter);
+
+nlohmann::json SettingsJson(const SolveSettings& s);
+nlohmann::json SolveReportJson(const SolveRun& run);
+// Per input surface: name, material, area, area-averaged radiance and radiosity.
+nlohmann::json SurfacesJson(const SolveRun& run);
+
+int RunSolve(const SolveCliOptions& opt);
+
+}  // namespace wavelux::tools
