@@ -246,7 +246,8 @@ TEST_CASE("Lambert point-to-polygon form factor: on-axis disc", "[kernel]") {
 // A polygon crossing the receiver's tangent plane only counts above the horizon: a big square
 // standing perpendicular through the tangent plane equals its upper half (to round-off), and in
 // general position the clipped Lambert value matches brute-force quadrature of the point kernel
-// (which is 0 below the horizon; composite 256×256 Gauss-4 rule; its kink at the horizon limits it to ~1e-8).
+// (which is 0 below the horizon; composite 256×256 Gauss-4 rule; its kink at the horizon limits it
+// to ~1e-8).
 TEST_CASE("Lambert point-to-polygon form factor: horizon clipping", "[kernel]") {
     const Vec3 y{0, 0, 0}, ny{0, 0, 1};
     const Polygon full = Rect({1, -1, -1}, {0, 2, 0}, {0, 0, 2}, {-1, 0, 0});
@@ -514,9 +515,23 @@ TEST_CASE("Area form factor with an occluder", "[kernel]") {
     const FormFactorResult pt =
         PointToPolygonFormFactorVisible(y, {0, 0, 1}, sc.source, sc.vis, 1e-4);
     CHECK(pt.value == Approx(exact).margin(1e-4 * 0.221));
-    // Without occlusion the visible version reproduces Lambert.
+}
+
+// With nothing in the way the nested visibility quadrature must reproduce the unoccluded form
+// factor, including touching surfaces (Howell's perpendicular squares) and polygons that cross
+// each other's planes (clipping on both sides). 1e-3 relative at rel_tol 1e-3 (measured
+// 1e-6 .. 1e-4).
+TEST_CASE("Area form factor with clear visibility equals the unoccluded one", "[kernel]") {
     const VisibilityFn clear = [](const Vec3&, const Vec3&) { return true; };
-    CHECK(AreaFormFactor(sc.receiver, sc.source, &clear, 1e-3) == Approx(unoccluded).epsilon(1e-6));
+    const OccluderScene sc;
+    CHECK(RelErr(AreaFormFactor(sc.receiver, sc.source, &clear, 1e-3), HowellParallel(1, 1, 1)) <
+          1e-3);
+    const Polygon r = Rect({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1});
+    const Polygon h = Rect({0, 0, 0}, {1, 0, 0}, {0, 0, 1}, {0, 1, 0});
+    CHECK(RelErr(AreaFormFactor(r, h, &clear, 1e-3), HowellPerpendicular(1, 1, 1)) < 1e-3);
+    const Polygon a = Rect({0, 0, 0}, {2, 0, 0}, {0, 1, 0}, {0, 0, 1});
+    const Polygon s = Rect({-0.4, 0.3, -0.5}, {0.5, 0.1, 1.4}, {0.2, 1.2, 0.1}, {1, 0.1, -0.3});
+    CHECK(RelErr(AreaFormFactor(s, a, &clear, 1e-3), AreaFormFactor(s, a)) < 1e-3);
 }
 
 }  // namespace

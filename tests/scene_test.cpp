@@ -1,3 +1,214 @@
+// Scene model and loaders: the built-in Cornell box, OBJ+MTL and JSON scenes, and every class
+// of bad input (located error, nothing loaded).
+
 #include <catch2/catch.hpp>
+
+#include <cmath>
+
 #include "scene/loader.h"
-TEST_CASE("placeholder builtin loads", "[scene]") { REQUIRE(wavelux::BuiltinCornellBox().surfaces.size() > 0); }
+#include "test_util.h"
+
+using namespace wavelux;
+using test::TempDir;
+
+namespace {
+// Runs `f`, expects a SceneError, returns its message.
+template <typename F>
+std::string SceneErrorOf(F&& f) {
+    try {
+        f();
+    } catch (const SceneError& e) {
+        return e.what();
+    }
+    FAIL("expected a SceneError");
+    return {};
+}
+
+const char* kMtl =
+    "newmtl white\nKd 0.7 0.7 0.7\n"
+    "newmtl lamp\nKd 0 0 0\nKe 10 10 10\n"
+    "newmtl shiny\nKd 0.4 0.4 0.4\nKs 0.3 0.3 0.3\nNs 40\n";
+}  // namespace
+
+TEST_CASE("built-in Cornell box has the classic layout", "[scene]") {
+    const Scene s = BuiltinCornellBox();
+    const SceneStats st = s.Stats();
+    // 5 walls + light + 2 blocks of 5 faces; all quads (measured walls projected to planes).
+    CHECK(st.surfaces == 16);
+    CHECK(st.quads == 16);
+    CHECK(st.emitters == 1);
+    CHECK(st.bounds.hi.x == Approx(556).margin(1));
+    CHECK(st.bounds.hi.y == Approx(548.8).margin(0.5));
+    CHECK(st.bounds.hi.z == Approx(559.2).margin(0.5));
+    // Walls face the room's centre; block faces face away from their block.
+    for (const Surface& surf : s.surfaces) {
+        INFO(surf.name);
+        if (surf.name.find("block") != std::string::npos) continue;
+        CHECK(Dot(surf.normal, Vec3{278, 274, 280} - surf.shape.Centroid()) > 0);
+    }
+    CHECK(s.has_camera);
+    CHECK(s.camera.eye.z < 0);
+}
+
+TEST_CASE("OBJ + MTL: materials, names, polygons", "[scene]") {
+    TempDir dir;
+    dir.Write("room.mtl", kMtl);
+    const std::string obj = dir.Write(
+        "room.obj",
+        "mtllib room.mtl\n"
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"   // 1-4 unit square
+        "v 0 0 1\nv 2 0 1\nv 2 1 1\nv 1 1.5 1\nv 0 1 1\n"  // 5-9 pentagon
+        "v 0 0 2\nv 1 0 2\nv 1 1 2.5\nv 0 1 2\n"  // 10-13 non-planar quad
+        "v 5 5 5\nv 6 6 6\nv 7 7 7\n"  // 14-16 collinear: zero area
+        "o panel\nusemtl white\nf 1 2 3 4\n"
+        "o lamp\nusemtl lamp\nf 5 6 7 8 9\n"
+        "g bent\nusemtl shiny\nf 10 11 12 13\n"
+        "g sliver\nf 14 15 16\n");
+    const Scene s = LoadScene(obj);
+    const SceneStats st = s.Stats();
+    // quad + pentagon (3 triangles) + non-planar quad (2 triangles); the sliver is dropped.
+    CHECK(st.quads == 1);
+    CHECK(st.triangles == 5);
+    CHECK(st.emitters == 3);
+    CHECK(st.total_area == Approx(1.0 + 2.5 + std::sqrt(1.25) /* bent: two triangles */)
+                               .epsilon(0.02));
+    REQUIRE(s.warnings.size() == 1);
+    CHECK(s.warnings[0].find("sliver") != std::string::npos);
+    CHECK(s.warnings[0].find("room.obj:28") != std::string::npos);
+    const Material& lamp = s.materials[std::size_t(s.FindMaterial("lamp"))];
+    CHECK(lamp.emission == Rgb(10.0f));
+    const Material& shiny = s.materials[std::size_t(s.FindMaterial("shiny"))];
+    REQUIRE(shiny.phong.has_value());
+    CHECK(shiny.phong->exponent == 40.0f);
+    CHECK(s.surfaces[0].name == "panel");
+    CHECK(s.surfaces[0].normal.z == Approx(1.0));
+}
+
+TEST_CASE("OBJ bad input gives located errors", "[scene][errors]") {
+    TempDir dir;
+    dir.Write("ok.mtl", kMtl);
+    SECTION("NaN vertex") {
+        const auto p = dir.Write("a.obj", "v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n");
+        CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }),
+                   Catch::Contains("a.obj:2") && Catch::Contains("non-finite"));
+    }
+    SECTION("index out of range") {
+        const auto p = dir.Write("b.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
+        CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }),
+                   Catch::Contains("b.obj:4") && Catch::Contains("out of range"));
+    }
+    SECTION("missing MTL") {
+        const auto p = dir.Write("c.obj", "mtllib nothere.mtl\nv 0 0 0\n");
+        CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }),
+                   Catch::Contains("c.obj:1") && Catch::Contains("missing MTL"));
+    }
+    SECTION("undefined material") {
+        const auto p = dir.Write("d.obj", "mtllib ok.mtl\nusemtl nosuch\n");
+        CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }), Catch::Contains("d.obj:2"));
+    }
+    SECTION("reflectance out of range") {
+        dir.Write("bad.mtl", "newmtl w\nKd 0.5 0.5 0.5\nnewmtl hot\nKd 1.2 0.5 0.5\n");
+        const auto p = dir.Write("e.obj", "mtllib bad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl hot\nf 1 2 3\n");
+        CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }),
+                   Catch::Contains("bad.mtl:3") && Catch::Contains("[0, 1)"));
+    }
+    SECTION("negative emission") {
+        dir.Write("neg.mtl", "newmtl l\nKe -1 0 0\n");
+        const auto p = dir.Write("f.obj", "mtllib neg.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl l\nf 1 2 3\n");
+        CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }),
+                   Catch::Contains("neg.mtl:1") && Catch::Contains("emission"));
+    }
+    SECTION("unreadable file") {
+        CHECK_THAT(SceneErrorOf([&] { LoadScene(dir.File("nothing.obj")); }),
+                   Catch::Contains("does not exist"));
+    }
+    SECTION("malformed number") {
+        const auto p = dir.Write("g.obj", "v 0 0 zero\n");
+        CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }), Catch::Contains("g.obj:1"));
+    }
+}
+
+TEST_CASE("JSON scene: inline surfaces, includes, overrides, assign, camera", "[scene]") {
+    TempDir dir;
+    dir.Write("room.mtl", kMtl);
+    dir.Write("room.obj",
+              "mtllib room.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\no tall_box\nusemtl white\nf 1 2 3 4\n");
+    const auto p = dir.Write("scene.json", R"({
+      "include": ["room.obj"],
+      "materials": {
+        "white": {"diffuse": [0.5, 0.5, 0.5]},
+        "paper": {"diffuse": 0.8, "two_sided": true},
+        "metal": {"ggx": {"reflectance": [0.7, 0.7, 0.7], "roughness": 0.2}}
+      },
+      "assign": {"tall_*": "metal"},
+      "surfaces": [
+        {"name": "sheet", "quad": [[0,0,1],[1,0,1],[1,1,1],[0,1,1]], "material": "paper"},
+        {"name": "shard", "triangle": [[0,0,2],[1,0,2],[0,1,2]], "material": "white"}
+      ],
+      "camera": {"eye": [0.5, 0.5, 5], "target": [0.5, 0.5, 0], "up": [0, 1, 0],
+                 "fov_deg": 40, "width": 64, "height": 48},
+      "solver": {"eps": 0.01}
+    })");
+    const Scene s = LoadScene(p);
+    const SceneStats st = s.Stats();
+    CHECK(st.surfaces == 4);  // box face, sheet (front + back copy), shard
+    CHECK(st.two_sided == 1);
+    CHECK(s.materials[std::size_t(s.FindMaterial("white"))].diffuse == Rgb(0.5f));  // overridden
+    CHECK(s.materials[s.surfaces[0].material].name == "metal");                        // assigned
+    CHECK(s.camera.width == 64);
+    CHECK(s.camera.height == 48);
+    CHECK(s.solver_settings_json.find("eps") != std::string::npos);
+    // The back copy of the two-sided sheet faces the other way.
+    const Surface& front = s.surfaces[1];
+    REQUIRE(front.twin >= 0);
+    CHECK(Dot(front.normal, s.surfaces[std::size_t(front.twin)].normal) == Approx(-1.0));
+}
+
+TEST_CASE("JSON bad input names the JSON path", "[scene][errors]") {
+    TempDir dir;
+    SECTION("unknown key") {
+        const auto p = dir.Write("a.json", R"({"materials": {"w": {"difuse": 0.5}}})");
+        CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }),
+                   Catch::Contains("a.json") && Catch::Contains("/materials/w/difuse"));
+    }
+    SECTION("unknown top-level key") {
+        const auto p = dir.Write("b.json", R"({"surface": []})");
+        CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }), Catch::Contains("/surface"));
+    }
+    SECTION("syntax error has a line") {
+        const auto p = dir.Write("c.json", "{\n\"materials\": {\n\"w\": {\"diffuse\": 0.5,}\n}\n}\n");
+        CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }), Catch::Contains("c.json:3"));
+    }
+    SECTION("unknown material") {
+        const auto p = dir.Write("d.json", R"({"surfaces": [{"triangle": [[0,0,0],[1,0,0],[0,1,0]], "material": "nope"}]})");
+        CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }), Catch::Contains("/surfaces/0/material"));
+    }
+    SECTION("non-finite vertex") {
+        const auto p = dir.Write("e.json", R"({"materials": {"w": {"diffuse": 0.5}},
+            "surfaces": [{"triangle": [[0,0,0],[1,0,0],[0,"x",0]], "material": "w"}]})");
+        CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }), Catch::Contains("/surfaces/0/triangle/2/1"));
+    }
+    SECTION("reflectance of one") {
+        const auto p = dir.Write("f.json", R"({"materials": {"w": {"diffuse": 1.0}}})");
+        CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }), Catch::Contains("/materials/w"));
+    }
+    SECTION("unknown builtin") {
+        CHECK_THAT(SceneErrorOf([&] { LoadScene("builtin:nothing"); }), Catch::Contains("builtin:cornell"));
+    }
+}
+
+TEST_CASE("garbage geometry never crashes", "[scene][errors]") {
+    // Huge, tiny, degenerate and non-finite polygons: a clean error or a clean result.
+    Scene s;
+    s.AddMaterial(test::MakeMaterial("w", 0.5f));
+    CHECK_THROWS_AS(s.AddPolygon({{0, 0, 0}, {1, 0, 0}, {0, INFINITY, 0}}, 0, "inf", {}), SceneError);
+    CHECK_THROWS_AS(s.AddPolygon({{0, 0, 0}, {1, 0, 0}}, 0, "two", {}), SceneError);
+    s.AddPolygon({{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, 0, "point", {});
+    s.AddPolygon({{0, 0, 0}, {1e30, 0, 0}, {0, 1e30, 0}}, 0, "huge", {});
+    s.AddPolygon({{0, 0, 0}, {1e-20, 0, 0}, {0, 1e-20, 0}}, 0, "tiny", {});
+    // A bow-tie quad is not convex: it is triangulated instead of kept as a quad.
+    s.AddPolygon({{0, 0, 0}, {1, 1, 0}, {1, 0, 0}, {0, 1, 0}}, 0, "bowtie", {});
+    s.Finalize();
+    for (const Surface& surf : s.surfaces) CHECK(std::isfinite(surf.area));
+    CHECK(s.warnings.size() >= 1);
+}

@@ -4,6 +4,8 @@
 
 #include <numbers>
 
+#include "basis/basis.h"
+#include "oracle/oracle.h"
 #include "scene_json.h"
 #include "util/error.h"
 #include "util/log.h"
@@ -15,8 +17,14 @@ void AddSolveOptions(CLI::App& sub, SolveCliOptions& opt) {
     SolveSettings& f = opt.flags;
     sub.add_option("scene", opt.scene, "OBJ or JSON scene, or builtin:NAME (default: builtin:cornell)");
     opt.o_basis = sub.add_option("--basis", f.basis, "Basis: haar")->capture_default_str();
-    opt.o_oracle = sub.add_option("--oracle", f.oracle, "Refinement oracle: bf (brightness-weighted) or ff (form factor)")
+    opt.o_oracle = sub.add_option("--oracle", f.oracle,
+                                  "Refinement oracle: bf (brightness × form factor), variation (kernel "
+                                  "variation × brightness) or ff (form factor only)")
                        ->capture_default_str();
+    opt.o_norm = sub.add_option("--norm", f.norm,
+                                "Error norm of the oracle: power (error × receiver area / emitted power) "
+                                "or radiance (error / brightest emitter)")
+                     ->capture_default_str();
     opt.o_eps = sub.add_option("--eps", f.eps, "Oracle threshold ε (relative to the brightest emitter)")
                     ->capture_default_str();
     opt.o_min_area = sub.add_option("--min-area", f.min_area,
@@ -58,6 +66,7 @@ SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
         };
         if (k == "basis") s.basis = str();
         else if (k == "oracle") s.oracle = str();
+        else if (k == "norm") s.norm = str();
         else if (k == "eps") s.eps = num();
         else if (k == "min_area") s.min_area = num();
         else if (k == "solver") s.solver = str();
@@ -68,13 +77,14 @@ SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
         else if (k == "seed") s.seed = std::uint64_t(num());
         else if (k == "max_links") s.max_links = std::size_t(num());
         else
-            fail(k, "unknown solver setting (expected basis, oracle, eps, min_area, solver, "
+            fail(k, "unknown solver setting (expected basis, oracle, norm, eps, min_area, solver, "
                     "tolerance, max_iterations, visibility_rays, multigrid, seed, max_links)");
     }
     const SolveSettings& f = opt.flags;
     auto given = [](const CLI::Option* o) { return o && o->count() > 0; };
     if (given(opt.o_basis)) s.basis = f.basis;
     if (given(opt.o_oracle)) s.oracle = f.oracle;
+    if (given(opt.o_norm)) s.norm = f.norm;
     if (given(opt.o_eps)) s.eps = f.eps;
     if (given(opt.o_min_area)) s.min_area = f.min_area;
     if (given(opt.o_solver)) s.solver = f.solver;
@@ -92,7 +102,10 @@ SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
         throw SettingsError("--visibility-rays must be in 1..256");
     if (s.multigrid_levels < 1 || s.multigrid_levels > 8)
         throw SettingsError("--multigrid must be in 1..8");
-    ParseSolverKind(s.solver);  // validates the name
+    ParseSolverKind(s.solver);  // validates the names
+    ParseErrorNorm(s.norm);
+    MakeOracle(s.oracle);
+    MakeBasis(s.basis);
     return s;
 }
 
@@ -107,6 +120,7 @@ SolveRun RunSolveOnScene(Scene scene, const SolveSettings& settings, Interrupter
 
     HierarchicalSettings hs;
     hs.oracle = settings.oracle;
+    hs.norm = ParseErrorNorm(settings.norm);
     const double total_area = run.scene.TotalArea();
     hs.refine.eps = settings.eps;
     hs.refine.min_area = settings.min_area * total_area;
@@ -141,7 +155,7 @@ SolveRun RunSolvePipeline(const SolveCliOptions& opt, Interrupter* interrupter) 
 }
 
 nlohmann::json SettingsJson(const SolveSettings& s) {
-    return {{"basis", s.basis},           {"oracle", s.oracle},
+    return {{"basis", s.basis},           {"oracle", s.oracle}, {"norm", s.norm},
             {"eps", s.eps},               {"min_area", s.min_area},
             {"solver", s.solver},         {"tolerance", s.tolerance},
             {"max_iterations", s.max_iterations}, {"visibility_rays", s.visibility_rays},

@@ -12,7 +12,10 @@
 #include <string>
 #include <string_view>
 
+#include <vector>
+
 #include "geometry/polygon.h"
+#include "kernel/quadrature.h"
 
 namespace wavelux {
 
@@ -37,12 +40,18 @@ public:
     // Value of the expansion at element parameter (u, v).
     virtual double Evaluate(std::span<const float> coeffs, double u, double v) const = 0;
 
+    // Order of the receiver's coupling quadrature (PolygonRule). The refiner estimates the
+    // visible fraction of the source over the cell of each node with shadow rays and passes
+    // those fractions to Coupling(), so shadows that vary across the receiver are integrated,
+    // not averaged away.
+    virtual int CouplingOrder(const Polygon& receiver, const Polygon& source) const = 0;
     // Coupling block K (size()×size(), row-major receiver × source) such that the receiver's
-    // gathered coefficients are E_r += K · B_s, for the unoccluded kernel between two planar
-    // elements, scaled by the visibility fraction.
+    // gathered coefficients are E_r += K · B_s, given the visible fraction of the source from
+    // each coupling point (same order as CouplingPoints()).
     virtual void Coupling(const Polygon& receiver, const Vec3& receiver_normal,
-                          const Polygon& source, const Vec3& source_normal, double visibility,
-                          std::span<float> block) const = 0;
+                          const Polygon& source, const Vec3& source_normal,
+                          std::span<const QuadraturePoint> points,
+                          std::span<const float> point_visibility, std::span<float> block) const = 0;
 };
 
 // Creates a basis by name ("haar"); throws SettingsError for unknown names.

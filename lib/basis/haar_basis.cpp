@@ -20,18 +20,22 @@ void HaarBasis::Pull(int, const std::span<const float> children[4], const float 
 
 double HaarBasis::Evaluate(std::span<const float> coeffs, double, double) const { return coeffs[0]; }
 
-void HaarBasis::Coupling(const Polygon& receiver, const Vec3& receiver_normal,
-                         const Polygon& source, const Vec3&, double visibility,
-                         std::span<float> block) const {
-    // Lambert's formula integrates the source exactly for each receiver point; a 2×2 Gauss
-    // rule over the receiver averages it (the integrand is smooth unless the two touch, where
-    // the refiner has already made the elements small).
+int HaarBasis::CouplingOrder(const Polygon& receiver, const Polygon& source) const {
+    const double d = Length(receiver.Centroid() - source.Centroid());
+    return d < 2.0 * (receiver.Radius() + source.Radius()) ? 5 : 3;
+}
+
+void HaarBasis::Coupling(const Polygon&, const Vec3& receiver_normal, const Polygon& source,
+                         const Vec3&, std::span<const QuadraturePoint> points,
+                         std::span<const float> point_visibility, std::span<float> block) const {
     double sum = 0, wsum = 0;
-    for (const QuadraturePoint& q : PolygonRule(receiver, 2)) {
-        sum += q.w * PointToPolygonFormFactorOneSided(q.p, receiver_normal, source);
-        wsum += q.w;
+    for (std::size_t q = 0; q < points.size(); ++q) {
+        if (point_visibility[q] > 0)
+            sum += points[q].w * point_visibility[q] *
+                   PointToPolygonFormFactorOneSided(points[q].p, receiver_normal, source);
+        wsum += points[q].w;
     }
-    block[0] = float(wsum > 0 ? visibility * sum / wsum : 0.0);
+    block[0] = float(wsum > 0 ? sum / wsum : 0.0);
 }
 
 std::unique_ptr<Basis> MakeBasis(std::string_view name) {

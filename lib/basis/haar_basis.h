@@ -14,11 +14,17 @@ public:
     void Pull(int vertex_count, const std::span<const float> children[4],
               const float child_area[4], float parent_area, std::span<float> parent) const override;
     double Evaluate(std::span<const float> coeffs, double u, double v) const override;
-    // K = area-averaged point-to-polygon form factor F_rs (Lambert's formula at the
-    // receiver's Gauss points) times the visibility fraction.
+    // Gauss–Legendre points over the receiver: Lambert's formula integrates the source exactly
+    // for each receiver point and the rule averages it. 3×3 points (1e-4 relative on Howell's
+    // parallel and touching perpendicular squares; order 2 gives 0.2–0.7%), 5×5 when the two
+    // elements are close compared with their size, where the point form factor varies fastest.
+    int CouplingOrder(const Polygon& receiver, const Polygon& source) const override;
+    // K = Σ_q w_q V_q F(y_q → s) / Σ_q w_q: Lambert's point-to-polygon form factor (exact for
+    // the unoccluded source) at the receiver's Gauss points, each times the visible fraction
+    // of the source seen from that point.
     void Coupling(const Polygon& receiver, const Vec3& receiver_normal, const Polygon& source,
-                  const Vec3& source_normal, double visibility,
-                  std::span<float> block) const override;
+                  const Vec3& source_normal, std::span<const QuadraturePoint> points,
+                  std::span<const float> point_visibility, std::span<float> block) const override;
 };
 
 }  // namespace wavelux

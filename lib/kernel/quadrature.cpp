@@ -126,4 +126,20 @@ void AppendPolygonRule(const Polygon& poly, int order, std::vector<QuadraturePoi
     }
 }
 
+Vec3 SampleRuleCell(const Polygon& poly, int order, int index, double s, double t) {
+    const GaussRule& g = GaussLegendre(order);
+    const int i = index % g.n, j = index / g.n;
+    auto edge = [&](int k) {
+        double c = 0;
+        for (int m = 0; m < k; ++m) c += g.w[m];
+        return c;
+    };
+    const double a = edge(i) + s * g.w[i];
+    const double b = edge(j) + t * g.w[j];
+    if (poly.IsQuad()) return poly.At(a, b);
+    if (g.n == 1) return poly.Sample(s, t);
+    // The triangle rule's collapsed map (u, v) = (a (1 − b), a b).
+    return poly.At(a * (1 - b), a * b);
+}
+
 }  // namespace wavelux

@@ -51,4 +51,10 @@ std::vector<QuadraturePoint> PolygonRule(const Polygon& poly, int order);
 // Same as PolygonRule but appends to `out` (no allocation once `out` has grown).
 void AppendPolygonRule(const Polygon& poly, int order, std::vector<QuadraturePoint>& out);
 
+// A point in the cell of node `index` of PolygonRule(poly, order): the tensor rule's nodes
+// partition the parameter square into cells whose sides are the cumulative Gauss weights;
+// (s, t) in [0,1)² places the point uniformly (in parameter) inside that cell. Used to
+// estimate visibility per quadrature node without the node's weight magnifying one ray.
+Vec3 SampleRuleCell(const Polygon& poly, int order, int index, double s, double t);
+
 }  // namespace wavelux

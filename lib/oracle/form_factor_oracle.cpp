@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "kernel/kernel.h"
 #include "solver/system.h"
 #include "util/error.h"
 
@@ -62,14 +63,71 @@ OracleEstimate BrightnessOracle::Estimate(const RadiositySystem& system, NodeId 
     const Rgb bs = system.solution().Average(source);
     double worst = 0;
     for (int c = 0; c < 3; ++c) worst = std::max(worst, double(rho[c]) * double(bs[c]));
-    const double norm = std::max(1e-30, double(system.MaxEmittedRadiosity()));
-    return {f.Max() * worst / norm, f.f_sr > f.f_rs ? SplitEnd::Receiver : SplitEnd::Source};
+    return {NormalizeError(system, receiver, f.Max() * worst, norm_),
+            f.f_sr > f.f_rs ? SplitEnd::Receiver : SplitEnd::Source};
 }
 
-std::unique_ptr<Oracle> MakeOracle(std::string_view name) {
-    if (name == "bf") return std::make_unique<BrightnessOracle>();
+namespace {
+// Lambert's form factor from the corners and centre of `from` to polygon `to`: min, max, mean.
+struct Spread {
+    double lo = 1e300, hi = 0, mean = 0;
+};
+Spread PointFormFactors(const ElementShape& from, const Polygon& to) {
+    Spread s;
+    const Vec3 n(from.normal);
+    Vec3 c{};
+    for (int i = 0; i < from.count; ++i) c += Vec3(from.v[i]);
+    c = c / double(from.count);
+    double sum = 0;
+    for (int i = 0; i <= from.count; ++i) {
+        const Vec3 p = i < from.count ? Vec3(from.v[i]) : c;
+        const double f = PointToPolygonFormFactor(p, n, to);
+        s.lo = std::min(s.lo, f);
+        s.hi = std::max(s.hi, f);
+        sum += f;
+    }
+    s.mean = sum / double(from.count + 1);
+    return s;
+}
+}  // namespace
+
+OracleEstimate KernelVariationOracle::Estimate(const RadiositySystem& system, NodeId receiver,
+                                               NodeId source) const {
+    const Hierarchy& h = system.hierarchy();
+    const Rgb& rho = system.Reflectance(h.Surface(receiver));
+    const Rgb bs = system.solution().Average(source);
+    double worst = 0;
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, double(rho[c]) * double(bs[c]));
+    if (worst <= 0) return {0, SplitEnd::Receiver};
+    const Spread at_r = PointFormFactors(h.shape(receiver), h.shape(source).ToPolygon());
+    const Spread at_s = PointFormFactors(h.shape(source), h.shape(receiver).ToPolygon());
+    const double err_r = at_r.hi - at_r.lo;
+    const double err_s = at_s.mean > 0 ? at_r.mean * (at_s.hi - at_s.lo) / at_s.mean : 0;
+    return {NormalizeError(system, receiver, std::max(err_r, err_s) * worst, norm_),
+            err_r >= err_s ? SplitEnd::Receiver : SplitEnd::Source};
+}
+
+ErrorNorm ParseErrorNorm(std::string_view name) {
+    if (name == "radiance") return ErrorNorm::Radiance;
+    if (name == "power") return ErrorNorm::Power;
+    throw SettingsError("unknown error norm '" + std::string(name) + "' (available: power, radiance)");
+}
+
+const char* ToString(ErrorNorm norm) { return norm == ErrorNorm::Power ? "power" : "radiance"; }
+
+double NormalizeError(const RadiositySystem& system, NodeId receiver, double radiosity_error,
+                      ErrorNorm norm) {
+    if (norm == ErrorNorm::Radiance)
+        return radiosity_error / std::max(1e-30, double(system.MaxEmittedRadiosity()));
+    return radiosity_error * double(system.hierarchy().node(receiver).area) /
+           std::max(1e-300, system.EmittedPower());
+}
+
+std::unique_ptr<Oracle> MakeOracle(std::string_view name, ErrorNorm norm) {
+    if (name == "variation") return std::make_unique<KernelVariationOracle>(norm);
+    if (name == "bf") return std::make_unique<BrightnessOracle>(norm);
     if (name == "ff") return std::make_unique<FormFactorOracle>();
-    throw SettingsError("unknown oracle '" + std::string(name) + "' (available: bf, ff)");
+    throw SettingsError("unknown oracle '" + std::string(name) + "' (available: variation, bf, ff)");
 }
 
 }  // namespace wavelux

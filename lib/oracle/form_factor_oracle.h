@@ -28,15 +28,42 @@ public:
                             NodeId source) const override;
 };
 
-// Brightness-weighted (BF) oracle: error = ρ_r · max(f_rs, f_sr) · B_s / B_e,max (radiance
-// norm, per colour channel maximum). Dark sources and black receivers accept coarse links.
+// Brightness-weighted (BF) oracle: radiosity error ρ_r · max(f_rs, f_sr) · B_s (largest colour
+// channel), normalized as ErrorNorm says. Dark sources and black receivers accept coarse links.
 class BrightnessOracle final : public Oracle {
 public:
+    explicit BrightnessOracle(ErrorNorm norm) : norm_(norm) {}
     std::string_view name() const override { return "bf"; }
     OracleEstimate Estimate(const RadiositySystem& system, NodeId receiver,
                             NodeId source) const override;
+
+private:
+    ErrorNorm norm_;
 };
 
 inline constexpr double kMinCosine = 0.05;
+
+}  // namespace wavelux
+
+namespace wavelux {
+
+// Kernel-variation oracle: the error of representing the coupling of a link by one constant
+// (the Haar analogue of the kernel-interpolation oracle of wavelet radiosity). It evaluates
+// Lambert's point-to-polygon form factor at the corners and centre of each end:
+//   receiver error  ρ_r B_s · (max_y F(y→s) − min_y F(y→s))
+//   source error    ρ_r B_s · F_rs · (max_x F(x→r) − min_x F(x→r)) / mean_x F(x→r)
+// normalized as ErrorNorm says; the end with the larger error is subdivided.
+// Unlike the disc estimate it accepts large, distant, smoothly varying interactions and
+// refines where the kernel actually changes (near contact, at grazing angles).
+class KernelVariationOracle final : public Oracle {
+public:
+    explicit KernelVariationOracle(ErrorNorm norm) : norm_(norm) {}
+    std::string_view name() const override { return "variation"; }
+    OracleEstimate Estimate(const RadiositySystem& system, NodeId receiver,
+                            NodeId source) const override;
+
+private:
+    ErrorNorm norm_;
+};
 
 }  // namespace wavelux

@@ -20,6 +20,17 @@ struct OracleEstimate {
     SplitEnd preferred = SplitEnd::Receiver;
 };
 
+// How a radiosity error on a link is made dimensionless before it is compared with ε:
+//   Radiance: error / largest emitted radiosity (every element counts the same);
+//   Power:    error · A_receiver / total emitted power (large receivers count more, so big
+//             interreflection links refine even when the scene has one small bright light).
+enum class ErrorNorm : std::uint8_t { Radiance, Power };
+ErrorNorm ParseErrorNorm(std::string_view name);  // "radiance" | "power"
+const char* ToString(ErrorNorm norm);
+// Applies `norm` to a radiosity error on a link into `receiver`.
+double NormalizeError(const RadiositySystem& system, NodeId receiver, double radiosity_error,
+                      ErrorNorm norm);
+
 class Oracle {
 public:
     virtual ~Oracle() = default;
@@ -29,7 +40,7 @@ public:
                                     NodeId source) const = 0;
 };
 
-// Creates an oracle by name ("bf", "ff"); throws SettingsError for unknown names.
-std::unique_ptr<Oracle> MakeOracle(std::string_view name);
+// Creates an oracle by name ("variation", "bf", "ff"); throws SettingsError for unknown names.
+std::unique_ptr<Oracle> MakeOracle(std::string_view name, ErrorNorm norm = ErrorNorm::Power);
 
 }  // namespace wavelux

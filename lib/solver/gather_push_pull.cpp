@@ -18,7 +18,8 @@ StatCounter g_gathers("Solve/link transfers");
 constexpr int kMaxStride = 3 * 81;
 
 // Push-pull below `node` with `down` = irradiance coefficients inherited from ancestors.
-double PushPullNode(RadiositySystem& system, NodeId node, const float* down, bool gather_inline) {
+PushPullResult PushPullNode(RadiositySystem& system, NodeId node, const float* down,
+                            bool gather_inline) {
     Hierarchy& h = system.hierarchy();
     Solution& sol = system.solution();
     const Basis& basis = system.basis();
@@ -38,26 +39,27 @@ double PushPullNode(RadiositySystem& system, NodeId node, const float* down, boo
         const std::uint32_t surface = h.Surface(node);
         const Rgb& rho = system.Reflectance(surface);
         const Rgb& be = system.EmittedRadiosity(surface);
-        double change = 0;
+        PushPullResult r;
         for (int c = 0; c < 3; ++c) {
             for (int k = 0; k < m; ++k) {
                 const float value = (k == 0 ? be[c] : 0.0f) + rho[c] * total[c * m + k];
-                change = std::max(change, double(std::abs(value - b[c * m + k])));
+                r.change = std::max(r.change, double(std::abs(value - b[c * m + k])));
                 b[c * m + k] = value;
             }
+            r.reflected = std::max(r.reflected, double(rho[c] * total[c * m]));
         }
-        return change;
+        return r;
     }
     const auto kids = h.Children(node);
     WAVELUX_CHECK(kids.size() == 4 && n.kind == NodeKind::Element);
     const int count = h.shape(node).count;
-    double change = 0;
+    PushPullResult result;
     float child_down[kMaxStride];
     for (int c = 0; c < 4; ++c) {
         for (int ch = 0; ch < 3; ++ch)
             basis.Push(count, c, {total + ch * m, std::size_t(m)},
                        {child_down + ch * m, std::size_t(m)});
-        change = std::max(change, PushPullNode(system, kids[c], child_down, gather_inline));
+        result.Merge(PushPullNode(system, kids[c], child_down, gather_inline));
     }
     float areas[4];
     for (int c = 0; c < 4; ++c) areas[c] = h.node(kids[c]).area;
@@ -66,7 +68,7 @@ double PushPullNode(RadiositySystem& system, NodeId node, const float* down, boo
             sol.Bc(kids[0], ch), sol.Bc(kids[1], ch), sol.Bc(kids[2], ch), sol.Bc(kids[3], ch)};
         basis.Pull(count, child_b, areas, n.area, sol.Bc(node, ch));
     }
-    return change;
+    return result;
 }
 }  // namespace
 
@@ -100,7 +102,7 @@ void GatherAll(RadiositySystem& system) {
     g_gathers += std::int64_t(system.links().size());
 }
 
-double PushPullTree(RadiositySystem& system, NodeId root, bool gather_inline) {
+PushPullResult PushPullTree(RadiositySystem& system, NodeId root, bool gather_inline) {
     return PushPullNode(system, root, nullptr, gather_inline);
 }
 
@@ -112,16 +114,19 @@ std::vector<NodeId> Roots(const RadiositySystem& system) {
     return roots;
 }
 
-double PushPullAll(RadiositySystem& system) {
+PushPullResult PushPullAll(RadiositySystem& system) {
     const std::vector<NodeId> roots = Roots(system);
     return tbb::parallel_reduce(
-        tbb::blocked_range<std::size_t>(0, roots.size(), 8), 0.0,
-        [&](const auto& r, double best) {
+        tbb::blocked_range<std::size_t>(0, roots.size(), 8), PushPullResult{},
+        [&](const auto& r, PushPullResult best) {
             for (std::size_t i = r.begin(); i != r.end(); ++i)
-                best = std::max(best, PushPullTree(system, roots[i], false));
+                best.Merge(PushPullTree(system, roots[i], false));
             return best;
         },
-        [](double a, double b) { return std::max(a, b); });
+        [](PushPullResult a, const PushPullResult& b) {
+            a.Merge(b);
+            return a;
+        });
 }
 
 }  // namespace wavelux

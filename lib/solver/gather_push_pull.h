@@ -24,13 +24,23 @@ void GatherLink(const RadiositySystem& system, const Link& link, std::span<float
 // E = Σ over links into each node of K·B (E is overwritten). Jacobi's gather.
 void GatherAll(RadiositySystem& system);
 
-// Push-pull over the tree rooted at `root`; returns the largest change of any leaf radiosity
-// channel. When `gather_inline` is set, each node's E is first recomputed from its links using
-// the current B (Gauss–Seidel order).
-double PushPullTree(RadiositySystem& system, NodeId root, bool gather_inline);
+// What a push-pull pass saw at the leaves: the largest change of any radiosity channel, and
+// the largest reflected radiosity (B − B_e), the scale convergence is measured against.
+struct PushPullResult {
+    double change = 0;
+    double reflected = 0;
+    void Merge(const PushPullResult& o) {
+        change = change > o.change ? change : o.change;
+        reflected = reflected > o.reflected ? reflected : o.reflected;
+    }
+};
 
-// PushPull over all roots in parallel; returns the largest leaf change.
-double PushPullAll(RadiositySystem& system);
+// Push-pull over the tree rooted at `root`. When `gather_inline` is set, each node's E is first
+// recomputed from its links using the current B (Gauss–Seidel order).
+PushPullResult PushPullTree(RadiositySystem& system, NodeId root, bool gather_inline);
+
+// PushPull over all roots in parallel.
+PushPullResult PushPullAll(RadiositySystem& system);
 
 // Root nodes of the hierarchy (nodes without a parent), ascending.
 std::vector<NodeId> Roots(const RadiositySystem& system);

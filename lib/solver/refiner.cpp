@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 
 #include "scene/scene.h"
 #include "solver/system.h"
@@ -11,6 +12,7 @@
 #include "util/rng.h"
 #include "util/stats.h"
 #include "util/timer.h"
+#include "kernel/quadrature.h"
 #include "visibility/element_visibility.h"
 
 namespace wavelux {
@@ -115,6 +117,7 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
         return true;
     };
 
+    std::atomic<std::uint64_t> ray_count{0};
     std::vector<Decision> decisions;
     std::vector<float> blocks;
     std::vector<Candidate> next;
@@ -152,12 +155,26 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                     }
                     const Polygon rp = h.shape(c.receiver).ToPolygon();
                     const Polygon sp = h.shape(c.source).ToPolygon();
+                    // Visible fraction of the source from the cell of each coupling point.
+                    thread_local std::vector<QuadraturePoint> points;
+                    thread_local std::vector<float> fractions;
                     if (c.existing >= 0) {
                         d.visibility = old_links[std::size_t(c.existing)].visibility;
                     } else {
+                        const int order = basis.CouplingOrder(rp, sp);
+                        points.clear();
+                        AppendPolygonRule(rp, order, points);
+                        fractions.resize(points.size());
                         const std::uint64_t seed = HashSeed(settings_.seed, c.receiver, c.source);
-                        d.visibility = float(EstimateVisibility(visibility_, rp, sp,
-                                                                settings_.visibility_rays, seed));
+                        ray_count += std::uint64_t(EstimateCellVisibility(
+                            visibility_, rp, order, sp, settings_.visibility_rays,
+                            seed, fractions));
+                        double wsum = 0, vsum = 0;
+                        for (std::size_t q = 0; q < points.size(); ++q) {
+                            wsum += points[q].w;
+                            vsum += points[q].w * fractions[q];
+                        }
+                        d.visibility = float(wsum > 0 ? vsum / wsum : 0.0);
                     }
                     if (d.visibility <= 0) {
                         d.action = Action::Drop;
@@ -176,7 +193,7 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                     } else {
                         d.action = Action::Accept;
                         basis.Coupling(rp, Vec3(h.shape(c.receiver).normal), sp,
-                                       Vec3(h.shape(c.source).normal), d.visibility,
+                                       Vec3(h.shape(c.source).normal), points, fractions,
                                        {blocks.data() + i * block_size, block_size});
                     }
                 }
@@ -237,8 +254,7 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
     g_splits += std::int64_t(stats.split_receiver + stats.split_source);
     g_accepted += std::int64_t(stats.new_links + stats.kept);
     g_refused += std::int64_t(stats.split_receiver + stats.split_source);
-    stats.rays = (stats.new_links + stats.dropped_invisible + stats.split_visibility) *
-                 std::uint64_t(std::max(0, settings_.visibility_rays));
+    stats.rays = ray_count.load();
     system_.links().Assign(std::move(links), std::move(coupling), h.size());
     stats.seconds = timer.Seconds();
     return stats;

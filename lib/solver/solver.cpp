@@ -18,7 +18,11 @@ namespace {
 StatCounter g_iterations("Solve/iterations");
 StatCounter g_shots("Solve/southwell shots");
 
-double Norm(const RadiositySystem& system) {
+// Changes are measured relative to the largest reflected radiosity: the part of the solution
+// iteration changes (a scene's emitters may be orders of magnitude brighter). Before any light
+// has been reflected, the emitted radiosity stands in.
+double ConvergenceScale(const RadiositySystem& system, double reflected) {
+    if (reflected > 0) return reflected;
     return std::max(1e-30, double(system.MaxEmittedRadiosity()));
 }
 
@@ -63,13 +67,23 @@ IterationResult Southwell(RadiositySystem& system, const IterationSettings& sett
     };
     std::vector<double> power(roots.size()), peak(roots.size());
     for (std::size_t t = 0; t < roots.size(); ++t) std::tie(power[t], peak[t]) = unshot(t);
-    const double norm = Norm(system);
     const long max_shots = long(settings.max_iterations) * long(std::max<std::size_t>(roots.size(), 1));
     std::vector<char> touched(roots.size());
     long shots = 0;
+    double reflected = 0;
     for (; shots < max_shots; ++shots) {
         const std::size_t t = std::size_t(std::max_element(power.begin(), power.end()) - power.begin());
-        result.residual = *std::max_element(peak.begin(), peak.end()) / norm;
+        // The scale is refreshed once per sweep-equivalent (a full scan per shot would be O(n k)).
+        if (reflected == 0 || shots % long(std::max<std::size_t>(roots.size(), 1)) == 0) {
+            reflected = 0;
+            for (NodeId n = 0; n < h.size(); ++n) {
+                if (!h.node(n).IsLeaf()) continue;
+                const Rgb& be = system.EmittedRadiosity(h.Surface(n));
+                const Rgb b = sol.Average(n);
+                for (int c = 0; c < 3; ++c) reflected = std::max(reflected, double(b[c] - be[c]));
+            }
+        }
+        result.residual = *std::max_element(peak.begin(), peak.end()) / ConvergenceScale(system, reflected);
         if (roots.empty() || result.residual < settings.tolerance) {
             result.outcome = SolveOutcome::Converged;
             break;
@@ -140,22 +154,21 @@ IterationResult Iterate(RadiositySystem& system, const IterationSettings& settin
     system.SyncSolutionSize();
     ProgressTask progress(interrupter, "Solve", std::uint64_t(std::max(1, settings.max_iterations)));
     IterationResult result;
-    const double norm = Norm(system);
     if (settings.kind == SolverKind::Southwell) {
         result = Southwell(system, settings, progress);
     } else {
         const std::vector<NodeId> roots = Roots(system);
         for (int it = 0; it < settings.max_iterations; ++it) {
-            double change = 0;
+            PushPullResult pp;
             if (settings.kind == SolverKind::Jacobi) {
                 GatherAll(system);
-                change = PushPullAll(system);
+                pp = PushPullAll(system);
             } else {
-                for (NodeId r : roots) change = std::max(change, PushPullTree(system, r, true));
+                for (NodeId r : roots) pp.Merge(PushPullTree(system, r, true));
             }
             ++g_iterations;
             result.iterations = it + 1;
-            result.residual = change / norm;
+            result.residual = pp.change / ConvergenceScale(system, pp.reflected);
             progress.Advance();
             if (result.residual < settings.tolerance) {
                 result.outcome = SolveOutcome::Converged;
@@ -175,7 +188,7 @@ HierarchicalResult SolveHierarchical(RadiositySystem& system, const Visibility& 
         throw SettingsError("visibility rays must be in 0..256");
     if (settings.iteration.max_iterations < 1) throw SettingsError("max iterations must be ≥ 1");
     if (!(settings.iteration.tolerance > 0)) throw SettingsError("tolerance must be positive");
-    const std::unique_ptr<Oracle> oracle = MakeOracle(settings.oracle);
+    const std::unique_ptr<Oracle> oracle = MakeOracle(settings.oracle, settings.norm);
     HierarchicalResult out;
     const int levels = std::max(1, settings.multigrid_levels);
     for (int level = 0; level < levels; ++level) {

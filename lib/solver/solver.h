@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "oracle/oracle.h"
 #include "solver/refiner.h"
 
 namespace wavelux {
@@ -25,8 +26,9 @@ const char* ToString(SolveOutcome outcome);
 struct IterationSettings {
     SolverKind kind = SolverKind::Jacobi;
     // Stop when the largest change of any leaf radiosity channel (Jacobi, Gauss–Seidel) or
-    // the largest unshot radiosity (Southwell) falls below tolerance × max emitted radiosity.
-    double tolerance = 1e-4;
+    // the largest unshot radiosity (Southwell) falls below tolerance × the largest reflected
+    // radiosity (B − B_e) of any leaf.
+    double tolerance = 1e-3;
     int max_iterations = 200;  // sweeps; for Southwell, shots ÷ number of roots
 };
 
@@ -43,6 +45,7 @@ IterationResult Iterate(RadiositySystem& system, const IterationSettings& settin
 
 struct HierarchicalSettings {
     std::string oracle = "bf";
+    ErrorNorm norm = ErrorNorm::Power;
     RefineSettings refine;
     IterationSettings iteration;
     // Multigridding: the first pass uses eps × 4^(levels−1), each next pass divides it by 4,

@@ -17,6 +17,8 @@ RadiositySystem::RadiositySystem(const Scene& scene, std::unique_ptr<Basis> basi
         rho_.push_back(m.diffuse);
         emitted_.push_back(m.emission * float(std::numbers::pi));
         max_emitted_ = std::max(max_emitted_, emitted_.back().Max());
+        emitted_power_ += s.area * double(emitted_.back().Max());
+        total_area_ += s.area;
     }
     ResetToEmission();
 }

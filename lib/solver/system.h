@@ -64,6 +64,9 @@ public:
     const Rgb& EmittedRadiosity(std::uint32_t surface) const { return emitted_[surface]; }
     // Largest emitted radiosity channel over all surfaces (the BF oracle's norm).
     float MaxEmittedRadiosity() const { return max_emitted_; }
+    // Total emitted power Σ A·B_e (largest channel per surface) and total surface area.
+    double EmittedPower() const { return emitted_power_; }
+    double TotalArea() const { return total_area_; }
 
     // Grows the coefficient arrays after the hierarchy gained nodes; new nodes start from
     // their parent's pushed radiosity so a re-refined solve continues where it was.
@@ -82,6 +85,7 @@ private:
     Solution solution_;
     std::vector<Rgb> rho_, emitted_;
     float max_emitted_ = 0;
+    double emitted_power_ = 0, total_area_ = 0;
 };
 
 }  // namespace wavelux

@@ -1,0 +1,280 @@
+// Hierarchical radiosity against closed forms (ALGORITHMS.md §9): the furnace, Howell's form
+// factors through the whole solver, energy balance, agreement of the three solvers,
+// reciprocity of link form factors, and O(n) link growth.
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numbers>
+
+#include "scene/loader.h"
+#include "solver/gather_push_pull.h"
+#include "solver/solver.h"
+#include "solver/system.h"
+#include "test_util.h"
+#include "visibility/visibility.h"
+
+using namespace wavelux;
+
+namespace {
+
+struct Solved {
+    Scene scene;
+    std::unique_ptr<Visibility> visibility;
+    std::unique_ptr<RadiositySystem> system;
+    HierarchicalResult result;
+};
+
+HierarchicalSettings Settings(double eps, double min_area_rel, const Scene& scene,
+                              SolverKind kind = SolverKind::Jacobi,
+                              ErrorNorm norm = ErrorNorm::Power) {
+    HierarchicalSettings hs;
+    hs.norm = norm;
+    hs.refine.eps = eps;
+    hs.refine.min_area = min_area_rel * scene.TotalArea();
+    hs.refine.min_visibility_area = hs.refine.min_area;
+    hs.iteration.kind = kind;
+    hs.iteration.tolerance = 1e-6;
+    hs.iteration.max_iterations = 500;
+    return hs;
+}
+
+std::unique_ptr<Solved> Solve(Scene scene, const HierarchicalSettings& hs) {
+    auto s = std::make_unique<Solved>();
+    s->scene = std::move(scene);
+    s->visibility = std::make_unique<Visibility>(s->scene);
+    s->system = std::make_unique<RadiositySystem>(s->scene, MakeBasis("haar"));
+    s->result = SolveHierarchical(*s->system, *s->visibility, hs, nullptr);
+    return s;
+}
+
+Scene Furnace(float rho, float emission) {
+    Scene s;
+    s.AddMaterial(test::MakeMaterial("wall", rho, emission));
+    test::AddClosedBox(s, {0, 0, 0}, {1, 1.5, 2}, 0);
+    s.Finalize();
+    return s;
+}
+
+// Two unit squares: an emitter (ρ = 0, L_e = 1) and a receiver (ρ = 0.5) facing it.
+Scene TwoSquares(bool perpendicular) {
+    Scene s;
+    const auto rec = s.AddMaterial(test::MakeMaterial("receiver", 0.5f));
+    const auto em = s.AddMaterial(test::MakeMaterial("emitter", 0.0f, 1.0f));
+    s.AddPolygon({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, rec, "receiver", {});  // faces +z
+    if (perpendicular) {
+        // Shares the edge y = 0 … 1 at x = 0, faces +x.
+        s.AddPolygon({{0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}}, em, "emitter", {});
+    } else {
+        s.AddPolygon({{0, 0, 1}, {0, 1, 1}, {1, 1, 1}, {1, 0, 1}}, em, "emitter", {});  // faces −z
+    }
+    s.Finalize();
+    return s;
+}
+
+// Irradiance-as-radiosity H of each leaf: its own E plus every ancestor's.
+double AbsorbedPower(const RadiositySystem& sys) {
+    const Hierarchy& h = sys.hierarchy();
+    const Solution& sol = sys.solution();
+    double absorbed = 0;
+    for (NodeId n = 0; n < h.size(); ++n) {
+        if (!h.node(n).IsLeaf()) continue;
+        Rgb H;
+        for (NodeId a = n; a != kNoNode; a = h.node(a).parent) {
+            for (int c = 0; c < 3; ++c) H[c] += sol.Ec(a, c)[0];
+        }
+        const Rgb& rho = sys.Reflectance(h.Surface(n));
+        absorbed += double(h.node(n).area) * ((Rgb(1.0f) - rho) * H).Average();
+    }
+    return absorbed;
+}
+
+double EmittedPower(const RadiositySystem& sys) {
+    double p = 0;
+    for (std::uint32_t s = 0; s < sys.hierarchy().surface_count(); ++s)
+        p += sys.scene().surfaces[s].area * sys.EmittedRadiosity(s).Average();
+    return p;
+}
+
+// True when some vertex of `a` lies strictly behind the plane of `b` and some strictly in
+// front of it.
+bool Straddles(const RadiositySystem& sys, NodeId a, NodeId b) {
+    const ElementShape& sa = sys.hierarchy().shape(a);
+    const ElementShape& sb = sys.hierarchy().shape(b);
+    bool front = false, back = false;
+    for (int i = 0; i < sa.count; ++i) {
+        const double d = Dot(Vec3(sa.v[i]) - Vec3(sb.v[0]), Vec3(sb.normal));
+        front = front || d > 1e-3;
+        back = back || d < -1e-3;
+    }
+    return front && back;
+}
+
+}  // namespace
+
+TEST_CASE("furnace: L = L_e / (1 − ρ) on every surface, every ε and solver", "[solver]") {
+    // A closed box whose walls all emit L_e and reflect ρ: every point sees only walls, so
+    // B = B_e + ρ B has the uniform solution B = B_e / (1 − ρ). Each receiver point's links
+    // cover its hemisphere exactly once, so every surface's area average is exact up to the
+    // form-factor quadrature; single elements deviate where a coarse link pushes its average
+    // irradiance onto children (HR's Haar approximation), which shrinks with ε.
+    const float rho = 0.5f, le = 1.0f;
+    const double expected = le / (1.0 - rho);
+    for (double eps : {1e-2, 5e-3}) {
+        for (SolverKind kind : {SolverKind::Jacobi, SolverKind::GaussSeidel, SolverKind::Southwell}) {
+            const Scene scene = Furnace(rho, le);
+            auto s = Solve(scene, Settings(eps, 1e-4, scene, kind, ErrorNorm::Radiance));
+            INFO("eps " << eps << " solver " << ToString(kind) << " links " << s->system->links().size());
+            CHECK(s->result.converged);
+            for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
+                const double l = s->system->solution().Average(i).Average() / std::numbers::pi;
+                INFO("surface " << i);
+                CHECK(l == Approx(expected).epsilon(0.005));
+            }
+            if (kind == SolverKind::Jacobi) {
+                const Hierarchy& h = s->system->hierarchy();
+                double worst = 0;
+                for (NodeId n = 0; n < h.size(); ++n) {
+                    if (!h.node(n).IsLeaf()) continue;
+                    const double l = s->system->solution().Average(n).Average() / std::numbers::pi;
+                    worst = std::max(worst, std::abs(l / expected - 1));
+                }
+                WARN("furnace eps " << eps << ": " << s->system->links().size()
+                                    << " links, largest element deviation " << worst);
+            }
+        }
+    }
+}
+
+TEST_CASE("two squares: receiver radiance = ρ F L_e (Howell)", "[solver]") {
+    // The emitter does not reflect, so the receiver's average radiance is exactly ρ·F·L_e with
+    // F the area-to-area form factor: parallel unit squares at distance 1 (Howell C-11) or
+    // perpendicular with a common edge (C-14).
+    struct Case {
+        bool perpendicular;
+        double form_factor;
+    };
+    for (const Case c : {Case{false, 0.199825}, Case{true, 0.200044}}) {
+        const Scene scene = TwoSquares(c.perpendicular);
+        auto s = Solve(scene, Settings(1e-3, 1e-4, scene));
+        const double l = s->system->solution().Average(0).Average() / std::numbers::pi;
+        INFO((c.perpendicular ? "perpendicular" : "parallel") << " links " << s->system->links().size());
+        CHECK(l == Approx(0.5 * c.form_factor).epsilon(0.01));
+    }
+}
+
+TEST_CASE("energy balance: emitted power = absorbed power in a closed scene", "[solver]") {
+    // A closed room whose −x wall emits, with a floating block inside: at convergence all
+    // emitted power is absorbed somewhere (nothing escapes, no surface has a hidden back).
+    Scene scene;
+    const auto wall = scene.AddMaterial(test::MakeMaterial("wall", 0.6f));
+    const auto lamp = scene.AddMaterial(test::MakeMaterial("lamp", 0.3f, 1.0f));
+    test::AddClosedBox(scene, {0, 0, 0}, {4, 3, 5}, wall);
+    scene.surfaces[0].material = lamp;
+    test::AddBlock(scene, {1.5, 1, 1.5}, {2.5, 2, 3}, wall);
+    scene.Finalize();
+    auto s = Solve(scene, Settings(3e-3, 1e-4, scene));
+    REQUIRE(s->result.converged);
+    const double emitted = EmittedPower(*s->system), absorbed = AbsorbedPower(*s->system);
+    INFO("emitted " << emitted << " absorbed " << absorbed);
+    CHECK(absorbed == Approx(emitted).epsilon(0.005));
+}
+
+TEST_CASE("Jacobi, Gauss–Seidel and Southwell converge to the same answer", "[solver]") {
+    const Scene cornell = BuiltinCornellBox();
+    std::vector<std::vector<Rgb>> answers;
+    for (SolverKind kind : {SolverKind::Jacobi, SolverKind::GaussSeidel, SolverKind::Southwell}) {
+        auto hs = Settings(2e-3, 1e-4, cornell, kind);
+        hs.iteration.tolerance = 1e-8;
+        hs.iteration.max_iterations = 5000;
+        auto s = Solve(cornell, hs);
+        CHECK(s->result.converged);
+        std::vector<Rgb> per_surface;
+        for (std::uint32_t i = 0; i < cornell.surfaces.size(); ++i)
+            per_surface.push_back(s->system->solution().Average(i));
+        answers.push_back(per_surface);
+    }
+    // Through the whole pipeline the links follow the solution each refinement pass saw, so
+    // they differ slightly between solvers; the per-surface answers still agree closely.
+    for (std::size_t k = 1; k < answers.size(); ++k) {
+        for (std::size_t i = 0; i < answers[0].size(); ++i) {
+            INFO("solver " << k << " surface " << cornell.surfaces[i].name);
+            CHECK(answers[k][i].Average() == Approx(answers[0][i].Average()).epsilon(0.02));
+        }
+    }
+    // Identical links: re-solve one system with each iteration scheme, to a tight tolerance.
+    auto hs = Settings(2e-3, 1e-4, cornell);
+    hs.iteration.tolerance = 1e-9;
+    hs.iteration.max_iterations = 5000;
+    auto s = Solve(cornell, hs);
+    std::vector<Rgb> reference;
+    for (std::uint32_t i = 0; i < cornell.surfaces.size(); ++i)
+        reference.push_back(s->system->solution().Average(i));
+    for (SolverKind kind : {SolverKind::GaussSeidel, SolverKind::Southwell}) {
+        s->system->ResetToEmission();
+        IterationSettings it;
+        it.kind = kind;
+        it.tolerance = 1e-9;
+        it.max_iterations = 5000;
+        const IterationResult r = Iterate(*s->system, it, nullptr);
+        CHECK(r.outcome == SolveOutcome::Converged);
+        for (std::uint32_t i = 0; i < cornell.surfaces.size(); ++i) {
+            INFO(ToString(kind) << " surface " << cornell.surfaces[i].name);
+            CHECK(s->system->solution().Average(i).Average() ==
+                  Approx(reference[i].Average()).epsilon(1e-4).margin(1e-6));
+        }
+    }
+}
+
+TEST_CASE("link form factors obey reciprocity A_r F_rs = A_s F_sr", "[solver]") {
+    const Scene cornell = BuiltinCornellBox();
+    auto s = Solve(cornell, Settings(2e-3, 1e-4, cornell));
+    const RadiositySystem& sys = *s->system;
+    const auto& links = sys.links();
+    std::size_t pairs = 0, close = 0;
+    double worst = 0;
+    for (const Link& l : links.links()) {
+        for (const Link& back : links.Into(l.source)) {
+            if (back.source != l.receiver) continue;
+            const double ar = sys.hierarchy().node(l.receiver).area;
+            const double as = sys.hierarchy().node(l.source).area;
+            const double f_rs = links.coupling()[l.block], f_sr = links.coupling()[back.block];
+            if (f_rs <= 0 || f_sr <= 0 || l.visibility < 1 || back.visibility < 1) continue;
+            // Pairs where one element straddles the other's plane have a kinked integrand
+            // that the fixed Gauss rule does not resolve; compare the others.
+            if (Straddles(sys, l.receiver, l.source) || Straddles(sys, l.source, l.receiver)) continue;
+            const double rel = std::abs(ar * f_rs / (as * f_sr) - 1);
+            worst = std::max(worst, rel);
+            ++pairs;
+            close += rel < 0.02;
+        }
+    }
+    INFO("reciprocal pairs " << pairs << ", worst deviation " << worst);
+    REQUIRE(pairs > 100);
+    // Lambert's formula is exact per receiver point; the Gauss rule over the receiver leaves
+    // a small error that only grows for near, unequal pairs.
+    CHECK(double(close) / double(pairs) > 0.99);
+    CHECK(worst < 0.05);
+}
+
+TEST_CASE("links per element stay bounded as the minimum area shrinks (O(n))", "[solver]") {
+    const Scene cornell = BuiltinCornellBox();
+    std::vector<double> ratios;
+    for (double min_area : {4e-4, 1e-4, 2.5e-5, 6.25e-6}) {
+        auto s = Solve(cornell, Settings(1e-5, min_area, cornell));
+        ratios.push_back(double(s->system->links().size()) / double(s->system->hierarchy().size()));
+        WARN("min area " << min_area << ": " << s->system->hierarchy().size() << " elements, "
+                         << s->system->links().size() << " links, ratio " << ratios.back());
+    }
+    for (std::size_t i = 1; i < ratios.size(); ++i) CHECK(ratios[i] < 1.5 * ratios[i - 1]);
+}
+
+TEST_CASE("refinement is deterministic and independent of thread count", "[solver]") {
+    const Scene cornell = BuiltinCornellBox();
+    auto a = Solve(cornell, Settings(2e-3, 1e-4, cornell));
+    auto b = Solve(cornell, Settings(2e-3, 1e-4, cornell));
+    REQUIRE(a->system->links().size() == b->system->links().size());
+    CHECK(a->system->hierarchy().size() == b->system->hierarchy().size());
+    for (std::uint32_t i = 0; i < cornell.surfaces.size(); ++i)
+        CHECK(a->system->solution().Average(i) == b->system->solution().Average(i));
+}

@@ -1,0 +1,35 @@
+#pragma once
+// Helpers shared by the test files: temporary directories and small analytic scenes.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "scene/scene.h"
+
+namespace wavelux::test {
+
+// A fresh directory under /tmp, removed when the object goes out of scope.
+class TempDir {
+public:
+    TempDir();
+    ~TempDir();
+    const std::filesystem::path& path() const { return path_; }
+    std::string File(const std::string& name) const { return (path_ / name).string(); }
+    // Writes `contents` to `name` inside the directory and returns its path.
+    std::string Write(const std::string& name, const std::string& contents) const;
+
+private:
+    std::filesystem::path path_;
+};
+
+Material MakeMaterial(const std::string& name, float rho, float emission = 0);
+
+// Axis-aligned box [lo, hi] with inward-facing walls (a closed enclosure), one material.
+void AddClosedBox(Scene& scene, const Vec3& lo, const Vec3& hi, std::uint32_t material,
+                  const std::string& name = "wall");
+// Axis-aligned box with outward-facing faces (a solid block).
+void AddBlock(Scene& scene, const Vec3& lo, const Vec3& hi, std::uint32_t material,
+              const std::string& name = "block");
+
+}  // namespace wavelux::test
