@@ -28,5 +28,7 @@ private:
 void RegisterInfo(CLI::App& app, CommandRegistry& registry);
 void RegisterBench(CLI::App& app, CommandRegistry& registry);
 void RegisterSolve(CLI::App& app, CommandRegistry& registry);
+void RegisterReference(CLI::App& app, CommandRegistry& registry);
+void RegisterCompare(CLI::App& app, CommandRegistry& registry);
 
 }  // namespace wavelux::tools

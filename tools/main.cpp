@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
     tools::RegisterInfo(app, registry);
     tools::RegisterBench(app, registry);
     tools::RegisterSolve(app, registry);
+    tools::RegisterReference(app, registry);
+    tools::RegisterCompare(app, registry);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -16,12 +16,10 @@
 
 namespace wavelux {
 
-bool ResolveVisibleSurface(const RadiositySystem& system, const Visibility& visibility,
-                           const Vec3& origin, const Vec3& dir, std::uint32_t* surface,
-                           Vec3* point) {
+bool ResolveVisibleSurface(const Scene& scene, const Visibility& visibility, const Vec3& origin,
+                           const Vec3& dir, std::uint32_t* surface, Vec3* point) {
     const RayHit hit = visibility.Intersect(origin, dir);
     if (!hit.hit) return false;
-    const Scene& scene = system.scene();
     std::uint32_t s = hit.surface;
     if (Dot(scene.surfaces[s].normal, dir) > 0) {
         if (scene.surfaces[s].twin < 0) return false;
@@ -52,7 +50,7 @@ Image RenderDisplay(const RadiositySystem& system, const Visibility& visibility,
                         const double py = y + (sy + rng.Uniform()) / grid;
                         std::uint32_t s = 0;
                         Vec3 p;
-                        if (!ResolveVisibleSurface(system, visibility, rays.eye(),
+                        if (!ResolveVisibleSurface(scene, visibility, rays.eye(),
                                                    rays.Direction(px, py), &s, &p))
                             continue;
                         const Vec2 uv = scene.surfaces[s].shape.ParameterOf(p);

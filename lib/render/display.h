@@ -14,6 +14,7 @@ class RadiositySystem;
 class Visibility;
 class Interrupter;
 struct Camera;
+struct Scene;
 
 struct DisplaySettings {
     int spp = 4;             // stratified samples per pixel (rounded up to a square)
@@ -28,8 +29,7 @@ Image RenderDisplay(const RadiositySystem& system, const Visibility& visibility,
 // The surface seen from `origin` along `dir` and the side it is seen from (the back copy of a
 // two-sided surface, when seen from behind). Returns false for misses and one-sided surfaces
 // seen from behind.
-bool ResolveVisibleSurface(const RadiositySystem& system, const Visibility& visibility,
-                           const Vec3& origin, const Vec3& dir, std::uint32_t* surface,
-                           Vec3* point);
+bool ResolveVisibleSurface(const Scene& scene, const Visibility& visibility, const Vec3& origin,
+                           const Vec3& dir, std::uint32_t* surface, Vec3* point);
 
 }  // namespace wavelux
