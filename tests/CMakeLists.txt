@@ -8,3 +8,4 @@ target_link_libraries(wavelux_tests PRIVATE wavelux_warnings wavelux::core wavel
 target_compile_definitions(wavelux_tests PRIVATE
   WAVELUX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" WAVELUX_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 catch_discover_tests(wavelux_tests)
+add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:wavelux>)

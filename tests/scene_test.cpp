@@ -53,25 +53,25 @@ TEST_CASE("built-in Cornell box has the classic layout", "[scene]") {
 TEST_CASE("OBJ + MTL: materials, names, polygons", "[scene]") {
     TempDir dir;
     dir.Write("room.mtl", kMtl);
-    const std::string obj = dir.Write(
-        "room.obj",
-        "mtllib room.mtl\n"
-        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"   // 1-4 unit square
-        "v 0 0 1\nv 2 0 1\nv 2 1 1\nv 1 1.5 1\nv 0 1 1\n"  // 5-9 pentagon
-        "v 0 0 2\nv 1 0 2\nv 1 1 2.5\nv 0 1 2\n"  // 10-13 non-planar quad
-        "v 5 5 5\nv 6 6 6\nv 7 7 7\n"  // 14-16 collinear: zero area
-        "o panel\nusemtl white\nf 1 2 3 4\n"
-        "o lamp\nusemtl lamp\nf 5 6 7 8 9\n"
-        "g bent\nusemtl shiny\nf 10 11 12 13\n"
-        "g sliver\nf 14 15 16\n");
+    const std::string obj =
+        dir.Write("room.obj",
+                  "mtllib room.mtl\n"
+                  "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"             // 1-4 unit square
+                  "v 0 0 1\nv 2 0 1\nv 2 1 1\nv 1 1.5 1\nv 0 1 1\n"  // 5-9 pentagon
+                  "v 0 0 2\nv 1 0 2\nv 1 1 2.5\nv 0 1 2\n"           // 10-13 non-planar quad
+                  "v 5 5 5\nv 6 6 6\nv 7 7 7\n"                      // 14-16 collinear: zero area
+                  "o panel\nusemtl white\nf 1 2 3 4\n"
+                  "o lamp\nusemtl lamp\nf 5 6 7 8 9\n"
+                  "g bent\nusemtl shiny\nf 10 11 12 13\n"
+                  "g sliver\nf 14 15 16\n");
     const Scene s = LoadScene(obj);
     const SceneStats st = s.Stats();
     // quad + pentagon (3 triangles) + non-planar quad (2 triangles); the sliver is dropped.
     CHECK(st.quads == 1);
     CHECK(st.triangles == 5);
     CHECK(st.emitters == 3);
-    CHECK(st.total_area == Approx(1.0 + 2.5 + std::sqrt(1.25) /* bent: two triangles */)
-                               .epsilon(0.02));
+    CHECK(st.total_area ==
+          Approx(1.0 + 2.5 + std::sqrt(1.25) /* bent: two triangles */).epsilon(0.02));
     REQUIRE(s.warnings.size() == 1);
     CHECK(s.warnings[0].find("sliver") != std::string::npos);
     CHECK(s.warnings[0].find("room.obj:28") != std::string::npos);
@@ -108,13 +108,15 @@ TEST_CASE("OBJ bad input gives located errors", "[scene][errors]") {
     }
     SECTION("reflectance out of range") {
         dir.Write("bad.mtl", "newmtl w\nKd 0.5 0.5 0.5\nnewmtl hot\nKd 1.2 0.5 0.5\n");
-        const auto p = dir.Write("e.obj", "mtllib bad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl hot\nf 1 2 3\n");
+        const auto p =
+            dir.Write("e.obj", "mtllib bad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl hot\nf 1 2 3\n");
         CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }),
                    Catch::Contains("bad.mtl:3") && Catch::Contains("[0, 1)"));
     }
     SECTION("negative emission") {
         dir.Write("neg.mtl", "newmtl l\nKe -1 0 0\n");
-        const auto p = dir.Write("f.obj", "mtllib neg.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl l\nf 1 2 3\n");
+        const auto p =
+            dir.Write("f.obj", "mtllib neg.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl l\nf 1 2 3\n");
         CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }),
                    Catch::Contains("neg.mtl:1") && Catch::Contains("emission"));
     }
@@ -132,7 +134,8 @@ TEST_CASE("JSON scene: inline surfaces, includes, overrides, assign, camera", "[
     TempDir dir;
     dir.Write("room.mtl", kMtl);
     dir.Write("room.obj",
-              "mtllib room.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\no tall_box\nusemtl white\nf 1 2 3 4\n");
+              "mtllib room.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\no tall_box\nusemtl white\nf 1 "
+              "2 3 4\n");
     const auto p = dir.Write("scene.json", R"({
       "include": ["room.obj"],
       "materials": {
@@ -154,7 +157,7 @@ TEST_CASE("JSON scene: inline surfaces, includes, overrides, assign, camera", "[
     CHECK(st.surfaces == 4);  // box face, sheet (front + back copy), shard
     CHECK(st.two_sided == 1);
     CHECK(s.materials[std::size_t(s.FindMaterial("white"))].diffuse == Rgb(0.5f));  // overridden
-    CHECK(s.materials[s.surfaces[0].material].name == "metal");                        // assigned
+    CHECK(s.materials[s.surfaces[0].material].name == "metal");                     // assigned
     CHECK(s.camera.width == 64);
     CHECK(s.camera.height == 48);
     CHECK(s.solver_settings_json.find("eps") != std::string::npos);
@@ -176,24 +179,29 @@ TEST_CASE("JSON bad input names the JSON path", "[scene][errors]") {
         CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }), Catch::Contains("/surface"));
     }
     SECTION("syntax error has a line") {
-        const auto p = dir.Write("c.json", "{\n\"materials\": {\n\"w\": {\"diffuse\": 0.5,}\n}\n}\n");
+        const auto p =
+            dir.Write("c.json", "{\n\"materials\": {\n\"w\": {\"diffuse\": 0.5,}\n}\n}\n");
         CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }), Catch::Contains("c.json:3"));
     }
     SECTION("unknown material") {
-        const auto p = dir.Write("d.json", R"({"surfaces": [{"triangle": [[0,0,0],[1,0,0],[0,1,0]], "material": "nope"}]})");
+        const auto p = dir.Write(
+            "d.json",
+            R"({"surfaces": [{"triangle": [[0,0,0],[1,0,0],[0,1,0]], "material": "nope"}]})");
         CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }), Catch::Contains("/surfaces/0/material"));
     }
     SECTION("non-finite vertex") {
         const auto p = dir.Write("e.json", R"({"materials": {"w": {"diffuse": 0.5}},
             "surfaces": [{"triangle": [[0,0,0],[1,0,0],[0,"x",0]], "material": "w"}]})");
-        CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }), Catch::Contains("/surfaces/0/triangle/2/1"));
+        CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }),
+                   Catch::Contains("/surfaces/0/triangle/2/1"));
     }
     SECTION("reflectance of one") {
         const auto p = dir.Write("f.json", R"({"materials": {"w": {"diffuse": 1.0}}})");
         CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }), Catch::Contains("/materials/w"));
     }
     SECTION("unknown builtin") {
-        CHECK_THAT(SceneErrorOf([&] { LoadScene("builtin:nothing"); }), Catch::Contains("builtin:cornell"));
+        CHECK_THAT(SceneErrorOf([&] { LoadScene("builtin:nothing"); }),
+                   Catch::Contains("builtin:cornell"));
     }
 }
 
@@ -201,7 +209,8 @@ TEST_CASE("garbage geometry never crashes", "[scene][errors]") {
     // Huge, tiny, degenerate and non-finite polygons: a clean error or a clean result.
     Scene s;
     s.AddMaterial(test::MakeMaterial("w", 0.5f));
-    CHECK_THROWS_AS(s.AddPolygon({{0, 0, 0}, {1, 0, 0}, {0, INFINITY, 0}}, 0, "inf", {}), SceneError);
+    CHECK_THROWS_AS(s.AddPolygon({{0, 0, 0}, {1, 0, 0}, {0, INFINITY, 0}}, 0, "inf", {}),
+                    SceneError);
     CHECK_THROWS_AS(s.AddPolygon({{0, 0, 0}, {1, 0, 0}}, 0, "two", {}), SceneError);
     s.AddPolygon({{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, 0, "point", {});
     s.AddPolygon({{0, 0, 0}, {1e30, 0, 0}, {0, 1e30, 0}}, 0, "huge", {});

@@ -121,10 +121,12 @@ TEST_CASE("furnace: L = L_e / (1 − ρ) on every surface, every ε and solver",
     const float rho = 0.5f, le = 1.0f;
     const double expected = le / (1.0 - rho);
     for (double eps : {1e-2, 5e-3}) {
-        for (SolverKind kind : {SolverKind::Jacobi, SolverKind::GaussSeidel, SolverKind::Southwell}) {
+        for (SolverKind kind :
+             {SolverKind::Jacobi, SolverKind::GaussSeidel, SolverKind::Southwell}) {
             const Scene scene = Furnace(rho, le);
             auto s = Solve(scene, Settings(eps, 1e-4, scene, kind, ErrorNorm::Radiance));
-            INFO("eps " << eps << " solver " << ToString(kind) << " links " << s->system->links().size());
+            INFO("eps " << eps << " solver " << ToString(kind) << " links "
+                        << s->system->links().size());
             CHECK(s->result.converged);
             for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
                 const double l = s->system->solution().Average(i).Average() / std::numbers::pi;
@@ -158,7 +160,8 @@ TEST_CASE("two squares: receiver radiance = ρ F L_e (Howell)", "[solver]") {
         const Scene scene = TwoSquares(c.perpendicular);
         auto s = Solve(scene, Settings(1e-3, 1e-4, scene));
         const double l = s->system->solution().Average(0).Average() / std::numbers::pi;
-        INFO((c.perpendicular ? "perpendicular" : "parallel") << " links " << s->system->links().size());
+        INFO((c.perpendicular ? "perpendicular" : "parallel")
+             << " links " << s->system->links().size());
         CHECK(l == Approx(0.5 * c.form_factor).epsilon(0.01));
     }
 }
@@ -242,7 +245,8 @@ TEST_CASE("link form factors obey reciprocity A_r F_rs = A_s F_sr", "[solver]") 
             if (f_rs <= 0 || f_sr <= 0 || l.visibility < 1 || back.visibility < 1) continue;
             // Pairs where one element straddles the other's plane have a kinked integrand
             // that the fixed Gauss rule does not resolve; compare the others.
-            if (Straddles(sys, l.receiver, l.source) || Straddles(sys, l.source, l.receiver)) continue;
+            if (Straddles(sys, l.receiver, l.source) || Straddles(sys, l.source, l.receiver))
+                continue;
             const double rel = std::abs(ar * f_rs / (as * f_sr) - 1);
             worst = std::max(worst, rel);
             ++pairs;

@@ -11,7 +11,7 @@ namespace wavelux::test {
 
 // A fresh directory under /tmp, removed when the object goes out of scope.
 class TempDir {
-public:
+  public:
     TempDir();
     ~TempDir();
     const std::filesystem::path& path() const { return path_; }
@@ -19,7 +19,7 @@ public:
     // Writes `contents` to `name` inside the directory and returns its path.
     std::string Write(const std::string& name, const std::string& contents) const;
 
-private:
+  private:
     std::filesystem::path path_;
 };
 

@@ -1,4 +1,249 @@
+// `wavelux bench [--suite NAME] [--json FILE] [--repeats N]`: named benchmark cases with a
+// warm-up run and repeats; reports median, min and max wall time, peak RSS and counters.
+// One greppable line per case on stdout:
+//   BENCH suite/case median_s=… min_s=… max_s=… key=value …
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <nlohmann/json.hpp>
+
 #include "commands.h"
+#include "io/atomic_file.h"
+#include "scene/loader.h"
+#include "scene_generators.h"
+#include "scene_json.h"
+#include "solve_pipeline.h"
+#include "terminal.h"
+#include "util/error.h"
+#include "util/parallel.h"
+#include "util/rng.h"
+#include "util/stats.h"
+#include "util/timer.h"
+#include "visibility/visibility.h"
+
 namespace wavelux::tools {
-void RegisterBench(CLI::App&, CommandRegistry&) {}
+namespace {
+
+struct BenchCase {
+    std::string name;
+    // Runs once and returns the case's metrics (counts, errors, phase times).
+    std::function<nlohmann::json()> run;
+};
+
+struct Suite {
+    std::string name;
+    std::string description;
+    std::function<std::vector<BenchCase>()> cases;
+};
+
+// ---- visibility ------------------------------------------------------------------------
+
+nlohmann::json OcclusionThroughput(const Scene& scene, int threads, std::size_t rays) {
+    const ThreadLimit limit(threads);
+    const Visibility vis(scene);
+    const Bounds3 b = scene.Bounds();
+    const Vec3 lo = b.lo + b.Diagonal() * 0.01, d = b.Diagonal() * 0.98;
+    // Segments between random points inside the bounds, made up front so only tracing is timed.
+    std::vector<Segment> segments(rays);
+    Rng rng(7);
+    for (Segment& s : segments) {
+        s.a = Vec3f(lo + Vec3{d.x * rng.Uniform(), d.y * rng.Uniform(), d.z * rng.Uniform()});
+        s.b = Vec3f(lo + Vec3{d.x * rng.Uniform(), d.y * rng.Uniform(), d.z * rng.Uniform()});
+    }
+    std::vector<std::uint8_t> visible(rays);
+    Timer t;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays, 4096), [&](const auto& r) {
+        vis.VisibleBatch({segments.data() + r.begin(), r.size()},
+                         {visible.data() + r.begin(), r.size()});
+    });
+    const double seconds = t.Seconds();
+    std::size_t unblocked = 0;
+    for (std::uint8_t v : visible) unblocked += v;
+    const int used = threads > 0 ? threads : ThreadLimit::HardwareThreads();
+    return {{"rays", rays},
+            {"threads", used},
+            {"trace_seconds", seconds},
+            {"rays_per_second", double(rays) / seconds},
+            {"rays_per_second_per_thread", double(rays) / seconds / used},
+            {"unblocked_fraction", double(unblocked) / double(rays)},
+            {"primitives", scene.surfaces.size()},
+            {"bvh_seconds", vis.build_seconds()}};
 }
+
+std::vector<BenchCase> VisibilityCases() {
+    auto cornell = std::make_shared<Scene>(BuiltinCornellBox());
+    auto random = std::make_shared<Scene>(RandomTrianglesScene(100000, 1));
+    constexpr std::size_t kRays = 2'000'000;
+    return {
+        {"cornell-1thread", [cornell] { return OcclusionThroughput(*cornell, 1, kRays); }},
+        {"cornell-all-threads", [cornell] { return OcclusionThroughput(*cornell, 0, kRays); }},
+        {"random100k-1thread", [random] { return OcclusionThroughput(*random, 1, kRays); }},
+        {"random100k-all-threads", [random] { return OcclusionThroughput(*random, 0, kRays); }},
+    };
+}
+
+// ---- solve -----------------------------------------------------------------------------
+
+std::vector<double> SurfaceRadiosity(const SolveRun& run) {
+    std::vector<double> out;
+    for (std::uint32_t i = 0; i < run.scene.surfaces.size(); ++i) {
+        const Rgb b = run.system->solution().Average(i);
+        out.insert(out.end(), {b.r, b.g, b.b});
+    }
+    return out;
+}
+
+// Relative RMS and max difference of per-surface radiosity (all channels of non-emitters).
+nlohmann::json SurfaceError(const SolveRun& run, const std::vector<double>& reference) {
+    const std::vector<double> v = SurfaceRadiosity(run);
+    double sum = 0, worst = 0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        const Surface& s = run.scene.surfaces[i / 3];
+        if (run.scene.materials[s.material].IsEmitter() || reference[i] <= 0) continue;
+        const double rel = v[i] / reference[i] - 1;
+        sum += rel * rel;
+        worst = std::max(worst, std::abs(rel));
+        ++n;
+    }
+    return {{"surface_rel_rms", n ? std::sqrt(sum / double(n)) : 0.0}, {"surface_rel_max", worst}};
+}
+
+nlohmann::json SolveMetrics(const SolveRun& run) {
+    return {{"elements", run.system->hierarchy().size()},   {"links", run.system->links().size()},
+            {"iterations", run.result.total_iterations},    {"converged", run.result.converged},
+            {"bytes_per_link", run.system->BytesPerLink()}, {"times", run.times}};
+}
+
+std::vector<BenchCase> SolveCases() {
+    auto reference = std::make_shared<std::vector<double>>();
+    auto reference_info = std::make_shared<nlohmann::json>();
+    // The "much finer" solution the cases are measured against, computed once.
+    auto ensure_reference = [reference, reference_info]() {
+        if (!reference->empty()) return;
+        SolveSettings fine;
+        fine.eps = 3e-6;
+        fine.min_area = 2e-6;
+        fine.visibility_rays = 64;
+        fine.tolerance = 1e-6;
+        Timer t;
+        const SolveRun run = RunSolveOnScene(BuiltinCornellBox(), fine, nullptr);
+        *reference = SurfaceRadiosity(run);
+        *reference_info = {{"eps", fine.eps},
+                           {"min_area", fine.min_area},
+                           {"visibility_rays", fine.visibility_rays},
+                           {"links", run.system->links().size()},
+                           {"seconds", t.Seconds()}};
+    };
+    auto solve_case = [=](const char* name, SolveSettings settings) {
+        return BenchCase{name, [=]() {
+                             ensure_reference();
+                             const SolveRun run =
+                                 RunSolveOnScene(BuiltinCornellBox(), settings, nullptr);
+                             nlohmann::json j = SolveMetrics(run);
+                             j.update(SurfaceError(run, *reference));
+                             j["settings"] = SettingsJson(settings);
+                             j["reference"] = *reference_info;
+                             return j;
+                         }};
+    };
+    SolveSettings fine;
+    fine.eps = 1e-5;
+    fine.min_area = 2.5e-5;
+    return {solve_case("cornell-default", SolveSettings{}), solve_case("cornell-fine", fine)};
+}
+
+std::vector<Suite> Suites() {
+    return {{"visibility", "occlusion rays per second (Cornell box, 100k random triangles)",
+             VisibilityCases},
+            {"solve", "hierarchical radiosity on the Cornell box against a much finer solution",
+             SolveCases}};
+}
+
+double Median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n == 0 ? 0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
+}
+
+}  // namespace
+
+void RegisterBench(CLI::App& app, CommandRegistry& registry) {
+    struct Options {
+        std::vector<std::string> suites;
+        std::string json;
+        int repeats = 3;
+        bool list = false;
+    };
+    auto opt = std::make_shared<Options>();
+    CLI::App* sub = app.add_subcommand("bench", "Run benchmark suites (warm-up, repeats, medians)");
+    sub->add_option("--suite", opt->suites, "Suite(s) to run (default: all); see --list");
+    sub->add_option("--json", opt->json, "Write all results as JSON");
+    sub->add_option("--repeats", opt->repeats, "Timed repeats per case after one warm-up")
+        ->capture_default_str();
+    sub->add_flag("--list", opt->list, "List the suites and exit");
+    registry.Add(sub, [opt]() {
+        InstallStderrLog(true, false);
+        const std::vector<Suite> suites = Suites();
+        if (opt->list) {
+            for (const Suite& s : suites)
+                std::printf("%-12s %s\n", s.name.c_str(), s.description.c_str());
+            return 0;
+        }
+        if (opt->repeats < 1) throw SettingsError("--repeats must be at least 1");
+        for (const std::string& name : opt->suites) {
+            if (std::none_of(suites.begin(), suites.end(),
+                             [&](const Suite& s) { return s.name == name; }))
+                throw SettingsError("unknown suite '" + name + "' (see wavelux bench --list)");
+        }
+        nlohmann::json all = nlohmann::json::object();
+        all["hardware_threads"] = ThreadLimit::HardwareThreads();
+        all["repeats"] = opt->repeats;
+        for (const Suite& suite : suites) {
+            if (!opt->suites.empty() &&
+                std::find(opt->suites.begin(), opt->suites.end(), suite.name) == opt->suites.end())
+                continue;
+            nlohmann::json suite_json = nlohmann::json::object();
+            for (const BenchCase& c : suite.cases()) {
+                c.run();  // warm-up
+                std::vector<double> times;
+                nlohmann::json metrics;
+                for (int r = 0; r < opt->repeats; ++r) {
+                    stats::ResetAll();
+                    Timer t;
+                    metrics = c.run();
+                    times.push_back(t.Seconds());
+                }
+                metrics["median_seconds"] = Median(times);
+                metrics["min_seconds"] = *std::min_element(times.begin(), times.end());
+                metrics["max_seconds"] = *std::max_element(times.begin(), times.end());
+                metrics["peak_rss_bytes"] = PeakRssBytes();
+                metrics["counters"] = CountersJson();
+                std::string line = "BENCH " + suite.name + "/" + c.name;
+                line += " median_s=" + std::to_string(Median(times));
+                line += " min_s=" + std::to_string(metrics["min_seconds"].get<double>());
+                line += " max_s=" + std::to_string(metrics["max_seconds"].get<double>());
+                for (const char* key :
+                     {"rays_per_second", "rays_per_second_per_thread", "links", "elements",
+                      "iterations", "surface_rel_rms", "surface_rel_max"}) {
+                    if (metrics.contains(key))
+                        line += std::string(" ") + key + "=" + metrics[key].dump();
+                }
+                if (metrics.contains("times")) line += " phases=" + metrics["times"].dump();
+                std::printf("%s\n", line.c_str());
+                std::fflush(stdout);
+                suite_json[c.name] = metrics;
+            }
+            all[suite.name] = suite_json;
+        }
+        if (!opt->json.empty()) WriteFileAtomic(opt->json, all.dump(2) + "\n");
+        return 0;
+    });
+}
+
+}  // namespace wavelux::tools

@@ -10,7 +10,7 @@
 namespace wavelux::tools {
 
 class CommandRegistry {
-public:
+  public:
     // Registers the action to run when `sub` was selected.
     void Add(CLI::App* sub, std::function<int()> action) {
         actions_.emplace_back(sub, std::move(action));
@@ -21,7 +21,7 @@ public:
         return 2;
     }
 
-private:
+  private:
     std::vector<std::pair<CLI::App*, std::function<int()>>> actions_;
 };
 

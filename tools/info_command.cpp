@@ -17,7 +17,8 @@ void RegisterInfo(CLI::App& app, CommandRegistry& registry) {
     };
     auto opt = std::make_shared<Options>();
     CLI::App* sub = app.add_subcommand("info", "Print scene statistics");
-    sub->add_option("scene", opt->scene, "OBJ or JSON scene, or builtin:NAME (default: builtin:cornell)");
+    sub->add_option("scene", opt->scene,
+                    "OBJ or JSON scene, or builtin:NAME (default: builtin:cornell)");
     sub->add_flag("--json", opt->json, "Print the statistics as JSON");
     registry.Add(sub, [opt]() {
         InstallStderrLog(opt->json, false);
@@ -37,8 +38,8 @@ void RegisterInfo(CLI::App& app, CommandRegistry& registry) {
                     st.bounds.lo.y, st.bounds.lo.z, st.bounds.hi.x, st.bounds.hi.y, st.bounds.hi.z);
         std::printf("materials    %zu\n", st.materials);
         for (const Material& m : scene.materials) {
-            std::printf("  %-16s diffuse [%.3g %.3g %.3g]", m.name.c_str(), m.diffuse.r, m.diffuse.g,
-                        m.diffuse.b);
+            std::printf("  %-16s diffuse [%.3g %.3g %.3g]", m.name.c_str(), m.diffuse.r,
+                        m.diffuse.g, m.diffuse.b);
             if (m.IsEmitter())
                 std::printf(" emission [%.4g %.4g %.4g]", m.emission.r, m.emission.g, m.emission.b);
             if (m.two_sided) std::printf(" two-sided");

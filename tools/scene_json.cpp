@@ -6,8 +6,12 @@
 
 namespace wavelux::tools {
 
-nlohmann::json ToJson(const Rgb& c) { return {c.r, c.g, c.b}; }
-nlohmann::json ToJson(const Vec3& v) { return {v.x, v.y, v.z}; }
+nlohmann::json ToJson(const Rgb& c) {
+    return {c.r, c.g, c.b};
+}
+nlohmann::json ToJson(const Vec3& v) {
+    return {v.x, v.y, v.z};
+}
 
 nlohmann::json SceneStatsJson(const Scene& scene) {
     const SceneStats st = scene.Stats();
@@ -23,13 +27,20 @@ nlohmann::json SceneStatsJson(const Scene& scene) {
     j["bounds"] = {{"min", ToJson(st.bounds.lo)}, {"max", ToJson(st.bounds.hi)}};
     nlohmann::json mats = nlohmann::json::array();
     for (const Material& m : scene.materials) {
-        nlohmann::json mj{{"name", m.name}, {"diffuse", ToJson(m.diffuse)},
-                          {"emission", ToJson(m.emission)}, {"two_sided", m.two_sided}};
-        if (m.phong) mj["phong"] = {{"specular", ToJson(m.phong->specular)}, {"exponent", m.phong->exponent}};
+        nlohmann::json mj{{"name", m.name},
+                          {"diffuse", ToJson(m.diffuse)},
+                          {"emission", ToJson(m.emission)},
+                          {"two_sided", m.two_sided}};
+        if (m.phong)
+            mj["phong"] = {{"specular", ToJson(m.phong->specular)},
+                           {"exponent", m.phong->exponent}};
         if (m.ward)
-            mj["ward"] = {{"specular", ToJson(m.ward->specular)}, {"alpha_x", m.ward->alpha_x},
+            mj["ward"] = {{"specular", ToJson(m.ward->specular)},
+                          {"alpha_x", m.ward->alpha_x},
                           {"alpha_y", m.ward->alpha_y}};
-        if (m.ggx) mj["ggx"] = {{"reflectance", ToJson(m.ggx->reflectance)}, {"roughness", m.ggx->roughness}};
+        if (m.ggx)
+            mj["ggx"] = {{"reflectance", ToJson(m.ggx->reflectance)},
+                         {"roughness", m.ggx->roughness}};
         mats.push_back(std::move(mj));
     }
     j["material_list"] = std::move(mats);

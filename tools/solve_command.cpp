@@ -26,13 +26,16 @@ namespace wavelux::tools {
 
 void RegisterSolve(CLI::App& app, CommandRegistry& registry) {
     auto opt = std::make_shared<SolveCliOptions>();
-    CLI::App* sub = app.add_subcommand("solve", "Solve a scene by hierarchical radiosity and render it");
+    CLI::App* sub =
+        app.add_subcommand("solve", "Solve a scene by hierarchical radiosity and render it");
     AddSolveOptions(*sub, *opt);
     sub->add_option("--out", opt->out, "Output image (OpenEXR); a PNG preview is written beside it")
         ->capture_default_str();
     sub->add_option("--report", opt->report, "Write a JSON report");
-    sub->add_option("--export-mesh", opt->mesh, "Write the leaf elements as a PLY mesh with radiance colours");
-    sub->add_option("--exposure", opt->exposure, "Exposure (stops) of the PNG preview")->capture_default_str();
+    sub->add_option("--export-mesh", opt->mesh,
+                    "Write the leaf elements as a PLY mesh with radiance colours");
+    sub->add_option("--exposure", opt->exposure, "Exposure (stops) of the PNG preview")
+        ->capture_default_str();
     sub->add_option("--spp", opt->spp, "Samples per pixel of the image")->capture_default_str();
     sub->add_flag("--quiet,-q", opt->quiet, "No progress or informational output");
     sub->add_flag("--verbose,-v", opt->verbose, "Debug output");
@@ -61,7 +64,8 @@ int RunSolve(const SolveCliOptions& opt) {
     DisplaySettings ds;
     ds.spp = opt.spp;
     ds.seed = run.settings.seed;
-    const Image image = RenderDisplay(*run.system, *run.visibility, run.scene.camera, ds, &progress);
+    const Image image =
+        RenderDisplay(*run.system, *run.visibility, run.scene.camera, ds, &progress);
     run.times["render"] = render_timer.Seconds();
 
     Timer write_timer;
@@ -83,11 +87,11 @@ int RunSolve(const SolveCliOptions& opt) {
         Log::Info("wrote {}", opt.report);
     }
     if (!opt.quiet) {
-        std::fprintf(stderr, "%s: %zu elements, %zu links, %d iterations, residual %.3g (%s), %.2f s\n",
-                     run.scene.source.c_str(), run.system->hierarchy().size(),
-                     run.system->links().size(), run.result.total_iterations,
-                     run.result.last.residual, run.result.converged ? "converged" : "not converged",
-                     run.times["total"]);
+        std::fprintf(
+            stderr, "%s: %zu elements, %zu links, %d iterations, residual %.3g (%s), %.2f s\n",
+            run.scene.source.c_str(), run.system->hierarchy().size(), run.system->links().size(),
+            run.result.total_iterations, run.result.last.residual,
+            run.result.converged ? "converged" : "not converged", run.times["total"]);
     }
     if (opt.stats) PrintStats();
     return 0;

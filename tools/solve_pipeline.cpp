@@ -15,36 +15,45 @@ namespace wavelux::tools {
 
 void AddSolveOptions(CLI::App& sub, SolveCliOptions& opt) {
     SolveSettings& f = opt.flags;
-    sub.add_option("scene", opt.scene, "OBJ or JSON scene, or builtin:NAME (default: builtin:cornell)");
+    sub.add_option("scene", opt.scene,
+                   "OBJ or JSON scene, or builtin:NAME (default: builtin:cornell)");
     opt.o_basis = sub.add_option("--basis", f.basis, "Basis: haar")->capture_default_str();
-    opt.o_oracle = sub.add_option("--oracle", f.oracle,
-                                  "Refinement oracle: bf (brightness × form factor), variation (kernel "
-                                  "variation × brightness) or ff (form factor only)")
-                       ->capture_default_str();
-    opt.o_norm = sub.add_option("--norm", f.norm,
-                                "Error norm of the oracle: power (error × receiver area / emitted power) "
-                                "or radiance (error / brightest emitter)")
-                     ->capture_default_str();
-    opt.o_eps = sub.add_option("--eps", f.eps, "Oracle threshold ε (relative to the brightest emitter)")
-                    ->capture_default_str();
+    opt.o_oracle =
+        sub.add_option("--oracle", f.oracle,
+                       "Refinement oracle: bf (brightness × form factor), variation (kernel "
+                       "variation × brightness) or ff (form factor only)")
+            ->capture_default_str();
+    opt.o_norm =
+        sub.add_option("--norm", f.norm,
+                       "Error norm of the oracle: power (error × receiver area / emitted power) "
+                       "or radiance (error / brightest emitter)")
+            ->capture_default_str();
+    opt.o_eps =
+        sub.add_option("--eps", f.eps, "Oracle threshold ε (relative to the brightest emitter)")
+            ->capture_default_str();
     opt.o_min_area = sub.add_option("--min-area", f.min_area,
                                     "Smallest element area, relative to the scene's total area")
                          ->capture_default_str();
-    opt.o_solver = sub.add_option("--solver", f.solver, "jacobi, gauss-seidel or southwell")->capture_default_str();
-    opt.o_tolerance = sub.add_option("--tolerance", f.tolerance,
-                                     "Stop when the largest radiosity change is below this (relative)")
-                          ->capture_default_str();
-    opt.o_max_iter = sub.add_option("--max-iterations", f.max_iterations, "Iteration limit per solve")
-                         ->capture_default_str();
+    opt.o_solver = sub.add_option("--solver", f.solver, "jacobi, gauss-seidel or southwell")
+                       ->capture_default_str();
+    opt.o_tolerance =
+        sub.add_option("--tolerance", f.tolerance,
+                       "Stop when the largest radiosity change is below this (relative)")
+            ->capture_default_str();
+    opt.o_max_iter =
+        sub.add_option("--max-iterations", f.max_iterations, "Iteration limit per solve")
+            ->capture_default_str();
     opt.o_rays = sub.add_option("--visibility-rays", f.visibility_rays, "Shadow rays per link")
                      ->capture_default_str();
     opt.o_levels = sub.add_option("--multigrid", f.multigrid_levels,
                                   "Multigridding passes (ε × 4^(n−1) … ε); 1 disables")
                        ->capture_default_str();
     opt.o_seed = sub.add_option("--seed", f.seed, "Random seed")->capture_default_str();
-    opt.o_max_links = sub.add_option("--max-links", f.max_links, "Stop refining at this many links (0: no limit)")
-                          ->capture_default_str();
-    sub.add_option("--threads", opt.threads, "Worker threads (0: all cores)")->capture_default_str();
+    opt.o_max_links =
+        sub.add_option("--max-links", f.max_links, "Stop refining at this many links (0: no limit)")
+            ->capture_default_str();
+    sub.add_option("--threads", opt.threads, "Worker threads (0: all cores)")
+        ->capture_default_str();
 }
 
 SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
@@ -64,21 +73,34 @@ SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
             if (!v.is_string()) fail(k, "expected a string");
             return v.get<std::string>();
         };
-        if (k == "basis") s.basis = str();
-        else if (k == "oracle") s.oracle = str();
-        else if (k == "norm") s.norm = str();
-        else if (k == "eps") s.eps = num();
-        else if (k == "min_area") s.min_area = num();
-        else if (k == "solver") s.solver = str();
-        else if (k == "tolerance") s.tolerance = num();
-        else if (k == "max_iterations") s.max_iterations = int(num());
-        else if (k == "visibility_rays") s.visibility_rays = int(num());
-        else if (k == "multigrid") s.multigrid_levels = int(num());
-        else if (k == "seed") s.seed = std::uint64_t(num());
-        else if (k == "max_links") s.max_links = std::size_t(num());
+        if (k == "basis")
+            s.basis = str();
+        else if (k == "oracle")
+            s.oracle = str();
+        else if (k == "norm")
+            s.norm = str();
+        else if (k == "eps")
+            s.eps = num();
+        else if (k == "min_area")
+            s.min_area = num();
+        else if (k == "solver")
+            s.solver = str();
+        else if (k == "tolerance")
+            s.tolerance = num();
+        else if (k == "max_iterations")
+            s.max_iterations = int(num());
+        else if (k == "visibility_rays")
+            s.visibility_rays = int(num());
+        else if (k == "multigrid")
+            s.multigrid_levels = int(num());
+        else if (k == "seed")
+            s.seed = std::uint64_t(num());
+        else if (k == "max_links")
+            s.max_links = std::size_t(num());
         else
-            fail(k, "unknown solver setting (expected basis, oracle, norm, eps, min_area, solver, "
-                    "tolerance, max_iterations, visibility_rays, multigrid, seed, max_links)");
+            fail(k,
+                 "unknown solver setting (expected basis, oracle, norm, eps, min_area, solver, "
+                 "tolerance, max_iterations, visibility_rays, multigrid, seed, max_links)");
     }
     const SolveSettings& f = opt.flags;
     auto given = [](const CLI::Option* o) { return o && o->count() > 0; };
@@ -148,18 +170,25 @@ SolveRun RunSolvePipeline(const SolveCliOptions& opt, Interrupter* interrupter) 
     const SceneStats st = scene.Stats();
     Log::Info("scene    {}: {} surfaces, {} emitters, loaded in {:.3f} s", scene.source,
               st.surfaces, st.emitters, load_seconds);
-    if (st.emitters == 0) Log::Warning("{}: the scene has no emitters; the image will be black", scene.source);
+    if (st.emitters == 0)
+        Log::Warning("{}: the scene has no emitters; the image will be black", scene.source);
     SolveRun run = RunSolveOnScene(std::move(scene), settings, interrupter);
     run.times["load"] = load_seconds;
     return run;
 }
 
 nlohmann::json SettingsJson(const SolveSettings& s) {
-    return {{"basis", s.basis},           {"oracle", s.oracle}, {"norm", s.norm},
-            {"eps", s.eps},               {"min_area", s.min_area},
-            {"solver", s.solver},         {"tolerance", s.tolerance},
-            {"max_iterations", s.max_iterations}, {"visibility_rays", s.visibility_rays},
-            {"multigrid", s.multigrid_levels},    {"seed", s.seed},
+    return {{"basis", s.basis},
+            {"oracle", s.oracle},
+            {"norm", s.norm},
+            {"eps", s.eps},
+            {"min_area", s.min_area},
+            {"solver", s.solver},
+            {"tolerance", s.tolerance},
+            {"max_iterations", s.max_iterations},
+            {"visibility_rays", s.visibility_rays},
+            {"multigrid", s.multigrid_levels},
+            {"seed", s.seed},
             {"max_links", s.max_links}};
 }
 
@@ -205,10 +234,14 @@ nlohmann::json SolveReportJson(const SolveRun& run) {
     j["budget_reached"] = run.result.budget_reached;
     nlohmann::json passes = nlohmann::json::array();
     for (const RefineStats& r : run.result.refinements) {
-        passes.push_back({{"links", r.links}, {"kept", r.kept}, {"new", r.new_links},
-                          {"split_receiver", r.split_receiver}, {"split_source", r.split_source},
+        passes.push_back({{"links", r.links},
+                          {"kept", r.kept},
+                          {"new", r.new_links},
+                          {"split_receiver", r.split_receiver},
+                          {"split_source", r.split_source},
                           {"split_visibility", r.split_visibility},
-                          {"dropped_invisible", r.dropped_invisible}, {"rounds", r.rounds},
+                          {"dropped_invisible", r.dropped_invisible},
+                          {"rounds", r.rounds},
                           {"seconds", r.seconds}});
     }
     j["refinement_passes"] = passes;

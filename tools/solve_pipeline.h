@@ -22,7 +22,7 @@ struct SolveSettings {
     std::string basis = "haar";
     std::string oracle = "bf";
     std::string norm = "power";
-    double eps = 3e-5;
+    double eps = 2e-5;
     double min_area = 1e-4;  // relative to the scene's total area
     std::string solver = "jacobi";
     double tolerance = 1e-4;
@@ -37,9 +37,10 @@ struct SolveCliOptions {
     std::string scene;
     // Raw flag values; only flags given on the command line override the scene file.
     SolveSettings flags;
-    CLI::Option *o_basis = nullptr, *o_oracle = nullptr, *o_norm = nullptr, *o_eps = nullptr, *o_min_area = nullptr,
-                *o_solver = nullptr, *o_tolerance = nullptr, *o_max_iter = nullptr,
-                *o_rays = nullptr, *o_levels = nullptr, *o_seed = nullptr, *o_max_links = nullptr;
+    CLI::Option *o_basis = nullptr, *o_oracle = nullptr, *o_norm = nullptr, *o_eps = nullptr,
+                *o_min_area = nullptr, *o_solver = nullptr, *o_tolerance = nullptr,
+                *o_max_iter = nullptr, *o_rays = nullptr, *o_levels = nullptr, *o_seed = nullptr,
+                *o_max_links = nullptr;
     int threads = 0;
     std::string out = "wavelux.exr";
     std::string report, mesh;

@@ -12,7 +12,9 @@
 namespace wavelux::tools {
 namespace {
 std::atomic<bool> g_interrupted{false};
-extern "C" void OnSigint(int) { g_interrupted = true; }
+extern "C" void OnSigint(int) {
+    g_interrupted = true;
+}
 
 double Now() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
@@ -36,7 +38,9 @@ TerminalProgress::TerminalProgress(bool quiet) : enabled_(!quiet && isatty(STDER
     std::signal(SIGINT, OnSigint);
 }
 
-TerminalProgress::~TerminalProgress() { std::signal(SIGINT, SIG_DFL); }
+TerminalProgress::~TerminalProgress() {
+    std::signal(SIGINT, SIG_DFL);
+}
 
 void TerminalProgress::Begin(std::string_view phase) {
     std::lock_guard<std::mutex> lock(mutex_);

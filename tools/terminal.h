@@ -16,14 +16,14 @@ void InstallStderrLog(bool quiet, bool verbose);
 // A progress bar on stderr for each phase; silent when stderr is not a terminal or quiet.
 // Ctrl-C (SIGINT) requests cancellation of the running phase.
 class TerminalProgress final : public Interrupter {
-public:
+  public:
     explicit TerminalProgress(bool quiet);
     ~TerminalProgress() override;
     void Begin(std::string_view phase) override;
     bool Progress(double fraction) override;
     void End() override;
 
-private:
+  private:
     void Draw(double fraction, bool final);
     bool enabled_;
     std::mutex mutex_;

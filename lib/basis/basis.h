@@ -20,7 +20,7 @@
 namespace wavelux {
 
 class Basis {
-public:
+  public:
     virtual ~Basis() = default;
     virtual std::string_view name() const = 0;
     // Functions per parametric direction (1 for Haar).
@@ -51,7 +51,8 @@ public:
     virtual void Coupling(const Polygon& receiver, const Vec3& receiver_normal,
                           const Polygon& source, const Vec3& source_normal,
                           std::span<const QuadraturePoint> points,
-                          std::span<const float> point_visibility, std::span<float> block) const = 0;
+                          std::span<const float> point_visibility,
+                          std::span<float> block) const = 0;
 };
 
 // Creates a basis by name ("haar"); throws SettingsError for unknown names.

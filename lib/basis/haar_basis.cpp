@@ -18,7 +18,9 @@ void HaarBasis::Pull(int, const std::span<const float> children[4], const float 
     parent[0] = float(sum / double(parent_area));
 }
 
-double HaarBasis::Evaluate(std::span<const float> coeffs, double, double) const { return coeffs[0]; }
+double HaarBasis::Evaluate(std::span<const float> coeffs, double, double) const {
+    return coeffs[0];
+}
 
 int HaarBasis::CouplingOrder(const Polygon& receiver, const Polygon& source) const {
     const double d = Length(receiver.Centroid() - source.Centroid());
@@ -40,10 +42,12 @@ void HaarBasis::Coupling(const Polygon&, const Vec3& receiver_normal, const Poly
 
 std::unique_ptr<Basis> MakeBasis(std::string_view name) {
     if (name == "haar") return std::make_unique<HaarBasis>();
-    throw SettingsError("unknown basis '" + std::string(name) + "' (available: " +
-                        std::string(BasisNames()) + ")");
+    throw SettingsError("unknown basis '" + std::string(name) +
+                        "' (available: " + std::string(BasisNames()) + ")");
 }
 
-std::string_view BasisNames() { return "haar"; }
+std::string_view BasisNames() {
+    return "haar";
+}
 
 }  // namespace wavelux

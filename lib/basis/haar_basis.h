@@ -6,13 +6,13 @@
 namespace wavelux {
 
 class HaarBasis final : public Basis {
-public:
+  public:
     std::string_view name() const override { return "haar"; }
     int order() const override { return 1; }
     void Push(int vertex_count, int child, std::span<const float> parent,
               std::span<float> child_coeffs) const override;
-    void Pull(int vertex_count, const std::span<const float> children[4],
-              const float child_area[4], float parent_area, std::span<float> parent) const override;
+    void Pull(int vertex_count, const std::span<const float> children[4], const float child_area[4],
+              float parent_area, std::span<float> parent) const override;
     double Evaluate(std::span<const float> coeffs, double u, double v) const override;
     // Gauss–Legendre points over the receiver: Lambert's formula integrates the source exactly
     // for each receiver point and the rule averages it. 3×3 points (1e-4 relative on Howell's

@@ -52,7 +52,8 @@ double Polygon::Radius() const {
 
 Vec3 Polygon::At(double u, double w) const {
     if (count == 3) return v[0] + (v[1] - v[0]) * u + (v[2] - v[0]) * w;
-    return v[0] * ((1 - u) * (1 - w)) + v[1] * (u * (1 - w)) + v[2] * (u * w) + v[3] * ((1 - u) * w);
+    return v[0] * ((1 - u) * (1 - w)) + v[1] * (u * (1 - w)) + v[2] * (u * w) +
+           v[3] * ((1 - u) * w);
 }
 
 Vec2 Polygon::ParameterOf(const Vec3& p) const {

@@ -26,24 +26,47 @@ struct Vec3T {
     constexpr Vec3T operator-() const { return {-x, -y, -z}; }
     constexpr Vec3T operator*(T s) const { return {x * s, y * s, z * s}; }
     constexpr Vec3T operator/(T s) const { return {x / s, y / s, z / s}; }
-    constexpr Vec3T& operator+=(const Vec3T& o) { x += o.x; y += o.y; z += o.z; return *this; }
-    constexpr Vec3T& operator-=(const Vec3T& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
-    constexpr Vec3T& operator*=(T s) { x *= s; y *= s; z *= s; return *this; }
+    constexpr Vec3T& operator+=(const Vec3T& o) {
+        x += o.x;
+        y += o.y;
+        z += o.z;
+        return *this;
+    }
+    constexpr Vec3T& operator-=(const Vec3T& o) {
+        x -= o.x;
+        y -= o.y;
+        z -= o.z;
+        return *this;
+    }
+    constexpr Vec3T& operator*=(T s) {
+        x *= s;
+        y *= s;
+        z *= s;
+        return *this;
+    }
     constexpr bool operator==(const Vec3T& o) const { return x == o.x && y == o.y && z == o.z; }
 };
 
 template <typename T>
-constexpr Vec3T<T> operator*(T s, const Vec3T<T>& v) { return v * s; }
+constexpr Vec3T<T> operator*(T s, const Vec3T<T>& v) {
+    return v * s;
+}
 template <typename T>
-constexpr T Dot(const Vec3T<T>& a, const Vec3T<T>& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+constexpr T Dot(const Vec3T<T>& a, const Vec3T<T>& b) {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 template <typename T>
 constexpr Vec3T<T> Cross(const Vec3T<T>& a, const Vec3T<T>& b) {
     return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 template <typename T>
-inline T Length(const Vec3T<T>& v) { return std::sqrt(Dot(v, v)); }
+inline T Length(const Vec3T<T>& v) {
+    return std::sqrt(Dot(v, v));
+}
 template <typename T>
-constexpr T LengthSquared(const Vec3T<T>& v) { return Dot(v, v); }
+constexpr T LengthSquared(const Vec3T<T>& v) {
+    return Dot(v, v);
+}
 template <typename T>
 inline Vec3T<T> Normalize(const Vec3T<T>& v) {
     const T l = Length(v);
@@ -62,7 +85,9 @@ inline bool IsFinite(const Vec3T<T>& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 template <typename T>
-inline T MaxComponent(const Vec3T<T>& v) { return std::max({v.x, v.y, v.z}); }
+inline T MaxComponent(const Vec3T<T>& v) {
+    return std::max({v.x, v.y, v.z});
+}
 template <typename T>
 std::ostream& operator<<(std::ostream& os, const Vec3T<T>& v) {
     return os << '(' << v.x << ", " << v.y << ", " << v.z << ')';
@@ -83,8 +108,14 @@ struct Bounds3 {
             -std::numeric_limits<double>::infinity()};
 
     bool Empty() const { return lo.x > hi.x || lo.y > hi.y || lo.z > hi.z; }
-    void Extend(const Vec3& p) { lo = Min(lo, p); hi = Max(hi, p); }
-    void Extend(const Bounds3& b) { lo = Min(lo, b.lo); hi = Max(hi, b.hi); }
+    void Extend(const Vec3& p) {
+        lo = Min(lo, p);
+        hi = Max(hi, p);
+    }
+    void Extend(const Bounds3& b) {
+        lo = Min(lo, b.lo);
+        hi = Max(hi, b.hi);
+    }
     Vec3 Center() const { return (lo + hi) * 0.5; }
     Vec3 Diagonal() const { return Empty() ? Vec3{} : hi - lo; }
     double Volume() const {

@@ -112,10 +112,18 @@ void Hierarchy::FromChildParameter(int count, int c, double& u, double& v) {
         return;
     }
     switch (c) {
-        case 0: u *= 0.5, v *= 0.5; break;
-        case 1: u = 0.5 * (u + 1), v *= 0.5; break;
-        case 2: u *= 0.5, v = 0.5 * (v + 1); break;
-        default: u = 0.5 * (1 - u), v = 0.5 * (1 - v); break;
+        case 0:
+            u *= 0.5, v *= 0.5;
+            break;
+        case 1:
+            u = 0.5 * (u + 1), v *= 0.5;
+            break;
+        case 2:
+            u *= 0.5, v = 0.5 * (v + 1);
+            break;
+        default:
+            u = 0.5 * (1 - u), v = 0.5 * (1 - v);
+            break;
     }
 }
 

@@ -24,7 +24,7 @@ struct ElementShape {
 };
 
 class Hierarchy {
-public:
+  public:
     // Creates one root element per scene surface; ids 0..k-1 match Scene::surfaces.
     explicit Hierarchy(const Scene& scene);
 
@@ -66,7 +66,7 @@ public:
     static bool ToChildParameter(int count, int c, double& u, double& v);
     static void FromChildParameter(int count, int c, double& u, double& v);
 
-private:
+  private:
     const Scene* scene_;
     std::size_t surface_count_ = 0;
     std::vector<Node> nodes_;

@@ -8,10 +8,14 @@ namespace wavelux {
 
 const char* ToString(LinkKind kind) {
     switch (kind) {
-        case LinkKind::Surface: return "surface";
-        case LinkKind::Cluster: return "cluster";
-        case LinkKind::ClusterSelf: return "cluster_self";
-        case LinkKind::Radiance: return "radiance";
+        case LinkKind::Surface:
+            return "surface";
+        case LinkKind::Cluster:
+            return "cluster";
+        case LinkKind::ClusterSelf:
+            return "cluster_self";
+        case LinkKind::Radiance:
+            return "radiance";
     }
     return "?";
 }

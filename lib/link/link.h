@@ -14,10 +14,10 @@ namespace wavelux {
 // How a link's transfer is evaluated by Gather. The core handles Surface links; modules
 // register transfers for their own kinds (see docs/architecture.md).
 enum class LinkKind : std::uint8_t {
-    Surface = 0,        // element ← element through the basis coupling block
-    Cluster = 1,        // involves a cluster at either end (clustering/)
-    ClusterSelf = 2,    // a cluster's interaction with itself (clustering/)
-    Radiance = 3,       // directional transfer (radiance/)
+    Surface = 0,      // element ← element through the basis coupling block
+    Cluster = 1,      // involves a cluster at either end (clustering/)
+    ClusterSelf = 2,  // a cluster's interaction with itself (clustering/)
+    Radiance = 3,     // directional transfer (radiance/)
 };
 inline constexpr int kLinkKindCount = 4;
 const char* ToString(LinkKind kind);
@@ -37,7 +37,7 @@ static_assert(sizeof(Link) == 24, "Link is meant to stay compact");
 // All links of a solution, grouped by receiver (CSR over node ids) so Gather can run in
 // parallel over receivers without atomics.
 class LinkStore {
-public:
+  public:
     // Replaces the contents; `links[i].block` indexes `coupling`. Groups by receiver.
     void Assign(std::vector<Link> links, std::vector<float> coupling, std::size_t node_count);
 
@@ -58,7 +58,7 @@ public:
     std::size_t CountKind(LinkKind kind) const;
     std::size_t MemoryBytes() const;
 
-private:
+  private:
     std::vector<Link> links_;
     std::vector<float> coupling_;
     std::vector<std::uint32_t> offsets_;  // node_count + 1 entries

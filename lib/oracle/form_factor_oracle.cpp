@@ -20,7 +20,8 @@ Vec3 Centroid(const ElementShape& s) {
 // Largest cosine between `normal` at `from` and the directions to the vertices and centroid
 // of `to`: an upper bound of the cosine over the other element that stays useful for large,
 // adjacent elements whose centroids lie behind each other's planes.
-double MaxCosine(const Vec3& from, const Vec3& normal, const ElementShape& to, const Vec3& to_centroid) {
+double MaxCosine(const Vec3& from, const Vec3& normal, const ElementShape& to,
+                 const Vec3& to_centroid) {
     double best = -1;
     auto consider = [&](const Vec3& p) {
         const Vec3 d = p - from;
@@ -32,8 +33,7 @@ double MaxCosine(const Vec3& from, const Vec3& normal, const ElementShape& to, c
     return std::clamp(best, kMinCosine, 1.0);
 }
 
-DiscEstimate EstimateDiscFormFactor(const RadiositySystem& system, NodeId receiver,
-                                    NodeId source) {
+DiscEstimate EstimateDiscFormFactor(const RadiositySystem& system, NodeId receiver, NodeId source) {
     const Hierarchy& h = system.hierarchy();
     const ElementShape& r = h.shape(receiver);
     const ElementShape& s = h.shape(source);
@@ -110,10 +110,13 @@ OracleEstimate KernelVariationOracle::Estimate(const RadiositySystem& system, No
 ErrorNorm ParseErrorNorm(std::string_view name) {
     if (name == "radiance") return ErrorNorm::Radiance;
     if (name == "power") return ErrorNorm::Power;
-    throw SettingsError("unknown error norm '" + std::string(name) + "' (available: power, radiance)");
+    throw SettingsError("unknown error norm '" + std::string(name) +
+                        "' (available: power, radiance)");
 }
 
-const char* ToString(ErrorNorm norm) { return norm == ErrorNorm::Power ? "power" : "radiance"; }
+const char* ToString(ErrorNorm norm) {
+    return norm == ErrorNorm::Power ? "power" : "radiance";
+}
 
 double NormalizeError(const RadiositySystem& system, NodeId receiver, double radiosity_error,
                       ErrorNorm norm) {
@@ -127,7 +130,8 @@ std::unique_ptr<Oracle> MakeOracle(std::string_view name, ErrorNorm norm) {
     if (name == "variation") return std::make_unique<KernelVariationOracle>(norm);
     if (name == "bf") return std::make_unique<BrightnessOracle>(norm);
     if (name == "ff") return std::make_unique<FormFactorOracle>();
-    throw SettingsError("unknown oracle '" + std::string(name) + "' (available: variation, bf, ff)");
+    throw SettingsError("unknown oracle '" + std::string(name) +
+                        "' (available: variation, bf, ff)");
 }
 
 }  // namespace wavelux

@@ -6,7 +6,8 @@
 //
 // with d the centroid distance and each cosine the largest over the other element's vertices
 // and centroid (an upper bound that stays useful for large adjacent elements), clamped below
-// at kMinCosine so grazing pairs still refine. The end whose area makes its form factor larger is the one to subdivide.
+// at kMinCosine so grazing pairs still refine. The end whose area makes its form factor larger is
+// the one to subdivide.
 
 #include "oracle/oracle.h"
 
@@ -22,7 +23,7 @@ DiscEstimate EstimateDiscFormFactor(const RadiositySystem& system, NodeId receiv
 
 // Error = max(f_rs, f_sr): refines purely by geometry.
 class FormFactorOracle final : public Oracle {
-public:
+  public:
     std::string_view name() const override { return "ff"; }
     OracleEstimate Estimate(const RadiositySystem& system, NodeId receiver,
                             NodeId source) const override;
@@ -31,13 +32,13 @@ public:
 // Brightness-weighted (BF) oracle: radiosity error ρ_r · max(f_rs, f_sr) · B_s (largest colour
 // channel), normalized as ErrorNorm says. Dark sources and black receivers accept coarse links.
 class BrightnessOracle final : public Oracle {
-public:
+  public:
     explicit BrightnessOracle(ErrorNorm norm) : norm_(norm) {}
     std::string_view name() const override { return "bf"; }
     OracleEstimate Estimate(const RadiositySystem& system, NodeId receiver,
                             NodeId source) const override;
 
-private:
+  private:
     ErrorNorm norm_;
 };
 
@@ -56,13 +57,13 @@ namespace wavelux {
 // Unlike the disc estimate it accepts large, distant, smoothly varying interactions and
 // refines where the kernel actually changes (near contact, at grazing angles).
 class KernelVariationOracle final : public Oracle {
-public:
+  public:
     explicit KernelVariationOracle(ErrorNorm norm) : norm_(norm) {}
     std::string_view name() const override { return "variation"; }
     OracleEstimate Estimate(const RadiositySystem& system, NodeId receiver,
                             NodeId source) const override;
 
-private:
+  private:
     ErrorNorm norm_;
 };
 

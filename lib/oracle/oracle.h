@@ -32,7 +32,7 @@ double NormalizeError(const RadiositySystem& system, NodeId receiver, double rad
                       ErrorNorm norm);
 
 class Oracle {
-public:
+  public:
     virtual ~Oracle() = default;
     virtual std::string_view name() const = 0;
     // Must be thread-safe: the refiner calls it from many threads at once.

@@ -8,7 +8,7 @@
 namespace wavelux {
 
 class CameraRays {
-public:
+  public:
     explicit CameraRays(const Camera& camera);
     // Direction (not normalized) through image position (px, py) in pixels, (0,0) top-left.
     Vec3 Direction(double px, double py) const;
@@ -16,7 +16,7 @@ public:
     int width() const { return width_; }
     int height() const { return height_; }
 
-private:
+  private:
     Vec3 eye_, forward_, right_, up_;
     double tan_half_ = 1, aspect_ = 1;
     int width_ = 1, height_ = 1;

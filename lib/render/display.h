@@ -17,9 +17,9 @@ struct Camera;
 struct Scene;
 
 struct DisplaySettings {
-    int spp = 4;             // stratified samples per pixel (rounded up to a square)
+    int spp = 4;  // stratified samples per pixel (rounded up to a square)
     std::uint64_t seed = 0;
-    bool smooth = true;      // false: show the leaf values (blocky)
+    bool smooth = true;  // false: show the leaf values (blocky)
 };
 
 Image RenderDisplay(const RadiositySystem& system, const Visibility& visibility,

@@ -65,9 +65,15 @@ std::size_t ExportRadianceMesh(const RadiositySystem& system, const std::string&
             LeafCorners(h, n, u, v);
             faces.push_back(shape.count);
             for (int k = 0; k < shape.count; ++k) {
-                const Rgb radiance = field.RadiosityAt(s, u[k], v[k]) * float(1.0 / std::numbers::pi);
-                PlyVertex pv{shape.v[k].x, shape.v[k].y, shape.v[k].z, radiance.r, radiance.g,
-                             radiance.b, LinearToSrgb8(radiance.r * scale * float(std::numbers::pi)),
+                const Rgb radiance =
+                    field.RadiosityAt(s, u[k], v[k]) * float(1.0 / std::numbers::pi);
+                PlyVertex pv{shape.v[k].x,
+                             shape.v[k].y,
+                             shape.v[k].z,
+                             radiance.r,
+                             radiance.g,
+                             radiance.b,
+                             LinearToSrgb8(radiance.r * scale * float(std::numbers::pi)),
                              LinearToSrgb8(radiance.g * scale * float(std::numbers::pi)),
                              LinearToSrgb8(radiance.b * scale * float(std::numbers::pi))};
                 faces.push_back(std::uint32_t(vertices.size()));

@@ -16,7 +16,7 @@ namespace wavelux {
 class RadiositySystem;
 
 class SolutionField {
-public:
+  public:
     // `extra_levels` refines the display grid below the finest leaf (for polynomial bases).
     explicit SolutionField(const RadiositySystem& system, int extra_levels = 0);
 
@@ -27,7 +27,7 @@ public:
     // Grid resolution (cells per side) used on a surface.
     int GridSize(std::uint32_t surface) const { return 1 << levels_[surface]; }
 
-private:
+  private:
     Rgb VertexValue(std::uint32_t surface, int i, int j) const;
     Rgb EvaluateLeaf(std::uint32_t surface, double u, double v, double probe_u,
                      double probe_v) const;

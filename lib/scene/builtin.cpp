@@ -1,7 +1,7 @@
 // Built-in scenes and the loader dispatch.
 
-#include <filesystem>
 #include <fmt/format.h>
+#include <filesystem>
 
 #include "scene/loader.h"
 
@@ -39,7 +39,9 @@ Camera FramingCamera(const Scene& scene) {
     return cam;
 }
 
-std::vector<std::string> BuiltinSceneNames() { return {"builtin:cornell"}; }
+std::vector<std::string> BuiltinSceneNames() {
+    return {"builtin:cornell"};
+}
 
 Scene BuiltinCornellBox() {
     Scene s;
@@ -58,12 +60,16 @@ Scene BuiltinCornellBox() {
     };
     // The classic Cornell box measurements (millimetres); the open side faces −z.
     wall("floor", {{552.8, 0, 0}, {0, 0, 0}, {0, 0, 559.2}, {549.6, 0, 559.2}}, white);
-    wall("ceiling", {{556, 548.8, 0}, {556, 548.8, 559.2}, {0, 548.8, 559.2}, {0, 548.8, 0}}, white);
-    wall("back_wall", {{549.6, 0, 559.2}, {0, 0, 559.2}, {0, 548.8, 559.2}, {556, 548.8, 559.2}}, white);
+    wall("ceiling", {{556, 548.8, 0}, {556, 548.8, 559.2}, {0, 548.8, 559.2}, {0, 548.8, 0}},
+         white);
+    wall("back_wall", {{549.6, 0, 559.2}, {0, 0, 559.2}, {0, 548.8, 559.2}, {556, 548.8, 559.2}},
+         white);
     wall("right_wall", {{0, 0, 559.2}, {0, 0, 0}, {0, 548.8, 0}, {0, 548.8, 559.2}}, green);
-    wall("left_wall", {{552.8, 0, 0}, {549.6, 0, 559.2}, {556, 548.8, 559.2}, {556, 548.8, 0}}, red);
+    wall("left_wall", {{552.8, 0, 0}, {549.6, 0, 559.2}, {556, 548.8, 559.2}, {556, 548.8, 0}},
+         red);
     // The light sits just below the ceiling so the two are not coplanar.
-    wall("light", {{343, 548.7, 227}, {343, 548.7, 332}, {213, 548.7, 332}, {213, 548.7, 227}}, lamp);
+    wall("light", {{343, 548.7, 227}, {343, 548.7, 332}, {213, 548.7, 332}, {213, 548.7, 227}},
+         lamp);
 
     auto block = [&](const char* name, const std::vector<std::vector<Vec3>>& faces) {
         Vec3 c{};
@@ -94,7 +100,8 @@ Scene LoadScene(const std::string& spec) {
     if (spec.rfind("builtin:", 0) == 0) {
         std::string names;
         for (const auto& n : BuiltinSceneNames()) names += (names.empty() ? "" : ", ") + n;
-        throw SceneError({spec, 0, {}}, fmt::format("unknown built-in scene (available: {})", names));
+        throw SceneError({spec, 0, {}},
+                         fmt::format("unknown built-in scene (available: {})", names));
     }
     namespace fs = std::filesystem;
     if (!fs::exists(spec)) throw SceneError({spec, 0, {}}, "file does not exist");
@@ -109,7 +116,8 @@ Scene LoadScene(const std::string& spec) {
         scene.camera = FramingCamera(scene);
         return scene;
     }
-    throw SceneError({spec, 0, {}}, fmt::format("unsupported scene format '{}' (use .obj or .json)", ext));
+    throw SceneError({spec, 0, {}},
+                     fmt::format("unsupported scene format '{}' (use .obj or .json)", ext));
 }
 
 }  // namespace wavelux

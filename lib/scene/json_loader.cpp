@@ -1,9 +1,9 @@
 // The JSON scene format (README "Scene format"). Every key is checked: unknown keys are errors
 // naming their JSON path, because they are almost always typos.
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <filesystem>
-#include <fmt/format.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -18,22 +18,23 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 class JsonReader {
-public:
+  public:
     explicit JsonReader(std::string file) : file_(std::move(file)) {}
 
     [[noreturn]] void Fail(const std::string& path, const std::string& what) const {
         throw SceneError({file_, 0, path.empty() ? "/" : path}, what);
     }
 
-    void CheckKeys(const json& j, const std::string& path, std::initializer_list<const char*> allowed) const {
+    void CheckKeys(const json& j, const std::string& path,
+                   std::initializer_list<const char*> allowed) const {
         if (!j.is_object()) Fail(path, "expected an object");
         const std::set<std::string> ok(allowed.begin(), allowed.end());
         for (auto it = j.begin(); it != j.end(); ++it) {
             if (!ok.count(it.key())) {
                 std::string list;
                 for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-                Fail(path + "/" + it.key(), fmt::format("unknown key '{}' (expected one of: {})",
-                                                        it.key(), list));
+                Fail(path + "/" + it.key(),
+                     fmt::format("unknown key '{}' (expected one of: {})", it.key(), list));
             }
         }
     }
@@ -71,7 +72,7 @@ public:
 
     const std::string& file() const { return file_; }
 
-private:
+  private:
     std::string file_;
 };
 
@@ -84,8 +85,10 @@ void ParseMaterial(const JsonReader& r, const json& j, const std::string& path, 
         const std::string p = path + "/phong";
         r.CheckKeys(j["phong"], p, {"specular", "exponent"});
         PhongLobe lobe;
-        if (j["phong"].contains("specular")) lobe.specular = r.Color(j["phong"]["specular"], p + "/specular");
-        if (j["phong"].contains("exponent")) lobe.exponent = float(r.Number(j["phong"]["exponent"], p + "/exponent"));
+        if (j["phong"].contains("specular"))
+            lobe.specular = r.Color(j["phong"]["specular"], p + "/specular");
+        if (j["phong"].contains("exponent"))
+            lobe.exponent = float(r.Number(j["phong"]["exponent"], p + "/exponent"));
         m.phong = lobe;
         m.ward.reset();
         m.ggx.reset();
@@ -96,7 +99,8 @@ void ParseMaterial(const JsonReader& r, const json& j, const std::string& path, 
         r.CheckKeys(w, p, {"specular", "alpha_x", "alpha_y", "alpha", "tangent"});
         WardLobe lobe;
         if (w.contains("specular")) lobe.specular = r.Color(w["specular"], p + "/specular");
-        if (w.contains("alpha")) lobe.alpha_x = lobe.alpha_y = float(r.Number(w["alpha"], p + "/alpha"));
+        if (w.contains("alpha"))
+            lobe.alpha_x = lobe.alpha_y = float(r.Number(w["alpha"], p + "/alpha"));
         if (w.contains("alpha_x")) lobe.alpha_x = float(r.Number(w["alpha_x"], p + "/alpha_x"));
         if (w.contains("alpha_y")) lobe.alpha_y = float(r.Number(w["alpha_y"], p + "/alpha_y"));
         if (w.contains("tangent")) lobe.tangent = Normalize(r.Vector(w["tangent"], p + "/tangent"));
@@ -109,8 +113,10 @@ void ParseMaterial(const JsonReader& r, const json& j, const std::string& path, 
         const json& g = j["ggx"];
         r.CheckKeys(g, p, {"reflectance", "roughness"});
         GgxLobe lobe;
-        if (g.contains("reflectance")) lobe.reflectance = r.Color(g["reflectance"], p + "/reflectance");
-        if (g.contains("roughness")) lobe.roughness = float(r.Number(g["roughness"], p + "/roughness"));
+        if (g.contains("reflectance"))
+            lobe.reflectance = r.Color(g["reflectance"], p + "/reflectance");
+        if (g.contains("roughness"))
+            lobe.roughness = float(r.Number(g["roughness"], p + "/roughness"));
         m.ggx = lobe;
         m.phong.reset();
         m.ward.reset();
@@ -179,11 +185,13 @@ Scene LoadJsonScene(const std::string& path) {
             const std::string p = "/include/" + std::to_string(i);
             const fs::path file = dir / r.String(inc[i], p);
             const std::string ext = file.extension().string();
-            if (!fs::exists(file)) r.Fail(p, fmt::format("included file '{}' does not exist", file.string()));
+            if (!fs::exists(file))
+                r.Fail(p, fmt::format("included file '{}' does not exist", file.string()));
             if (ext == ".obj" || ext == ".OBJ") {
                 LoadObjInto(file.string(), scene);
             } else {
-                r.Fail(p, fmt::format("cannot include '{}': supported formats are .obj", file.string()));
+                r.Fail(p, fmt::format("cannot include '{}': supported formats are .obj",
+                                      file.string()));
             }
         }
     }
@@ -207,17 +215,20 @@ Scene LoadJsonScene(const std::string& path) {
             const std::string p = "/surfaces/" + std::to_string(i);
             const json& s = surfs[i];
             r.CheckKeys(s, p, {"name", "quad", "triangle", "polygon", "material"});
-            const std::string name = s.contains("name") ? r.String(s["name"], p + "/name")
-                                                        : fmt::format("surface{}", i);
+            const std::string name =
+                s.contains("name") ? r.String(s["name"], p + "/name") : fmt::format("surface{}", i);
             if (!s.contains("material")) r.Fail(p, "missing key 'material'");
             const std::string mname = r.String(s["material"], p + "/material");
             const std::int64_t mi = scene.FindMaterial(mname);
             if (mi < 0) r.Fail(p + "/material", fmt::format("unknown material '{}'", mname));
-            int kinds = int(s.contains("quad")) + int(s.contains("triangle")) + int(s.contains("polygon"));
+            int kinds =
+                int(s.contains("quad")) + int(s.contains("triangle")) + int(s.contains("polygon"));
             if (kinds != 1) r.Fail(p, "give exactly one of 'quad', 'triangle' or 'polygon'");
-            const char* key = s.contains("quad") ? "quad" : (s.contains("triangle") ? "triangle" : "polygon");
+            const char* key =
+                s.contains("quad") ? "quad" : (s.contains("triangle") ? "triangle" : "polygon");
             const json& verts = s[key];
-            const std::size_t want = std::string(key) == "quad" ? 4 : (std::string(key) == "triangle" ? 3 : 0);
+            const std::size_t want =
+                std::string(key) == "quad" ? 4 : (std::string(key) == "triangle" ? 3 : 0);
             if (!verts.is_array() || (want && verts.size() != want) || verts.size() < 3) {
                 r.Fail(p + "/" + key, want ? fmt::format("expected {} vertices", want)
                                            : "expected at least 3 vertices");
@@ -243,7 +254,9 @@ Scene LoadJsonScene(const std::string& path) {
                     ++matched;
                 }
             }
-            if (matched == 0) scene.warnings.push_back(fmt::format("{}: {}: pattern matches no surface", path, p));
+            if (matched == 0)
+                scene.warnings.push_back(
+                    fmt::format("{}: {}: pattern matches no surface", path, p));
         }
     }
     if (root.contains("camera")) {
@@ -256,11 +269,13 @@ Scene LoadJsonScene(const std::string& path) {
         if (c.contains("fov_deg")) cam.fov_deg = r.Number(c["fov_deg"], "/camera/fov_deg");
         if (c.contains("width")) cam.width = int(r.Number(c["width"], "/camera/width"));
         if (c.contains("height")) cam.height = int(r.Number(c["height"], "/camera/height"));
-        if (!(cam.fov_deg > 0 && cam.fov_deg < 180)) r.Fail("/camera/fov_deg", "must be in (0, 180)");
+        if (!(cam.fov_deg > 0 && cam.fov_deg < 180))
+            r.Fail("/camera/fov_deg", "must be in (0, 180)");
         if (cam.width < 1 || cam.height < 1 || cam.width > 16384 || cam.height > 16384)
             r.Fail("/camera", "width and height must be in 1..16384");
         if (Length(cam.target - cam.eye) <= 0) r.Fail("/camera", "eye and target coincide");
-        if (Length(Cross(cam.target - cam.eye, cam.up)) <= 0) r.Fail("/camera/up", "up is parallel to the view direction");
+        if (Length(Cross(cam.target - cam.eye, cam.up)) <= 0)
+            r.Fail("/camera/up", "up is parallel to the view direction");
         scene.camera = cam;
         scene.has_camera = true;
     }

@@ -7,9 +7,9 @@ namespace {
 void CheckReflectance(const Material& m, const Rgb& c, const char* what) {
     for (int i = 0; i < 3; ++i) {
         if (!std::isfinite(c[i]) || c[i] < 0.0f || c[i] >= 1.0f) {
-            throw SceneError(m.origin,
-                             fmt::format("material '{}': {} [{}, {}, {}] must lie in [0, 1)", m.name,
-                                         what, c.r, c.g, c.b));
+            throw SceneError(
+                m.origin, fmt::format("material '{}': {} [{}, {}, {}] must lie in [0, 1)", m.name,
+                                      what, c.r, c.g, c.b));
         }
     }
 }
@@ -19,10 +19,10 @@ void ValidateMaterial(const Material& m) {
     CheckReflectance(m, m.diffuse, "diffuse reflectance");
     for (int i = 0; i < 3; ++i) {
         if (!std::isfinite(m.emission[i]) || m.emission[i] < 0.0f) {
-            throw SceneError(m.origin, fmt::format("material '{}': emission [{}, {}, {}] must be "
-                                                   "finite and non-negative",
-                                                   m.name, m.emission.r, m.emission.g,
-                                                   m.emission.b));
+            throw SceneError(m.origin,
+                             fmt::format("material '{}': emission [{}, {}, {}] must be "
+                                         "finite and non-negative",
+                                         m.name, m.emission.r, m.emission.g, m.emission.b));
         }
     }
     int lobes = int(bool(m.phong)) + int(bool(m.ward)) + int(bool(m.ggx));
@@ -34,12 +34,14 @@ void ValidateMaterial(const Material& m) {
         CheckReflectance(m, m.phong->specular, "phong specular");
         CheckReflectance(m, m.diffuse + m.phong->specular, "diffuse + phong specular");
         if (!(m.phong->exponent >= 0))
-            throw SceneError(m.origin, fmt::format("material '{}': phong exponent must be ≥ 0", m.name));
+            throw SceneError(m.origin,
+                             fmt::format("material '{}': phong exponent must be ≥ 0", m.name));
     }
     if (m.ward) {
         CheckReflectance(m, m.ward->specular, "ward specular");
         if (!(m.ward->alpha_x > 0) || !(m.ward->alpha_y > 0))
-            throw SceneError(m.origin, fmt::format("material '{}': ward alphas must be > 0", m.name));
+            throw SceneError(m.origin,
+                             fmt::format("material '{}': ward alphas must be > 0", m.name));
     }
     if (m.ggx) {
         CheckReflectance(m, m.ggx->reflectance, "ggx reflectance");

@@ -4,11 +4,11 @@
 
 #include <tiny_obj_loader.h>
 
+#include <fmt/format.h>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fmt/format.h>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -21,7 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct ObjPrescan {
-    std::vector<int> face_lines;               // line of every face, in file order
+    std::vector<int> face_lines;                // line of every face, in file order
     std::map<std::string, int> material_lines;  // newmtl name -> line in its MTL file
     std::map<std::string, std::string> material_files;
     std::vector<std::pair<std::string, int>> usemtl;  // (name, line)
@@ -100,8 +100,8 @@ ObjPrescan PrescanObj(const std::string& path) {
                 }
                 const long resolved = k < 0 ? vertices + 1 + k : k;
                 if (k == 0 || resolved < 1 || resolved > vertices) {
-                    throw SceneError(at, fmt::format("vertex index {} out of range (1..{})", k,
-                                                     vertices));
+                    throw SceneError(
+                        at, fmt::format("vertex index {} out of range (1..{})", k, vertices));
                 }
             }
             pre.face_lines.push_back(number);
@@ -118,15 +118,17 @@ ObjPrescan PrescanObj(const std::string& path) {
             if (t.size() < 2) throw SceneError(at, "usemtl without a name");
             pre.usemtl.emplace_back(t[1], number);
             if (!pre.material_lines.count(t[1])) {
-                throw SceneError(at, fmt::format("material '{}' is not defined in any MTL file",
-                                                 t[1]));
+                throw SceneError(at,
+                                 fmt::format("material '{}' is not defined in any MTL file", t[1]));
             }
         }
     }
     return pre;
 }
 
-Rgb ToRgb(const tinyobj::real_t* c) { return {float(c[0]), float(c[1]), float(c[2])}; }
+Rgb ToRgb(const tinyobj::real_t* c) {
+    return {float(c[0]), float(c[1]), float(c[2])};
+}
 
 }  // namespace
 
@@ -197,9 +199,9 @@ void LoadObjInto(const std::string& path, Scene& scene) {
             const int line =
                 face_counter < pre.face_lines.size() ? pre.face_lines[face_counter] : 0;
             const int mid = f < mesh.material_ids.size() ? mesh.material_ids[f] : -1;
-            const std::uint32_t material =
-                mid >= 0 && std::size_t(mid) < material_index.size() ? material_index[mid]
-                                                                      : get_default();
+            const std::uint32_t material = mid >= 0 && std::size_t(mid) < material_index.size()
+                                               ? material_index[mid]
+                                               : get_default();
             const std::string name = shape.name.empty() ? "default" : shape.name;
             scene.AddPolygon(poly, material, name, {path, line, {}});
         }

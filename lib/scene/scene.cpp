@@ -73,7 +73,8 @@ std::vector<std::array<int, 3>> Triangulate(const std::vector<Vec3>& p) {
     if (idx.size() == 3) {
         tris.push_back({idx[0], idx[1], idx[2]});
     } else {
-        for (std::size_t i = 1; i + 1 < idx.size(); ++i) tris.push_back({idx[0], idx[i], idx[i + 1]});
+        for (std::size_t i = 1; i + 1 < idx.size(); ++i)
+            tris.push_back({idx[0], idx[i], idx[i + 1]});
     }
     return tris;
 }
@@ -101,19 +102,20 @@ void Scene::AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material
     WAVELUX_CHECK(!finalized_);
     for (const Vec3& v : vertices) {
         if (!IsFinite(v)) {
-            throw SceneError(origin, fmt::format("surface '{}' has a non-finite vertex ({}, {}, {})",
-                                                 name, v.x, v.y, v.z));
+            throw SceneError(
+                origin, fmt::format("surface '{}' has a non-finite vertex ({}, {}, {})", name, v.x,
+                                    v.y, v.z));
         }
     }
     if (vertices.size() < 3) {
-        throw SceneError(origin,
-                         fmt::format("surface '{}' has {} vertices; a polygon needs at least 3",
-                                     name, vertices.size()));
+        throw SceneError(
+            origin, fmt::format("surface '{}' has {} vertices; a polygon needs at least 3", name,
+                                vertices.size()));
     }
     auto add = [&](const Polygon& shape, const std::string& piece_name) {
         const double area = shape.Area();
-        const double size = shape.Bounds().Diagonal().x + shape.Bounds().Diagonal().y +
-                            shape.Bounds().Diagonal().z;
+        const double size =
+            shape.Bounds().Diagonal().x + shape.Bounds().Diagonal().y + shape.Bounds().Diagonal().z;
         if (!(area > 1e-12 * size * size) || area <= 0) {
             warnings.push_back(fmt::format("{}: dropped degenerate (zero-area) surface '{}'",
                                            origin.ToString(), piece_name));

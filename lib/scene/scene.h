@@ -21,10 +21,10 @@ struct Camera {
 };
 
 struct Surface {
-    std::string name;      // source object/group name
-    Polygon shape;         // planar triangle or quad, counter-clockwise seen from the front
+    std::string name;  // source object/group name
+    Polygon shape;     // planar triangle or quad, counter-clockwise seen from the front
     std::uint32_t material = 0;
-    Vec3 normal;           // unit front normal
+    Vec3 normal;  // unit front normal
     double area = 0;
     SourceLocation origin;  // file and line it came from
     // Two-sided surfaces appear twice: the front and a mirrored back copy. `twin` links them.
@@ -69,7 +69,7 @@ struct Scene {
     double TotalArea() const;
     Bounds3 Bounds() const;
 
-private:
+  private:
     bool finalized_ = false;
 };
 

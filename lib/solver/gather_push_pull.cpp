@@ -28,7 +28,8 @@ PushPullResult PushPullNode(RadiositySystem& system, NodeId node, const float* d
     float* e = sol.E.data() + std::size_t(node) * stride;
     if (gather_inline) {
         std::fill(e, e + stride, 0.0f);
-        for (const Link& l : system.links().Into(node)) GatherLink(system, l, {e, std::size_t(stride)});
+        for (const Link& l : system.links().Into(node))
+            GatherLink(system, l, {e, std::size_t(stride)});
     }
     float total[kMaxStride];
     for (int k = 0; k < stride; ++k) total[k] = e[k] + (down ? down[k] : 0.0f);
@@ -64,8 +65,8 @@ PushPullResult PushPullNode(RadiositySystem& system, NodeId node, const float* d
     float areas[4];
     for (int c = 0; c < 4; ++c) areas[c] = h.node(kids[c]).area;
     for (int ch = 0; ch < 3; ++ch) {
-        const std::span<const float> child_b[4] = {
-            sol.Bc(kids[0], ch), sol.Bc(kids[1], ch), sol.Bc(kids[2], ch), sol.Bc(kids[3], ch)};
+        const std::span<const float> child_b[4] = {sol.Bc(kids[0], ch), sol.Bc(kids[1], ch),
+                                                   sol.Bc(kids[2], ch), sol.Bc(kids[3], ch)};
         basis.Pull(count, child_b, areas, n.area, sol.Bc(node, ch));
     }
     return result;
@@ -92,13 +93,14 @@ void GatherAll(RadiositySystem& system) {
     std::fill(sol.E.begin(), sol.E.end(), 0.0f);
     const auto& receivers = system.links().receivers();
     const int stride = sol.stride();
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, receivers.size(), 256), [&](const auto& r) {
-        for (std::size_t i = r.begin(); i != r.end(); ++i) {
-            const NodeId node = receivers[i];
-            std::span<float> e{sol.E.data() + std::size_t(node) * stride, std::size_t(stride)};
-            for (const Link& l : system.links().Into(node)) GatherLink(system, l, e);
-        }
-    });
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, receivers.size(), 256), [&](const auto& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                const NodeId node = receivers[i];
+                std::span<float> e{sol.E.data() + std::size_t(node) * stride, std::size_t(stride)};
+                for (const Link& l : system.links().Into(node)) GatherLink(system, l, e);
+            }
+        });
     g_gathers += std::int64_t(system.links().size());
 }
 

@@ -6,13 +6,13 @@
 #include <algorithm>
 #include <atomic>
 
+#include "kernel/quadrature.h"
 #include "scene/scene.h"
 #include "solver/system.h"
 #include "util/interrupter.h"
 #include "util/rng.h"
 #include "util/stats.h"
 #include "util/timer.h"
-#include "kernel/quadrature.h"
 #include "visibility/element_visibility.h"
 
 namespace wavelux {
@@ -105,15 +105,16 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
 
     // Which end to split: the oracle's preference if that end may still be subdivided,
     // otherwise the other end; false when neither may (RecursionLimit).
-    auto choose_split = [&](SplitEnd preferred, NodeId r, NodeId s, double limit,
-                            SplitEnd* end) {
+    auto choose_split = [&](SplitEnd preferred, NodeId r, NodeId s, double limit, SplitEnd* end) {
         auto can = [&](NodeId n) {
             return h.IsElement(n) && double(h.node(n).area) >= 4.0 * limit;
         };
         const bool cr = can(r), cs = can(s);
         if (!cr && !cs) return false;
-        if (preferred == SplitEnd::Receiver) *end = cr ? SplitEnd::Receiver : SplitEnd::Source;
-        else *end = cs ? SplitEnd::Source : SplitEnd::Receiver;
+        if (preferred == SplitEnd::Receiver)
+            *end = cr ? SplitEnd::Receiver : SplitEnd::Source;
+        else
+            *end = cs ? SplitEnd::Source : SplitEnd::Receiver;
         return true;
     };
 
@@ -143,8 +144,8 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                     const OracleEstimate est = oracle_.Estimate(system_, c.receiver, c.source);
                     d.error = float(est.error);
                     SplitEnd end = est.preferred;
-                    if (est.error > eps &&
-                        choose_split(est.preferred, c.receiver, c.source, settings_.min_area, &end)) {
+                    if (est.error > eps && choose_split(est.preferred, c.receiver, c.source,
+                                                        settings_.min_area, &end)) {
                         if (budget) {
                             d.budget_bound = true;
                         } else {
@@ -166,9 +167,9 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                         AppendPolygonRule(rp, order, points);
                         fractions.resize(points.size());
                         const std::uint64_t seed = HashSeed(settings_.seed, c.receiver, c.source);
-                        ray_count += std::uint64_t(EstimateCellVisibility(
-                            visibility_, rp, order, sp, settings_.visibility_rays,
-                            seed, fractions));
+                        ray_count += std::uint64_t(
+                            EstimateCellVisibility(visibility_, rp, order, sp,
+                                                   settings_.visibility_rays, seed, fractions));
                         double wsum = 0, vsum = 0;
                         for (std::size_t q = 0; q < points.size(); ++q) {
                             wsum += points[q].w;
@@ -183,8 +184,8 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                     if (d.visibility < 1 && est.error > partial_eps && !budget &&
                         choose_split(est.preferred, c.receiver, c.source,
                                      settings_.min_visibility_area, &end)) {
-                        d.action = end == SplitEnd::Receiver ? Action::SplitReceiver
-                                                             : Action::SplitSource;
+                        d.action =
+                            end == SplitEnd::Receiver ? Action::SplitReceiver : Action::SplitSource;
                         d.for_visibility = true;
                         continue;
                     }
@@ -206,8 +207,12 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                 const Decision& d = decisions[i];
                 if (d.budget_bound) stats.budget_reached = true;
                 switch (d.action) {
-                    case Action::DropFacing: ++stats.dropped_facing; break;
-                    case Action::Drop: ++stats.dropped_invisible; break;
+                    case Action::DropFacing:
+                        ++stats.dropped_facing;
+                        break;
+                    case Action::Drop:
+                        ++stats.dropped_invisible;
+                        break;
                     case Action::Keep:
                     case Action::Accept: {
                         Link l;
@@ -217,11 +222,12 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                         l.error = d.error;
                         l.kind = LinkKind::Surface;
                         l.block = std::uint32_t(coupling.size());
-                        const float* src = d.action == Action::Keep
-                                               ? old_coupling.data() +
-                                                     old_links[std::size_t(c.existing)].block
-                                               : blocks.data() + i * block_size;
-                        if (d.action == Action::Keep) l.kind = old_links[std::size_t(c.existing)].kind;
+                        const float* src =
+                            d.action == Action::Keep
+                                ? old_coupling.data() + old_links[std::size_t(c.existing)].block
+                                : blocks.data() + i * block_size;
+                        if (d.action == Action::Keep)
+                            l.kind = old_links[std::size_t(c.existing)].kind;
                         coupling.insert(coupling.end(), src, src + block_size);
                         links.push_back(l);
                         (d.action == Action::Keep ? stats.kept : stats.new_links)++;

@@ -26,8 +26,8 @@ class Visibility;
 class Interrupter;
 
 struct RefineSettings {
-    double eps = 1e-3;              // Acceptable: oracle error ≤ eps
-    double min_area = 0;            // RecursionLimit: elements smaller than 4·min_area stay whole
+    double eps = 1e-3;               // Acceptable: oracle error ≤ eps
+    double min_area = 0;             // RecursionLimit: elements smaller than 4·min_area stay whole
     double min_visibility_area = 0;  // partial-visibility refinement stops at this area
     // A partially visible link is refined while its error exceeds eps × this factor.
     double partial_visibility_scale = 0.25;
@@ -38,15 +38,15 @@ struct RefineSettings {
 
 struct RefineStats {
     std::uint64_t candidates = 0, links = 0, kept = 0, new_links = 0, split_receiver = 0,
-                  split_source = 0, split_visibility = 0, dropped_invisible = 0,
-                  dropped_facing = 0, rays = 0;
+                  split_source = 0, split_visibility = 0, dropped_invisible = 0, dropped_facing = 0,
+                  rays = 0;
     int rounds = 0;
     bool budget_reached = false;
     double seconds = 0;
 };
 
 class Refiner {
-public:
+  public:
     Refiner(RadiositySystem& system, const Visibility& visibility, const Oracle& oracle,
             RefineSettings settings);
 
@@ -65,7 +65,7 @@ public:
     // the other's plane (so back-to-back and coplanar pairs are excluded).
     static bool CanExchange(const RadiositySystem& system, NodeId receiver, NodeId source);
 
-private:
+  private:
     struct Candidate {
         NodeId receiver, source;
         std::int64_t existing;  // index into the previous links, or -1

@@ -67,12 +67,14 @@ IterationResult Southwell(RadiositySystem& system, const IterationSettings& sett
     };
     std::vector<double> power(roots.size()), peak(roots.size());
     for (std::size_t t = 0; t < roots.size(); ++t) std::tie(power[t], peak[t]) = unshot(t);
-    const long max_shots = long(settings.max_iterations) * long(std::max<std::size_t>(roots.size(), 1));
+    const long max_shots =
+        long(settings.max_iterations) * long(std::max<std::size_t>(roots.size(), 1));
     std::vector<char> touched(roots.size());
     long shots = 0;
     double reflected = 0;
     for (; shots < max_shots; ++shots) {
-        const std::size_t t = std::size_t(std::max_element(power.begin(), power.end()) - power.begin());
+        const std::size_t t =
+            std::size_t(std::max_element(power.begin(), power.end()) - power.begin());
         // The scale is refreshed once per sweep-equivalent (a full scan per shot would be O(n k)).
         if (reflected == 0 || shots % long(std::max<std::size_t>(roots.size(), 1)) == 0) {
             reflected = 0;
@@ -83,7 +85,8 @@ IterationResult Southwell(RadiositySystem& system, const IterationSettings& sett
                 for (int c = 0; c < 3; ++c) reflected = std::max(reflected, double(b[c] - be[c]));
             }
         }
-        result.residual = *std::max_element(peak.begin(), peak.end()) / ConvergenceScale(system, reflected);
+        result.residual =
+            *std::max_element(peak.begin(), peak.end()) / ConvergenceScale(system, reflected);
         if (roots.empty() || result.residual < settings.tolerance) {
             result.outcome = SolveOutcome::Converged;
             break;
@@ -98,13 +101,15 @@ IterationResult Southwell(RadiositySystem& system, const IterationSettings& sett
             float* bs = sol.B.data() + std::size_t(l.source) * stride;
             const float* ss = shot.data() + std::size_t(l.source) * stride;
             for (int k = 0; k < stride; ++k) delta_buf[k] = bs[k], bs[k] -= ss[k];
-            GatherLink(system, tmp, {sol.E.data() + std::size_t(l.receiver) * stride, std::size_t(stride)});
+            GatherLink(system, tmp,
+                       {sol.E.data() + std::size_t(l.receiver) * stride, std::size_t(stride)});
             for (int k = 0; k < stride; ++k) bs[k] = delta_buf[k];
             touched[root_index[root_of[l.receiver]]] = 1;
         }
         for (std::uint32_t li : by_source[t]) {
             const NodeId s = links[li].source;
-            std::copy_n(sol.B.data() + std::size_t(s) * stride, stride, shot.data() + std::size_t(s) * stride);
+            std::copy_n(sol.B.data() + std::size_t(s) * stride, stride,
+                        shot.data() + std::size_t(s) * stride);
         }
         power[t] = 0;
         peak[t] = 0;
@@ -116,7 +121,8 @@ IterationResult Southwell(RadiositySystem& system, const IterationSettings& sett
         if (shots % 16 == 0) progress.Advance(16);
     }
     g_shots += shots;
-    result.iterations = int((shots + long(roots.size()) - 1) / long(std::max<std::size_t>(roots.size(), 1)));
+    result.iterations =
+        int((shots + long(roots.size()) - 1) / long(std::max<std::size_t>(roots.size(), 1)));
     return result;
 }
 
@@ -132,18 +138,24 @@ SolverKind ParseSolverKind(std::string_view name) {
 
 const char* ToString(SolverKind kind) {
     switch (kind) {
-        case SolverKind::Jacobi: return "jacobi";
-        case SolverKind::GaussSeidel: return "gauss-seidel";
-        case SolverKind::Southwell: return "southwell";
+        case SolverKind::Jacobi:
+            return "jacobi";
+        case SolverKind::GaussSeidel:
+            return "gauss-seidel";
+        case SolverKind::Southwell:
+            return "southwell";
     }
     return "?";
 }
 
 const char* ToString(SolveOutcome outcome) {
     switch (outcome) {
-        case SolveOutcome::Converged: return "converged";
-        case SolveOutcome::IterationLimit: return "iteration_limit";
-        case SolveOutcome::Cancelled: return "cancelled";
+        case SolveOutcome::Converged:
+            return "converged";
+        case SolveOutcome::IterationLimit:
+            return "iteration_limit";
+        case SolveOutcome::Cancelled:
+            return "cancelled";
     }
     return "?";
 }
@@ -152,7 +164,8 @@ IterationResult Iterate(RadiositySystem& system, const IterationSettings& settin
                         Interrupter* interrupter) {
     Timer timer;
     system.SyncSolutionSize();
-    ProgressTask progress(interrupter, "Solve", std::uint64_t(std::max(1, settings.max_iterations)));
+    ProgressTask progress(interrupter, "Solve",
+                          std::uint64_t(std::max(1, settings.max_iterations)));
     IterationResult result;
     if (settings.kind == SolverKind::Southwell) {
         result = Southwell(system, settings, progress);
@@ -195,7 +208,8 @@ HierarchicalResult SolveHierarchical(RadiositySystem& system, const Visibility& 
         RefineSettings rs = settings.refine;
         rs.eps = settings.refine.eps * std::pow(4.0, levels - 1 - level);
         Refiner refiner(system, visibility, *oracle, rs);
-        RefineStats st = level == 0 ? refiner.LinkSurfaces(interrupter) : refiner.Rerefine(interrupter);
+        RefineStats st =
+            level == 0 ? refiner.LinkSurfaces(interrupter) : refiner.Rerefine(interrupter);
         Log::Info("refine   eps {:.3g}: {} links ({} kept, {} new), {} nodes, {:.2f} s", rs.eps,
                   st.links, st.kept, st.new_links, system.hierarchy().size(), st.seconds);
         out.refine_seconds += st.seconds;

@@ -28,16 +28,20 @@ struct Solution {
         E.resize(nodes * std::size_t(stride()), 0.0f);
     }
     std::span<float> Bc(NodeId n, int channel) {
-        return {B.data() + std::size_t(n) * stride() + channel * basis_size, std::size_t(basis_size)};
+        return {B.data() + std::size_t(n) * stride() + channel * basis_size,
+                std::size_t(basis_size)};
     }
     std::span<const float> Bc(NodeId n, int channel) const {
-        return {B.data() + std::size_t(n) * stride() + channel * basis_size, std::size_t(basis_size)};
+        return {B.data() + std::size_t(n) * stride() + channel * basis_size,
+                std::size_t(basis_size)};
     }
     std::span<float> Ec(NodeId n, int channel) {
-        return {E.data() + std::size_t(n) * stride() + channel * basis_size, std::size_t(basis_size)};
+        return {E.data() + std::size_t(n) * stride() + channel * basis_size,
+                std::size_t(basis_size)};
     }
     std::span<const float> Ec(NodeId n, int channel) const {
-        return {E.data() + std::size_t(n) * stride() + channel * basis_size, std::size_t(basis_size)};
+        return {E.data() + std::size_t(n) * stride() + channel * basis_size,
+                std::size_t(basis_size)};
     }
     // Average radiosity of a node (coefficient 0 of each channel).
     Rgb Average(NodeId n) const {
@@ -47,7 +51,7 @@ struct Solution {
 };
 
 class RadiositySystem {
-public:
+  public:
     RadiositySystem(const Scene& scene, std::unique_ptr<Basis> basis);
 
     const Scene& scene() const { return *scene_; }
@@ -77,7 +81,7 @@ public:
     // Link memory per link in bytes for the current basis (Link plus its coupling block).
     std::size_t BytesPerLink() const;
 
-private:
+  private:
     const Scene* scene_;
     std::unique_ptr<Basis> basis_;
     Hierarchy hierarchy_;

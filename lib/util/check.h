@@ -9,7 +9,7 @@
 namespace wavelux {
 
 class InternalError : public std::logic_error {
-public:
+  public:
     using std::logic_error::logic_error;
 };
 
@@ -26,17 +26,17 @@ std::string FormatOperands(const char* expr, const A& a, const B& b) {
 
 }  // namespace wavelux
 
-#define WAVELUX_CHECK(cond)                                                         \
-    do {                                                                            \
-        if (!(cond)) ::wavelux::detail::CheckFailed(__FILE__, __LINE__, #cond);     \
+#define WAVELUX_CHECK(cond)                                                     \
+    do {                                                                        \
+        if (!(cond)) ::wavelux::detail::CheckFailed(__FILE__, __LINE__, #cond); \
     } while (0)
 
-#define WAVELUX_CHECK_OP(a, op, b)                                                  \
-    do {                                                                            \
-        if (!((a)op(b)))                                                            \
-            ::wavelux::detail::CheckFailed(                                         \
-                __FILE__, __LINE__,                                                 \
-                ::wavelux::detail::FormatOperands(#a " " #op " " #b, (a), (b)));    \
+#define WAVELUX_CHECK_OP(a, op, b)                                               \
+    do {                                                                         \
+        if (!((a)op(b)))                                                         \
+            ::wavelux::detail::CheckFailed(                                      \
+                __FILE__, __LINE__,                                              \
+                ::wavelux::detail::FormatOperands(#a " " #op " " #b, (a), (b))); \
     } while (0)
 
 #define CHECK_EQ_W(a, b) WAVELUX_CHECK_OP(a, ==, b)

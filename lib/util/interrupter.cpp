@@ -18,7 +18,9 @@ ProgressTask::~ProgressTask() {
     }
 }
 
-void ProgressTask::SetTotal(std::uint64_t total) { total_ = std::max<std::uint64_t>(total, 1); }
+void ProgressTask::SetTotal(std::uint64_t total) {
+    total_ = std::max<std::uint64_t>(total, 1);
+}
 
 void ProgressTask::Advance(std::uint64_t n) {
     const std::uint64_t done = done_.fetch_add(n, std::memory_order_relaxed) + n;
@@ -37,8 +39,8 @@ void ProgressTask::Advance(std::uint64_t n) {
 
 void ProgressTask::ThrowIfCancelled() const {
     if (cancelled_.load(std::memory_order_relaxed)) throw Cancelled();
-    if (interrupter_ && !interrupter_->Progress(std::min(
-                            1.0, double(done_.load()) / double(total_.load())))) {
+    if (interrupter_ &&
+        !interrupter_->Progress(std::min(1.0, double(done_.load()) / double(total_.load())))) {
         throw Cancelled();
     }
 }

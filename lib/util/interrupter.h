@@ -11,7 +11,7 @@
 namespace wavelux {
 
 class Interrupter {
-public:
+  public:
     virtual ~Interrupter() = default;
     // A named phase starts ("Refine", "Solve", "Render").
     virtual void Begin(std::string_view /*phase*/) {}
@@ -27,7 +27,7 @@ class NullInterrupter final : public Interrupter {};
 // Counts work items of one phase from many threads and forwards throttled progress. Throws
 // wavelux::Cancelled from Advance() when the interrupter asks to stop.
 class ProgressTask {
-public:
+  public:
     ProgressTask(Interrupter* interrupter, std::string_view phase, std::uint64_t total);
     ~ProgressTask();
     ProgressTask(const ProgressTask&) = delete;
@@ -39,7 +39,7 @@ public:
     // Throws Cancelled if cancellation was requested.
     void ThrowIfCancelled() const;
 
-private:
+  private:
     Interrupter* interrupter_;
     std::atomic<std::uint64_t> done_{0};
     std::atomic<std::uint64_t> total_;

@@ -23,8 +23,12 @@ void Log::SetSink(Sink sink) {
     std::lock_guard<std::mutex> lock(SinkMutex());
     SinkRef() = std::move(sink);
 }
-void Log::SetLevel(LogLevel level) { LevelRef() = static_cast<int>(level); }
-LogLevel Log::Level() { return static_cast<LogLevel>(LevelRef().load()); }
+void Log::SetLevel(LogLevel level) {
+    LevelRef() = static_cast<int>(level);
+}
+LogLevel Log::Level() {
+    return static_cast<LogLevel>(LevelRef().load());
+}
 
 void Log::Write(LogLevel level, std::string_view message) {
     if (level < Level()) return;
@@ -34,11 +38,16 @@ void Log::Write(LogLevel level, std::string_view message) {
 
 std::string_view ToString(LogLevel level) {
     switch (level) {
-        case LogLevel::Debug: return "debug";
-        case LogLevel::Info: return "info";
-        case LogLevel::Warning: return "warning";
-        case LogLevel::Error: return "error";
-        case LogLevel::Off: return "off";
+        case LogLevel::Debug:
+            return "debug";
+        case LogLevel::Info:
+            return "info";
+        case LogLevel::Warning:
+            return "warning";
+        case LogLevel::Error:
+            return "error";
+        case LogLevel::Off:
+            return "off";
     }
     return "?";
 }

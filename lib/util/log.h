@@ -13,7 +13,7 @@ namespace wavelux {
 enum class LogLevel { Debug = 0, Info = 1, Warning = 2, Error = 3, Off = 4 };
 
 class Log {
-public:
+  public:
     using Sink = std::function<void(LogLevel, std::string_view)>;
 
     static void SetSink(Sink sink);
@@ -23,11 +23,13 @@ public:
 
     template <typename... Args>
     static void Debug(fmt::format_string<Args...> f, Args&&... args) {
-        if (Level() <= LogLevel::Debug) Write(LogLevel::Debug, fmt::format(f, std::forward<Args>(args)...));
+        if (Level() <= LogLevel::Debug)
+            Write(LogLevel::Debug, fmt::format(f, std::forward<Args>(args)...));
     }
     template <typename... Args>
     static void Info(fmt::format_string<Args...> f, Args&&... args) {
-        if (Level() <= LogLevel::Info) Write(LogLevel::Info, fmt::format(f, std::forward<Args>(args)...));
+        if (Level() <= LogLevel::Info)
+            Write(LogLevel::Info, fmt::format(f, std::forward<Args>(args)...));
     }
     template <typename... Args>
     static void Warning(fmt::format_string<Args...> f, Args&&... args) {
@@ -36,7 +38,8 @@ public:
     }
     template <typename... Args>
     static void Error(fmt::format_string<Args...> f, Args&&... args) {
-        if (Level() <= LogLevel::Error) Write(LogLevel::Error, fmt::format(f, std::forward<Args>(args)...));
+        if (Level() <= LogLevel::Error)
+            Write(LogLevel::Error, fmt::format(f, std::forward<Args>(args)...));
     }
 };
 

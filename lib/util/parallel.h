@@ -7,14 +7,14 @@
 namespace wavelux {
 
 class ThreadLimit {
-public:
+  public:
     explicit ThreadLimit(int threads);
     ~ThreadLimit();
     ThreadLimit(const ThreadLimit&) = delete;
     ThreadLimit& operator=(const ThreadLimit&) = delete;
     static int HardwareThreads();
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

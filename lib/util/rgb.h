@@ -21,8 +21,18 @@ struct Rgb {
     constexpr Rgb operator*(const Rgb& o) const { return {r * o.r, g * o.g, b * o.b}; }
     constexpr Rgb operator*(float s) const { return {r * s, g * s, b * s}; }
     constexpr Rgb operator/(float s) const { return {r / s, g / s, b / s}; }
-    constexpr Rgb& operator+=(const Rgb& o) { r += o.r; g += o.g; b += o.b; return *this; }
-    constexpr Rgb& operator*=(float s) { r *= s; g *= s; b *= s; return *this; }
+    constexpr Rgb& operator+=(const Rgb& o) {
+        r += o.r;
+        g += o.g;
+        b += o.b;
+        return *this;
+    }
+    constexpr Rgb& operator*=(float s) {
+        r *= s;
+        g *= s;
+        b *= s;
+        return *this;
+    }
     constexpr bool operator==(const Rgb& o) const { return r == o.r && g == o.g && b == o.b; }
 
     float Max() const { return std::max({r, g, b}); }
@@ -33,7 +43,9 @@ struct Rgb {
     bool IsFinite() const { return std::isfinite(r) && std::isfinite(g) && std::isfinite(b); }
 };
 
-inline constexpr Rgb operator*(float s, const Rgb& c) { return c * s; }
+inline constexpr Rgb operator*(float s, const Rgb& c) {
+    return c * s;
+}
 inline std::ostream& operator<<(std::ostream& os, const Rgb& c) {
     return os << '[' << c.r << ", " << c.g << ", " << c.b << ']';
 }

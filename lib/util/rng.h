@@ -21,7 +21,7 @@ constexpr std::uint64_t HashSeed(std::uint64_t a, std::uint64_t b = 0, std::uint
 }
 
 class Rng {
-public:
+  public:
     explicit Rng(std::uint64_t seed = 0, std::uint64_t stream = 0) { Seed(seed, stream); }
 
     void Seed(std::uint64_t seed, std::uint64_t stream = 0) {
@@ -44,7 +44,7 @@ public:
     double Uniform() { return (Next() >> 8) * (1.0 / 16777216.0) + (Next() >> 11) * 0x1p-45; }
     float UniformFloat() { return float(Next() >> 8) * 0x1p-24f; }
 
-private:
+  private:
     std::uint64_t state_ = 0;
     std::uint64_t inc_ = 1;
 };

@@ -12,7 +12,7 @@
 namespace wavelux {
 
 class StatCounter {
-public:
+  public:
     explicit StatCounter(const char* name);
     StatCounter(const StatCounter&) = delete;
     StatCounter& operator=(const StatCounter&) = delete;
@@ -23,7 +23,7 @@ public:
     const char* name() const { return name_; }
     void Reset() { value_ = 0; }
 
-private:
+  private:
     const char* name_;
     std::atomic<std::int64_t> value_{0};
 };

@@ -20,7 +20,11 @@ std::uint64_t ReadStatusField(const char* field) {
 }
 }  // namespace
 
-std::uint64_t PeakRssBytes() { return ReadStatusField("VmHWM:"); }
-std::uint64_t CurrentRssBytes() { return ReadStatusField("VmRSS:"); }
+std::uint64_t PeakRssBytes() {
+    return ReadStatusField("VmHWM:");
+}
+std::uint64_t CurrentRssBytes() {
+    return ReadStatusField("VmRSS:");
+}
 
 }  // namespace wavelux

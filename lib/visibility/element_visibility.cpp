@@ -19,12 +19,15 @@ double EstimateVisibility(const Visibility& visibility, const Polygon& a, const 
     const int grid = int(std::ceil(std::sqrt(double(rays))));
     int perm[kMaxRays];
     for (int k = 0; k < rays; ++k) perm[k] = k;
-    for (int k = rays - 1; k > 0; --k) std::swap(perm[k], perm[int(rng.Next() % std::uint32_t(k + 1))]);
+    for (int k = rays - 1; k > 0; --k)
+        std::swap(perm[k], perm[int(rng.Next() % std::uint32_t(k + 1))]);
     Segment segments[kMaxRays];
     for (int k = 0; k < rays; ++k) {
         const int ka = k, kb = perm[k];
-        const double sa = (ka % grid + rng.Uniform()) / grid, ta = (ka / grid + rng.Uniform()) / grid;
-        const double sb = (kb % grid + rng.Uniform()) / grid, tb = (kb / grid + rng.Uniform()) / grid;
+        const double sa = (ka % grid + rng.Uniform()) / grid,
+                     ta = (ka / grid + rng.Uniform()) / grid;
+        const double sb = (kb % grid + rng.Uniform()) / grid,
+                     tb = (kb / grid + rng.Uniform()) / grid;
         segments[k].a = Vec3f(a.Sample(sa, std::min(ta, 0.999999)));
         segments[k].b = Vec3f(b.Sample(sb, std::min(tb, 0.999999)));
     }
@@ -59,9 +62,8 @@ int EstimateCellVisibility(const Visibility& visibility, const Polygon& receiver
             const int stratum = perm[std::size_t(p * k + j)];
             const double s = (stratum % grid + rng.Uniform()) / grid;
             const double t = (stratum / grid + rng.Uniform()) / grid;
-            segments[std::size_t(p * k + j)] = {
-                Vec3f(SampleRuleCell(receiver, order, p, cs, ct)),
-                Vec3f(source.Sample(s, std::min(t, 0.999999)))};
+            segments[std::size_t(p * k + j)] = {Vec3f(SampleRuleCell(receiver, order, p, cs, ct)),
+                                                Vec3f(source.Sample(s, std::min(t, 0.999999)))};
         }
     }
     std::vector<std::uint8_t> visible(segments.size());
@@ -76,7 +78,8 @@ int EstimateCellVisibility(const Visibility& visibility, const Polygon& receiver
             const Segment& seg = segments[std::size_t(p * k + j)];
             const Vec3 d = Vec3(seg.b) - Vec3(seg.a);
             const double r2 = LengthSquared(d);
-            const double w = r2 > 0 ? std::max(0.0, Dot(nr, d)) * std::max(0.0, -Dot(ns, d)) / (r2 * r2) : 0;
+            const double w =
+                r2 > 0 ? std::max(0.0, Dot(nr, d)) * std::max(0.0, -Dot(ns, d)) / (r2 * r2) : 0;
             wsum += w;
             vsum += w * visible[std::size_t(p * k + j)];
         }

@@ -63,10 +63,12 @@ Visibility::Visibility(const Scene& scene) : impl_(std::make_unique<Impl>()) {
     impl_->prim_to_surface = prims;
     if (!prims.empty()) {
         RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_QUAD);
-        auto* verts = static_cast<float*>(rtcSetNewGeometryBuffer(
-            geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 4 * prims.size()));
-        auto* quads = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
-            geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4, 4 * sizeof(std::uint32_t), prims.size()));
+        auto* verts = static_cast<float*>(
+            rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                    3 * sizeof(float), 4 * prims.size()));
+        auto* quads = static_cast<std::uint32_t*>(
+            rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4,
+                                    4 * sizeof(std::uint32_t), prims.size()));
         for (std::size_t k = 0; k < prims.size(); ++k) {
             const Polygon& p = scene.surfaces[prims[k]].shape;
             for (int c = 0; c < 4; ++c) {
@@ -127,14 +129,13 @@ void Visibility::VisibleBatch(std::span<const Segment> segments,
     for (std::size_t start = 0; start < segments.size(); start += kChunk) {
         const std::size_t n = std::min(kChunk, segments.size() - start);
         for (std::size_t i = 0; i < n; ++i) {
-            FillSegmentRay(rays[i], segments[start + i].a, segments[start + i].b,
-                           segment_epsilon_, impl_->abs_epsilon);
+            FillSegmentRay(rays[i], segments[start + i].a, segments[start + i].b, segment_epsilon_,
+                           impl_->abs_epsilon);
             if (!(rays[i].tnear < rays[i].tfar)) rays[i].tfar = rays[i].tnear;  // empty segment
         }
         rtcOccluded1M(impl_->scene, &context, rays, unsigned(n), sizeof(RTCRay));
         // Embree sets tfar to -inf for occluded rays.
-        for (std::size_t i = 0; i < n; ++i)
-            visible[start + i] = rays[i].tfar >= 0 ? 1 : 0;
+        for (std::size_t i = 0; i < n; ++i) visible[start + i] = rays[i].tfar >= 0 ? 1 : 0;
     }
     g_occlusion_rays += std::int64_t(segments.size());
 }

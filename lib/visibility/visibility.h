@@ -19,13 +19,13 @@ struct Segment {
 
 struct RayHit {
     bool hit = false;
-    double t = 0;              // distance along the (unit) direction
+    double t = 0;               // distance along the (unit) direction
     std::uint32_t surface = 0;  // index into Scene::surfaces (front copy of two-sided ones)
     Vec3 point;
 };
 
 class Visibility {
-public:
+  public:
     explicit Visibility(const Scene& scene);
     ~Visibility();
     Visibility(const Visibility&) = delete;
@@ -44,7 +44,7 @@ public:
     // Build time of the BVH in seconds.
     double build_seconds() const { return build_seconds_; }
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
     double segment_epsilon_ = 1e-4;

@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# End-to-end checks of the wavelux program: the main job on the built-in scene, and bad input
+# giving one located message, exit code 2 and no output files. Usage: cli_test.sh WAVELUX
+set -u
+W="$1"
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAILED: $*"; }
+
+expect_exit() {  # expected-code description command...
+    local want="$1" what="$2"
+    shift 2
+    "$@" >"$T/out" 2>"$T/err"
+    local got=$?
+    if [ "$got" -eq "$want" ]; then ok; else bad "$what: exit $got, wanted $want"; cat "$T/err"; fi
+}
+expect_in() {  # file pattern description
+    if grep -q -- "$2" "$1"; then ok; else bad "$3: '$2' not in output"; cat "$1"; fi
+}
+
+# The main job: solve the built-in Cornell box, image + preview + report + mesh.
+expect_exit 0 "solve builtin" "$W" solve --quiet --out "$T/cb.exr" --report "$T/cb.json" --export-mesh "$T/cb.ply"
+for f in cb.exr cb.png cb.json cb.ply; do [ -s "$T/$f" ] && ok || bad "solve did not write $f"; done
+expect_in "$T/cb.json" '"converged": true' "report"
+expect_in "$T/cb.json" '"surfaces"' "report surfaces"
+ls "$T" | grep -q tmp && bad "temporary files left behind" || ok
+
+# info on the built-in scene and on an OBJ + MTL.
+expect_exit 0 "info builtin" "$W" info
+expect_in "$T/out" "16 quads" "info builtin"
+cat >"$T/room.mtl" <<'MTL'
+newmtl white
+Kd 0.7 0.7 0.7
+newmtl lamp
+Ke 5 5 5
+MTL
+cat >"$T/room.obj" <<'OBJ'
+mtllib room.mtl
+v 0 0 0
+v 1 0 0
+v 1 1 0
+v 0 1 0
+v 0 0 1
+v 1 0 1
+v 1 1 1
+o floor
+usemtl white
+f 1 2 3 4
+o lamp
+usemtl lamp
+f 5 6 7
+OBJ
+expect_exit 0 "info obj" "$W" info "$T/room.obj" --json
+expect_in "$T/out" '"surfaces": 2' "info obj json"
+expect_in "$T/out" '"emitters": 1' "info obj json"
+
+# Bad input: exit 2, message with file and line, no output written.
+printf 'v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n' >"$T/nan.obj"
+expect_exit 2 "NaN vertex" "$W" solve "$T/nan.obj" --quiet --out "$T/nan.exr" --report "$T/nan.json"
+expect_in "$T/err" "nan.obj:2" "NaN vertex location"
+[ -e "$T/nan.exr" ] || [ -e "$T/nan.json" ] && bad "output written for bad input" || ok
+printf '{"materials": {"w": {"difuse": 0.5}}}\n' >"$T/typo.json"
+expect_exit 2 "unknown key" "$W" info "$T/typo.json"
+expect_in "$T/err" "/materials/w/difuse" "unknown key path"
+printf '{"solver": {"epsilon": 0.1}}\n' >"$T/solver.json"
+expect_exit 2 "unknown solver key" "$W" solve "$T/solver.json" --quiet --out "$T/s.exr"
+expect_in "$T/err" "/solver/epsilon" "unknown solver key path"
+[ -e "$T/s.exr" ] && bad "output written for a bad solver block" || ok
+expect_exit 2 "unknown option" "$W" solve --no-such-flag
+expect_exit 2 "bad solver name" "$W" solve --solver nope --quiet --out "$T/x.exr"
+expect_exit 3 "missing output directory" "$W" solve --quiet --out "$T/nodir/x.exr"
+expect_exit 2 "missing file" "$W" info "$T/does-not-exist.obj"
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
