@@ -1,0 +1,340 @@
+#include "render/path_tracer.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "render/camera_rays.h"
+#include "render/display.h"
+#include "scene/scene.h"
+#include "util/check.h"
+#include "util/error.h"
+#include "util/interrupter.h"
+#include "util/log.h"
+#include "util/rng.h"
+#include "util/stats.h"
+#include "visibility/visibility.h"
+
+namespace wavelux {
+namespace {
+
+StatCounter g_paths("Reference/camera paths");
+StatCounter g_bounces("Reference/diffuse bounces");
+StatCounter g_shadow_rays("Reference/shadow rays");
+StatCounter g_roulette("Reference/paths ended by roulette");
+
+constexpr double kInvPi = 1.0 / std::numbers::pi;
+constexpr int kTileSize = 16;
+
+// a² / (a² + b²): the weight of the strategy with density a when b is the other one.
+inline double PowerHeuristic(double a, double b) {
+    const double a2 = a * a, b2 = b * b;
+    return a2 + b2 > 0 ? a2 / (a2 + b2) : 0.0;
+}
+
+// Direction about the unit normal n with density cosθ/π (Malley: uniform disc, projected up).
+inline Vec3 SampleCosine(const Vec3& n, double u1, double u2) {
+    const double r = std::sqrt(u1);
+    const double phi = 2.0 * std::numbers::pi * u2;
+    const double z = std::sqrt(std::max(0.0, 1.0 - u1));
+    Vec3 t, b;
+    OrthonormalBasis(n, t, b);
+    return t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + n * z;
+}
+
+// Emitter selection proportional to power A·L_e (L_e averaged over the channels).
+class LightSampler {
+  public:
+    explicit LightSampler(const Scene& scene) : area_pdf_(scene.surfaces.size(), 0.0) {
+        std::vector<double> power;
+        for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
+            const Surface& s = scene.surfaces[i];
+            const double le = scene.materials[s.material].emission.Average();
+            if (le > 0 && s.area > 0) {
+                lights_.push_back(i);
+                power.push_back(s.area * le);
+            }
+        }
+        double total = 0;
+        for (double p : power) total += p;
+        if (!(total > 0)) {
+            lights_.clear();
+            return;
+        }
+        double running = 0;
+        for (std::size_t k = 0; k < lights_.size(); ++k) {
+            running += power[k];
+            cdf_.push_back(running / total);
+            area_pdf_[lights_[k]] = power[k] / total / scene.surfaces[lights_[k]].area;
+        }
+        cdf_.back() = 1.0;
+    }
+
+    bool empty() const { return lights_.empty(); }
+    std::size_t size() const { return lights_.size(); }
+    // The emitter surface for a uniform number u in [0, 1).
+    std::uint32_t Pick(double u) const {
+        const auto it = std::upper_bound(cdf_.begin(), cdf_.end(), u);
+        const std::size_t k =
+            std::min<std::size_t>(std::size_t(it - cdf_.begin()), lights_.size() - 1);
+        return lights_[k];
+    }
+    // Density per unit area of a light sample landing at a point of `surface` (0 for non-lights).
+    double AreaPdf(std::uint32_t surface) const { return area_pdf_[surface]; }
+
+  private:
+    std::vector<std::uint32_t> lights_;
+    std::vector<double> cdf_;
+    std::vector<double> area_pdf_;
+};
+
+struct TileCounts {
+    std::int64_t paths = 0, bounces = 0, shadow_rays = 0, roulette = 0;
+};
+
+class PathTracer {
+  public:
+    PathTracer(const Scene& scene, const Visibility& visibility, const ReferenceSettings& settings)
+        : scene_(scene), visibility_(visibility), settings_(settings), lights_(scene) {
+        const Bounds3 b = scene.Bounds();
+        const double size = b.Empty() ? 1.0 : std::max(1e-30, Length(b.Diagonal()));
+        tmin_ = 1e-6 * size;
+    }
+
+    const LightSampler& lights() const { return lights_; }
+
+    // Radiance arriving at the eye along `dir` (one path sample).
+    Rgb Trace(const Vec3& eye, const Vec3& dir, Rng& rng, TileCounts& counts) const {
+        ++counts.paths;
+        Rgb radiance;
+        std::uint32_t s = 0;
+        Vec3 y;
+        if (!ResolveVisibleSurface(scene_, visibility_, eye, dir, &s, &y)) return radiance;
+        // The camera sees emission directly; no other strategy can produce this term.
+        radiance += Emission(s);
+        Rgb beta(1.0f);  // path throughput
+        for (int bounce = 1;; ++bounce) {
+            const Surface& surf = scene_.surfaces[s];
+            const Rgb rho = scene_.materials[surf.material].diffuse;
+            if (rho.IsBlack()) break;
+            const Vec3& n = surf.normal;
+
+            // Next-event estimation: one point on one emitter.
+            if (!lights_.empty()) {
+                const std::uint32_t e = lights_.Pick(rng.Uniform());
+                const double u1 = rng.Uniform(), u2 = rng.Uniform();
+                if (e != s && std::int32_t(e) != surf.twin) {
+                    const Surface& light = scene_.surfaces[e];
+                    const Vec3 x = light.shape.Sample(u1, u2);
+                    const Vec3 w = x - y;
+                    const double d2 = Dot(w, w);
+                    if (d2 > 0) {
+                        const Vec3 wi = w / std::sqrt(d2);
+                        const double cos_y = Dot(n, wi);
+                        const double cos_x = -Dot(light.normal, wi);
+                        if (cos_y > 0 && cos_x > 0) {
+                            ++counts.shadow_rays;
+                            if (visibility_.Visible(y, x)) {
+                                const double p_light = lights_.AreaPdf(e) * d2 / cos_x;
+                                const double p_bsdf = cos_y * kInvPi;
+                                const double weight = PowerHeuristic(p_light, p_bsdf);
+                                // f · L_e · cosθ_y / p_light with f = ρ/π.
+                                const double scale = kInvPi * cos_y / p_light * weight;
+                                radiance += beta * rho * Emission(e) * float(scale);
+                            }
+                        }
+                    }
+                }
+            }
+
+            // Continue the path by sampling the Lambertian lobe: f·cos/pdf = ρ.
+            const Vec3 wi = SampleCosine(n, rng.Uniform(), rng.Uniform());
+            const double cos_y = Dot(n, wi);
+            if (!(cos_y > 0)) break;
+            const double p_bsdf = cos_y * kInvPi;
+            beta = beta * rho;
+            ++counts.bounces;
+            std::uint32_t next = 0;
+            Vec3 hit_point;
+            double distance = 0;
+            if (!TraceBounce(y, wi, FrontIndex(s), &next, &hit_point, &distance)) break;
+            const Rgb& le = Emission(next);
+            if (!le.IsBlack()) {
+                double weight = 1.0;
+                const double area_pdf = lights_.AreaPdf(next);
+                if (area_pdf > 0) {
+                    const double cos_x = std::max(1e-12, -Dot(scene_.surfaces[next].normal, wi));
+                    weight = PowerHeuristic(p_bsdf, area_pdf * distance * distance / cos_x);
+                }
+                radiance += beta * le * float(weight);
+            }
+            if (bounce >= settings_.max_depth) break;
+            if (bounce >= settings_.rr_depth) {
+                const double survive = std::min(1.0, double(beta.Max()));
+                if (!(survive > 0) || rng.Uniform() >= survive) {
+                    ++counts.roulette;
+                    break;
+                }
+                beta = beta / float(survive);
+            }
+            s = next;
+            y = hit_point;
+        }
+        return radiance;
+    }
+
+  private:
+    const Rgb& Emission(std::uint32_t s) const {
+        return scene_.materials[scene_.surfaces[s].material].emission;
+    }
+    std::uint32_t FrontIndex(std::uint32_t s) const {
+        const Surface& surf = scene_.surfaces[s];
+        return surf.back_side ? std::uint32_t(surf.twin) : s;
+    }
+
+    // Closest surface along y + t·dir (dir unit length), seen from the side it faces, as in
+    // ResolveVisibleSurface, but starting at a small tmin and skipping hits on the planar surface
+    // the ray leaves (`self`, a front index), which can only be numerical self-intersections.
+    // False for misses and one-sided surfaces hit from behind (the path is absorbed).
+    bool TraceBounce(const Vec3& origin, const Vec3& dir, std::uint32_t self,
+                     std::uint32_t* surface, Vec3* point, double* distance) const {
+        double tmin = tmin_;
+        for (int attempt = 0; attempt < 4; ++attempt) {
+            const RayHit hit = visibility_.Intersect(origin, dir, tmin);
+            if (!hit.hit) return false;
+            if (hit.surface == self) {
+                tmin = hit.t * (1.0 + 1e-6) + tmin_;
+                continue;
+            }
+            std::uint32_t s = hit.surface;
+            if (Dot(scene_.surfaces[s].normal, dir) > 0) {
+                if (scene_.surfaces[s].twin < 0) return false;
+                s = std::uint32_t(scene_.surfaces[s].twin);
+            }
+            *surface = s;
+            *point = hit.point;
+            *distance = hit.t;
+            return true;
+        }
+        return false;
+    }
+
+    const Scene& scene_;
+    const Visibility& visibility_;
+    ReferenceSettings settings_;
+    LightSampler lights_;
+    double tmin_ = 0;
+};
+
+void ValidateSettings(const Camera& camera, const ReferenceSettings& s) {
+    if (s.spp < 1)
+        throw SettingsError(fmt::format("reference: spp must be at least 1 (got {})", s.spp));
+    if (s.max_depth < 1)
+        throw SettingsError(
+            fmt::format("reference: max depth must be at least 1 (got {})", s.max_depth));
+    if (s.rr_depth < 0)
+        throw SettingsError(
+            fmt::format("reference: Russian roulette depth must be >= 0 (got {})", s.rr_depth));
+    if (camera.width < 1 || camera.height < 1 || camera.width > 65536 || camera.height > 65536)
+        throw SettingsError(
+            fmt::format("reference: invalid image size {}x{}", camera.width, camera.height));
+}
+
+}  // namespace
+
+Image RenderReference(const Scene& scene, const Visibility& visibility, const Camera& camera,
+                      const ReferenceSettings& settings, Interrupter* interrupter) {
+    return RenderReference(scene, visibility, camera, settings, interrupter, nullptr);
+}
+
+Image RenderReference(const Scene& scene, const Visibility& visibility, const Camera& camera,
+                      const ReferenceSettings& settings, Interrupter* interrupter,
+                      Image* standard_error) {
+    WAVELUX_CHECK(scene.finalized());
+    ValidateSettings(camera, settings);
+    for (const Material& m : scene.materials) {
+        if (m.IsGlossy()) {
+            Log::Warning(
+                "reference: glossy lobes are ignored (material '{}' renders as Lambertian) until "
+                "the radiance module lands",
+                m.name);
+            break;
+        }
+    }
+
+    const PathTracer tracer(scene, visibility, settings);
+    if (tracer.lights().empty())
+        Log::Warning("reference: the scene has no emitters; the image will be black");
+    const CameraRays rays(camera);
+    const int width = camera.width, height = camera.height;
+    Image image(width, height);
+    if (standard_error) *standard_error = Image(width, height);
+
+    // Pixel strata: spp cells out of a gx × gy grid (gx·gy >= spp, as square as possible).
+    const int spp = settings.spp;
+    const int gx = int(std::ceil(std::sqrt(double(spp))));
+    const int gy = (spp + gx - 1) / gx;
+    const int cells = gx * gy;
+
+    const int tiles_x = (width + kTileSize - 1) / kTileSize;
+    const int tiles_y = (height + kTileSize - 1) / kTileSize;
+    ProgressTask progress(interrupter, "Reference", std::uint64_t(width) * std::uint64_t(height));
+    tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 1), [&](const auto& range) {
+        std::vector<int> cell_order(std::size_t(cells), 0);
+        TileCounts counts;
+        for (int tile = range.begin(); tile != range.end(); ++tile) {
+            const int x0 = (tile % tiles_x) * kTileSize, y0 = (tile / tiles_x) * kTileSize;
+            const int x1 = std::min(width, x0 + kTileSize), y1 = std::min(height, y0 + kTileSize);
+            for (int py = y0; py < y1; ++py) {
+                for (int px = x0; px < x1; ++px) {
+                    Rng rng(HashSeed(settings.seed, std::uint64_t(px), std::uint64_t(py)));
+                    for (int c = 0; c < cells; ++c) cell_order[std::size_t(c)] = c;
+                    double sum[3] = {0, 0, 0}, sum_sq[3] = {0, 0, 0};
+                    for (int k = 0; k < spp; ++k) {
+                        // Partial Fisher–Yates: sample k gets a uniformly random unused cell.
+                        if (cells > spp) {
+                            const int pick =
+                                k + std::min(cells - k - 1, int(rng.Uniform() * (cells - k)));
+                            std::swap(cell_order[std::size_t(k)], cell_order[std::size_t(pick)]);
+                        }
+                        const int cell = cell_order[std::size_t(k)];
+                        const double sx = (cell % gx + rng.Uniform()) / gx;
+                        const double sy = (cell / gx + rng.Uniform()) / gy;
+                        const Vec3 dir = Normalize(rays.Direction(px + sx, py + sy));
+                        const Rgb l = tracer.Trace(rays.eye(), dir, rng, counts);
+                        for (int ch = 0; ch < 3; ++ch) {
+                            sum[ch] += l[ch];
+                            sum_sq[ch] += double(l[ch]) * l[ch];
+                        }
+                    }
+                    Rgb mean, error;
+                    for (int ch = 0; ch < 3; ++ch) {
+                        const double m = sum[ch] / spp;
+                        mean[ch] = float(m);
+                        if (spp > 1) {
+                            const double var =
+                                std::max(0.0, (sum_sq[ch] - sum[ch] * m) / (spp - 1));
+                            error[ch] = float(std::sqrt(var / spp));
+                        }
+                    }
+                    image.at(px, py) = mean;
+                    if (standard_error) standard_error->at(px, py) = error;
+                }
+                progress.Advance(std::uint64_t(x1 - x0));
+            }
+        }
+        g_paths += counts.paths;
+        g_bounces += counts.bounces;
+        g_shadow_rays += counts.shadow_rays;
+        g_roulette += counts.roulette;
+    });
+    return image;
+}
+
+}  // namespace wavelux
