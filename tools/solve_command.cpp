@@ -13,6 +13,7 @@
 #include "io/exr.h"
 #include "io/png.h"
 #include "render/display.h"
+#include "render/final_gather.h"
 #include "render/mesh_export.h"
 #include "scene_json.h"
 #include "solve_pipeline.h"
@@ -37,6 +38,20 @@ void RegisterSolve(CLI::App& app, CommandRegistry& registry) {
     sub->add_option("--exposure", opt->exposure, "Exposure (stops) of the PNG preview")
         ->capture_default_str();
     sub->add_option("--spp", opt->spp, "Samples per pixel of the image")->capture_default_str();
+    sub->add_option("--render", opt->render,
+                    "Image: gather (final gather of the strong links at every pixel) or display "
+                    "(direct display of the element solution)")
+        ->check(CLI::IsMember({"gather", "display"}))
+        ->capture_default_str();
+    sub->add_option("--gather-rays", opt->gather_rays,
+                    "Fresh shadow rays per strong link and sample")
+        ->check(CLI::Range(1, 64))
+        ->capture_default_str();
+    sub->add_option("--gather-threshold", opt->strong_fraction,
+                    "Links carrying at least this fraction of an element's irradiance are "
+                    "re-gathered per pixel")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
     sub->add_flag("--quiet,-q", opt->quiet, "No progress or informational output");
     sub->add_flag("--verbose,-v", opt->verbose, "Debug output");
     sub->add_flag("--stats", opt->stats, "Print named counters at the end");
@@ -64,13 +79,25 @@ int RunSolve(const SolveCliOptions& opt) {
     DisplaySettings ds;
     ds.spp = opt.spp;
     ds.seed = run.settings.seed;
-    const Image image =
+    const Image display =
         RenderDisplay(*run.system, *run.visibility, run.scene.camera, ds, &progress);
+    FinalGatherImages gathered;
+    if (opt.render == "gather") {
+        FinalGatherSettings gs;
+        gs.spp = opt.spp;
+        gs.shadow_rays = opt.gather_rays;
+        gs.strong_fraction = opt.strong_fraction;
+        gs.seed = run.settings.seed;
+        gathered = RenderFinalGather(*run.system, *run.visibility, run.scene.camera, gs, &progress);
+    }
+    const Image& image = opt.render == "gather" ? gathered.image : display;
     run.times["render"] = render_timer.Seconds();
 
     Timer write_timer;
     if (!opt.out.empty()) {
-        WriteExr(opt.out, image, {{"display", &image}});
+        std::vector<std::pair<std::string, const Image*>> layers{{"display", &display}};
+        if (opt.render == "gather") layers.emplace_back("samples", &gathered.samples);
+        WriteExr(opt.out, image, layers);
         std::filesystem::path png = opt.out;
         png.replace_extension(".png");
         WritePngPreview(png.string(), image, opt.exposure);

@@ -46,6 +46,9 @@ struct SolveCliOptions {
     std::string report, mesh;
     double exposure = 0;
     int spp = 4;
+    std::string render = "gather";
+    int gather_rays = 8;
+    double strong_fraction = 0.02;
     bool quiet = false, verbose = false, stats = false;
 };
 

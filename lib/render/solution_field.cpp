@@ -17,7 +17,12 @@ constexpr double kQuadProbes[4][2] = {{1, 1}, {-1, 1}, {-1, -1}, {1, -1}};
 constexpr double kTriProbeDirs[6][2] = {{1, 1}, {-1, 2}, {-2, 1}, {-1, -1}, {1, -2}, {2, -1}};
 }  // namespace
 
-SolutionField::SolutionField(const RadiositySystem& system, int extra_levels) : system_(system) {
+SolutionField::SolutionField(const RadiositySystem& system, int extra_levels)
+    : SolutionField(system, system.solution().B, extra_levels) {}
+
+SolutionField::SolutionField(const RadiositySystem& system, const std::vector<float>& coefficients,
+                             int extra_levels)
+    : system_(system), coefficients_(coefficients) {
     const Hierarchy& h = system.hierarchy();
     levels_.resize(h.surface_count());
     for (std::uint32_t s = 0; s < h.surface_count(); ++s)
@@ -48,7 +53,8 @@ Rgb SolutionField::CachedVertex(std::uint32_t surface, int i, int j) const {
 Rgb SolutionField::EvaluateLeaf(std::uint32_t surface, double u, double v, double probe_u,
                                 double probe_v) const {
     const Hierarchy& h = system_.hierarchy();
-    const Solution& sol = system_.solution();
+    const int m = system_.solution().basis_size;
+    const std::size_t stride = std::size_t(system_.solution().stride());
     const Basis& basis = system_.basis();
     // Locate the leaf with the probe point, then evaluate that leaf's expansion at (u, v),
     // mapped into the leaf's own parameters along the same path.
@@ -81,7 +87,11 @@ Rgb SolutionField::EvaluateLeaf(std::uint32_t surface, double u, double v, doubl
         id = kids[chosen];
     }
     Rgb out;
-    for (int ch = 0; ch < 3; ++ch) out[ch] = float(basis.Evaluate(sol.Bc(id, ch), eu, ev));
+    for (int ch = 0; ch < 3; ++ch) {
+        const std::span<const float> c{coefficients_.data() + id * stride + std::size_t(ch * m),
+                                       std::size_t(m)};
+        out[ch] = float(basis.Evaluate(c, eu, ev));
+    }
     return out;
 }
 

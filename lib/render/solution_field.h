@@ -17,8 +17,13 @@ class RadiositySystem;
 
 class SolutionField {
   public:
-    // `extra_levels` refines the display grid below the finest leaf (for polynomial bases).
+    // Reconstructs the solved radiosity B. `extra_levels` refines the display grid below the
+    // finest leaf (for polynomial bases).
     explicit SolutionField(const RadiositySystem& system, int extra_levels = 0);
+    // Reconstructs any per-node coefficient array laid out like Solution::B (node-major,
+    // channel, basis coefficient), e.g. the part of the radiosity final gather does not redo.
+    SolutionField(const RadiositySystem& system, const std::vector<float>& coefficients,
+                  int extra_levels = 0);
 
     // Radiosity at surface parameter (u, v) of input surface `surface`.
     Rgb RadiosityAt(std::uint32_t surface, double u, double v) const;
@@ -35,6 +40,7 @@ class SolutionField {
     Rgb CachedVertex(std::uint32_t surface, int i, int j) const;
 
     const RadiositySystem& system_;
+    const std::vector<float>& coefficients_;
     std::vector<int> levels_;
     // Vertex values per surface, (n+1)² entries for grid size n, precomputed when small enough;
     // empty vectors fall back to evaluation on demand.

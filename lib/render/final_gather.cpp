@@ -1,0 +1,252 @@
+#include "render/final_gather.h"
+
+#include <tbb/blocked_range2d.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "kernel/kernel.h"
+#include "render/camera_rays.h"
+#include "render/display.h"
+#include "render/solution_field.h"
+#include "scene/scene.h"
+#include "solver/system.h"
+#include "util/interrupter.h"
+#include "util/rng.h"
+#include "util/stats.h"
+#include "visibility/visibility.h"
+
+namespace wavelux {
+namespace {
+
+StatCounter g_gather_rays("Gather/shadow rays");
+StatCounter g_gather_links("Gather/strong link evaluations");
+
+// Per leaf: the links (indices into the link store) re-gathered at its pixels with their
+// strength and whether they get fresh rays, and the coefficient array W holding
+// B_e + ρ·E_rest on every leaf.
+struct GatherPlan {
+    std::vector<std::uint32_t> offsets;  // node count + 1 (CSR over nodes; non-leaves empty)
+    std::vector<std::uint32_t> strong;
+    std::vector<float>
+        strength;  // per entry of `strong`: its gathered irradiance; < 0: use stored V
+    std::vector<float> total_strength;  // per node: sum of the strength of its fresh-ray links
+    std::vector<float> weak_radiosity;  // Solution::B layout
+};
+
+GatherPlan MakePlan(const RadiositySystem& system, const FinalGatherSettings& settings) {
+    const Hierarchy& h = system.hierarchy();
+    const Solution& sol = system.solution();
+    const LinkStore& links = system.links();
+    const int m = sol.basis_size, stride = sol.stride();
+    const std::size_t n = h.size();
+    GatherPlan plan;
+    plan.weak_radiosity.assign(n * std::size_t(stride), 0.0f);
+    std::vector<std::vector<std::pair<std::uint32_t, float>>> per_leaf(n);
+    std::vector<char> gathered_surface(h.surface_count());
+    for (std::uint32_t s = 0; s < h.surface_count(); ++s)
+        gathered_surface[s] =
+            settings.sources == GatherSources::All ||
+            system.scene().materials[system.scene().surfaces[s].material].IsEmitter();
+    const Link* base = links.links().data();
+
+    // Walk every tree top-down carrying the ancestors' links.
+    struct Frame {
+        NodeId node;
+        std::size_t inherited;  // how many entries of `chain` belong to ancestors
+    };
+    tbb::parallel_for(std::uint32_t(0), std::uint32_t(h.surface_count()), [&](std::uint32_t root) {
+        std::vector<std::uint32_t> chain;
+        std::vector<Frame> stack{{root, 0}};
+        while (!stack.empty()) {
+            const Frame f = stack.back();
+            stack.pop_back();
+            chain.resize(f.inherited);
+            for (const Link& l : links.Into(f.node)) chain.push_back(std::uint32_t(&l - base));
+            const Node& node = h.node(f.node);
+            if (!node.IsLeaf()) {
+                for (NodeId c : h.Children(f.node)) stack.push_back({c, chain.size()});
+                // Children share the chain prefix; each restores it with resize().
+                continue;
+            }
+            // Irradiance gathered across each link (Haar: coefficient 0); the links from
+            // gathered source surfaces are re-evaluated per pixel, the rest make up W.
+            Rgb rest, gathered_total;
+            auto& mine = per_leaf[f.node];
+            for (std::uint32_t li : chain) {
+                const Link& l = base[li];
+                const float k = links.Block(l, std::size_t(m * m))[0];
+                const Rgb e = sol.Average(l.source) * k;
+                const bool gathered = l.kind == LinkKind::Surface && h.IsElement(l.source) &&
+                                      gathered_surface[h.Surface(l.source)];
+                if (gathered) {
+                    mine.emplace_back(li, e.Average());
+                    gathered_total += e;
+                } else {
+                    rest += e;
+                }
+            }
+            // Small gathered links use their stored visibility (strength marked negative).
+            const float threshold = float(settings.strong_fraction) * gathered_total.Average();
+            for (auto& [li, e] : mine)
+                if (e < threshold) e = -1.0f;
+            Rgb weak = rest;
+            const std::uint32_t surface = h.Surface(f.node);
+            const Rgb& rho = system.Reflectance(surface);
+            const Rgb& be = system.EmittedRadiosity(surface);
+            float* w = plan.weak_radiosity.data() + std::size_t(f.node) * stride;
+            for (int c = 0; c < 3; ++c) w[c * m] = be[c] + rho[c] * std::max(0.0f, weak[c]);
+        }
+    });
+    plan.offsets.assign(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i)
+        plan.offsets[i + 1] = plan.offsets[i] + std::uint32_t(per_leaf[i].size());
+    plan.strong.reserve(plan.offsets[n]);
+    plan.strength.reserve(plan.offsets[n]);
+    plan.total_strength.assign(n, 0.0f);
+    for (std::size_t i = 0; i < n; ++i) {
+        for (const auto& [li, e] : per_leaf[i]) {
+            plan.strong.push_back(li);
+            plan.strength.push_back(e);
+            if (e > 0) plan.total_strength[i] += e;
+        }
+    }
+    return plan;
+}
+
+// Visible fraction of `source` from y (normal ny), kernel-weighted over stratified points.
+double PointVisibility(const Visibility& vis, const Vec3& y, const Vec3& ny, const Polygon& source,
+                       const Vec3& ns, int rays, Rng& rng) {
+    constexpr int kMax = 64;
+    rays = std::clamp(rays, 1, kMax);
+    const int grid = int(std::ceil(std::sqrt(double(rays))));
+    Segment segs[kMax];
+    double weight[kMax];
+    for (int k = 0; k < rays; ++k) {
+        const double s = (k % grid + rng.Uniform()) / grid, t = (k / grid + rng.Uniform()) / grid;
+        const Vec3 x = source.Sample(s, std::min(t, 0.999999));
+        const Vec3 d = x - y;
+        const double r2 = LengthSquared(d);
+        weight[k] = r2 > 0 ? std::max(0.0, Dot(ny, d)) * std::max(0.0, -Dot(ns, d)) / (r2 * r2) : 0;
+        segs[k] = {Vec3f(y), Vec3f(x)};
+    }
+    std::uint8_t visible[kMax];
+    vis.VisibleBatch({segs, std::size_t(rays)}, {visible, std::size_t(rays)});
+    double wsum = 0, vsum = 0;
+    for (int k = 0; k < rays; ++k) {
+        wsum += weight[k];
+        vsum += weight[k] * visible[k];
+    }
+    return wsum > 0 ? vsum / wsum : 0.0;
+}
+
+}  // namespace
+
+FinalGatherImages RenderFinalGather(const RadiositySystem& system, const Visibility& visibility,
+                                    const Camera& camera, const FinalGatherSettings& settings,
+                                    Interrupter* interrupter) {
+    const GatherPlan plan = MakePlan(system, settings);
+    const SolutionField weak(system, plan.weak_radiosity, system.basis().order() > 1 ? 2 : 0);
+    const Hierarchy& h = system.hierarchy();
+    const Scene& scene = system.scene();
+    const LinkStore& links = system.links();
+    const CameraRays rays(camera);
+    const int grid = std::max(1, int(std::ceil(std::sqrt(double(std::max(1, settings.spp))))));
+    const int spp = grid * grid;
+
+    FinalGatherImages out;
+    out.image = Image(camera.width, camera.height);
+    out.samples = Image(camera.width, camera.height);
+    std::atomic<std::uint64_t> ray_total{0}, link_total{0};
+    constexpr int kTile = 16;
+    const int tiles_x = (camera.width + kTile - 1) / kTile,
+              tiles_y = (camera.height + kTile - 1) / kTile;
+    ProgressTask progress(interrupter, "Gather", std::uint64_t(tiles_x) * tiles_y);
+    tbb::parallel_for(tbb::blocked_range2d<int>(0, tiles_y, 1, 0, tiles_x, 1), [&](const auto& r) {
+        std::uint64_t local_rays = 0, local_links = 0;
+        for (int ty = r.rows().begin(); ty != r.rows().end(); ++ty) {
+            for (int tx = r.cols().begin(); tx != r.cols().end(); ++tx) {
+                for (int y = ty * kTile; y < std::min(camera.height, (ty + 1) * kTile); ++y) {
+                    for (int x = tx * kTile; x < std::min(camera.width, (tx + 1) * kTile); ++x) {
+                        Rng rng(HashSeed(settings.seed,
+                                         std::uint64_t(y) * 65536u + std::uint64_t(x),
+                                         0x67617468ULL));
+                        Rgb sum, sum2;
+                        int strong_links = 0, pixel_rays = 0;
+                        for (int sy = 0; sy < grid; ++sy) {
+                            for (int sx = 0; sx < grid; ++sx) {
+                                const double px = x + (sx + rng.Uniform()) / grid;
+                                const double py = y + (sy + rng.Uniform()) / grid;
+                                std::uint32_t s = 0;
+                                Vec3 p;
+                                Rgb radiance;
+                                if (ResolveVisibleSurface(scene, visibility, rays.eye(),
+                                                          rays.Direction(px, py), &s, &p)) {
+                                    const Surface& surf = scene.surfaces[s];
+                                    const Vec2 uv = surf.shape.ParameterOf(p);
+                                    const NodeId leaf = h.Locate(s, uv.x, uv.y);
+                                    Rgb b = weak.RadiosityAt(s, uv.x, uv.y);
+                                    Rgb gathered;
+                                    const std::uint32_t first = plan.offsets[leaf],
+                                                        last = plan.offsets[leaf + 1];
+                                    const double share = plan.total_strength[leaf] > 0
+                                                             ? double(settings.shadow_rays) /
+                                                                   plan.total_strength[leaf]
+                                                             : 0;
+                                    for (std::uint32_t k = first; k < last; ++k) {
+                                        const Link& l = links.links()[plan.strong[k]];
+                                        const Polygon src = h.shape(l.source).ToPolygon();
+                                        const Vec3 ns(h.shape(l.source).normal);
+                                        const double f =
+                                            PointToPolygonFormFactorOneSided(p, surf.normal, src);
+                                        if (f <= 0) continue;
+                                        double v = l.visibility;
+                                        if (plan.strength[k] > 0) {
+                                            const int n_rays = std::clamp(
+                                                int(std::lround(share * plan.strength[k])), 1, 64);
+                                            v = PointVisibility(visibility, p, surf.normal, src, ns,
+                                                                n_rays, rng);
+                                            local_rays += std::uint64_t(n_rays);
+                                            pixel_rays += n_rays;
+                                        }
+                                        ++local_links;
+                                        ++strong_links;
+                                        gathered +=
+                                            system.solution().Average(l.source) * float(f * v);
+                                    }
+                                    b += system.Reflectance(s) * gathered;
+                                    radiance = b * float(1.0 / std::numbers::pi);
+                                }
+                                sum += radiance;
+                                sum2 += radiance * radiance;
+                            }
+                        }
+                        const Rgb mean = sum / float(spp);
+                        out.image.at(x, y) = mean;
+                        // Standard error of the pixel mean from the spread of its samples.
+                        const Rgb var = sum2 / float(spp) - mean * mean;
+                        const float se =
+                            spp > 1 ? std::sqrt(std::max(0.0f, var.Average()) / float(spp - 1))
+                                    : 0.0f;
+                        out.samples.at(x, y) =
+                            Rgb(se, float(strong_links) / float(spp), float(pixel_rays));
+                    }
+                }
+                progress.Advance();
+            }
+        }
+        ray_total += local_rays;
+        link_total += local_links;
+    });
+    out.shadow_rays = ray_total.load();
+    out.strong_evaluations = link_total.load();
+    g_gather_rays += std::int64_t(out.shadow_rays);
+    g_gather_links += std::int64_t(out.strong_evaluations);
+    return out;
+}
+
+}  // namespace wavelux

@@ -1,0 +1,56 @@
+#pragma once
+// Final gather: turns the object-space solution into a clean image (ALGORITHMS.md §7).
+//
+// For each pixel sample hitting point y on leaf element p, the radiance toward the eye is
+//
+//   L(y) = W(y)/π + (ρ/π) Σ_{links p' ← q, p' = p or an ancestor, q gathered}  F(y→q) V(y→q) B_q
+//
+// where F is Lambert's exact point-to-polygon form factor of the source, V the visible
+// fraction of q from y and B_q the source's solved radiosity. The gathered sources are the
+// emitting surfaces (or every surface, `sources = All`): their links are re-evaluated at every
+// pixel, which removes the element mesh from direct light and shadows, the light leaks at
+// contact edges and the blur of contact shadows. V comes from fresh stratified shadow rays
+// from y (kernel-weighted) for links carrying at least `strong_fraction` of the gathered
+// irradiance of the leaf; smaller ones use the visibility stored on the link. The radiosity
+// carried by all other links, W = B_e + ρ·E_rest, is reconstructed continuously over each
+// surface exactly as in direct display. Because the split depends only on the source surface,
+// W is consistent from element to element and shows no mesh.
+
+#include <cstdint>
+
+#include "io/image.h"
+
+namespace wavelux {
+
+class RadiositySystem;
+class Visibility;
+class Interrupter;
+struct Camera;
+
+enum class GatherSources { Emitters, All };
+
+struct FinalGatherSettings {
+    GatherSources sources = GatherSources::Emitters;
+    int spp = 4;  // stratified samples per pixel (rounded up to a square)
+    // Fresh shadow rays per sample, shared among the strong links in proportion to their
+    // strength (at least one each).
+    int shadow_rays = 16;
+    // Gathered links carrying less than this fraction of a leaf's gathered irradiance use the
+    // visibility stored on the link instead of fresh rays.
+    double strong_fraction = 0.02;
+    std::uint64_t seed = 1;
+};
+
+struct FinalGatherImages {
+    Image image;    // the final gathered radiance
+    Image samples;  // per pixel: r = standard error of the mean, g = gathered links per sample, b =
+                    // shadow rays per sample
+    std::uint64_t shadow_rays = 0;
+    std::uint64_t strong_evaluations = 0;
+};
+
+FinalGatherImages RenderFinalGather(const RadiositySystem& system, const Visibility& visibility,
+                                    const Camera& camera, const FinalGatherSettings& settings,
+                                    Interrupter* interrupter);
+
+}  // namespace wavelux

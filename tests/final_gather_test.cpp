@@ -1,0 +1,131 @@
+// Final gather against closed forms: the furnace image, and Lambert's point form factor on the
+// two-square scene.
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numbers>
+
+#include "kernel/kernel.h"
+#include "render/final_gather.h"
+#include "solver/solver.h"
+#include "solver/system.h"
+#include "test_util.h"
+#include "visibility/visibility.h"
+
+using namespace wavelux;
+
+namespace {
+struct Solved {
+    Scene scene;
+    std::unique_ptr<Visibility> vis;
+    std::unique_ptr<RadiositySystem> sys;
+};
+
+std::unique_ptr<Solved> SolveScene(Scene scene, double eps, ErrorNorm norm) {
+    auto s = std::make_unique<Solved>();
+    s->scene = std::move(scene);
+    s->vis = std::make_unique<Visibility>(s->scene);
+    s->sys = std::make_unique<RadiositySystem>(s->scene, MakeBasis("haar"));
+    HierarchicalSettings hs;
+    hs.norm = norm;
+    hs.refine.eps = eps;
+    hs.refine.min_area = 1e-4 * s->scene.TotalArea();
+    hs.refine.min_visibility_area = hs.refine.min_area;
+    hs.iteration.tolerance = 1e-6;
+    SolveHierarchical(*s->sys, *s->vis, hs, nullptr);
+    return s;
+}
+Scene FurnaceScene() {
+    Scene scene;
+    scene.AddMaterial(test::MakeMaterial("wall", 0.5f, 1.0f));
+    test::AddClosedBox(scene, {0, 0, 0}, {1, 1.5, 2}, 0);
+    scene.camera.eye = {0.5, 0.75, 0.2};
+    scene.camera.target = {0.3, 0.5, 2};
+    scene.camera.fov_deg = 100;
+    scene.camera.width = scene.camera.height = 32;
+    scene.Finalize();
+    return scene;
+}
+
+double WorstFurnacePixel(const Image& image) {
+    double worst = 0;
+    for (const Rgb& p : image.pixels) worst = std::max(worst, std::abs(p.g / 2.0 - 1));
+    return worst;
+}
+}  // namespace
+
+TEST_CASE("furnace: the final gather is exact for the exact solution", "[gather]") {
+    // Every pixel re-gathers all its links with Lambert's exact point form factors, which sum
+    // to 1 over the hemisphere of a closed box: given the furnace answer B = B_e/(1−ρ) on every
+    // node, each pixel must show L_e/(1−ρ) = 2 (up to the float couplings), whatever the links.
+    auto s = SolveScene(FurnaceScene(), 1e-2, ErrorNorm::Radiance);
+    const float b = float(2.0 * std::numbers::pi);
+    for (float& v : s->sys->solution().B) v = b;
+    FinalGatherSettings gs;
+    gs.sources = GatherSources::All;
+    gs.spp = 1;
+    const FinalGatherImages img = RenderFinalGather(*s->sys, *s->vis, s->scene.camera, gs, nullptr);
+    const double worst = WorstFurnacePixel(img.image);
+    INFO("largest pixel deviation " << worst);
+    CHECK(worst < 0.005);
+}
+
+TEST_CASE("furnace: final gather of the solved system", "[gather]") {
+    // End to end, the pixel values inherit the element errors of the Haar solution, averaged
+    // over the hemisphere by the gather. Measured largest pixel deviations (bf oracle, radiance
+    // norm): 1.8% at ε = 5e-3 (0.8 M links), 0.9% at 2e-3 (2.9 M), 0.50% at 1e-3 (6.5 M links,
+    // 36 s — too slow for a unit test). This checks the ε = 5e-3 point of that curve.
+    auto s = SolveScene(FurnaceScene(), 5e-3, ErrorNorm::Radiance);
+    FinalGatherSettings gs;
+    gs.sources = GatherSources::All;
+    gs.spp = 1;
+    const FinalGatherImages img = RenderFinalGather(*s->sys, *s->vis, s->scene.camera, gs, nullptr);
+    const double worst = WorstFurnacePixel(img.image);
+    WARN("furnace gather at eps 5e-3: largest pixel deviation " << worst);
+    CHECK(worst < 0.02);
+}
+
+TEST_CASE("two squares: gathered radiance matches ρ F_point L_e", "[gather]") {
+    // An emitter (L_e = 1, ρ = 0) above a receiver (ρ = 0.5): the receiver's radiance at y is
+    // exactly ρ · F(y → emitter) · L_e with Lambert's point-to-polygon form factor.
+    Scene scene;
+    const auto rec = scene.AddMaterial(test::MakeMaterial("receiver", 0.5f));
+    const auto em = scene.AddMaterial(test::MakeMaterial("emitter", 0.0f, 1.0f));
+    scene.AddPolygon({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, rec, "receiver", {});
+    scene.AddPolygon({{0, 0, 1}, {0, 1, 1}, {1, 1, 1}, {1, 0, 1}}, em, "emitter", {});
+    // A camera below the emitter looking straight down at the receiver.
+    scene.camera.eye = {0.5, 0.5, 0.9};
+    scene.camera.target = {0.5, 0.5, 0};
+    scene.camera.up = {0, 1, 0};
+    scene.camera.fov_deg = 50;
+    scene.camera.width = scene.camera.height = 16;
+    scene.Finalize();
+    auto s = SolveScene(std::move(scene), 1e-3, ErrorNorm::Power);
+    FinalGatherSettings gs;
+    gs.spp = 16;  // 4×4 strata, matching the 4×4 sub-points of the expected value
+    const FinalGatherImages img = RenderFinalGather(*s->sys, *s->vis, s->scene.camera, gs, nullptr);
+    const Polygon emitter = s->scene.surfaces[1].shape;
+    double worst = 0;
+    // The pixel centre's ray hits the receiver at a known point: invert the pinhole.
+    const double t = std::tan(0.5 * 50 * std::numbers::pi / 180);
+    for (int y = 0; y < 16; ++y) {
+        for (int x = 0; x < 16; ++x) {
+            // The 4×4 stratified samples are jittered inside their strata; compare with the form
+            // factor averaged over the stratum centres.
+            double f = 0;
+            for (int k = 0; k < 16; ++k) {
+                const double px = x + (k % 4 + 0.5) / 4, py = y + (k / 4 + 0.5) / 4;
+                const double sx = (2 * px / 16 - 1) * t, sy = (1 - 2 * py / 16) * t;
+                // forward (0,0,−1), up (0,1,0), right = forward × up = (1,0,0)
+                const Vec3 hit{0.5 + 0.9 * sx, 0.5 + 0.9 * sy, 0};
+                f += PointToPolygonFormFactorOneSided(hit, {0, 0, 1}, emitter) / 16;
+            }
+            const double expected = 0.5 * f * 1.0;
+            worst = std::max(worst, std::abs(img.image.at(x, y).g / expected - 1));
+        }
+    }
+    INFO("largest relative deviation " << worst);
+    // Jitter inside a stratum moves a sample by at most 1/8 pixel: well under 1% here.
+    CHECK(worst < 0.01);
+}
