@@ -7,7 +7,11 @@
 #include <numbers>
 
 #include "kernel/kernel.h"
+#include "render/camera_rays.h"
+#include "render/display.h"
 #include "render/final_gather.h"
+#include "render/path_tracer.h"
+#include "scene/loader.h"
 #include "solver/solver.h"
 #include "solver/system.h"
 #include "test_util.h"
@@ -128,4 +132,113 @@ TEST_CASE("two squares: gathered radiance matches ρ F_point L_e", "[gather]") {
     INFO("largest relative deviation " << worst);
     // Jitter inside a stratum moves a sample by at most 1/8 pixel: well under 1% here.
     CHECK(worst < 0.01);
+}
+
+namespace {
+// Relative RMSE of `test` against a noisy `reference`, with the reference's own noise removed:
+// E[(a − b)²] = bias² + σ_b², so bias² ≈ mean((a − b)²) − mean(σ_b²) (luminance-averaged).
+double NoiseCorrectedRelativeRmse(const Image& test, const Image& reference, const Image& stderr_img,
+                                  const std::vector<std::uint8_t>* mask) {
+    double sq = 0, noise = 0, mean = 0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < test.pixels.size(); ++i) {
+        if (mask && !(*mask)[i]) continue;
+        for (int c = 0; c < 3; ++c) {
+            const double d = double(test.pixels[i][c]) - reference.pixels[i][c];
+            sq += d * d;
+            noise += double(stderr_img.pixels[i][c]) * stderr_img.pixels[i][c];
+            mean += reference.pixels[i][c];
+        }
+        n += 3;
+    }
+    mean /= double(n);
+    return std::sqrt(std::max(0.0, (sq - noise) / double(n))) / mean;
+}
+}  // namespace
+
+TEST_CASE("Cornell box: final gather agrees with the path tracer; display is worse at contacts",
+          "[gather]") {
+    // Final gather against an unbiased path-traced reference of the same scene and camera
+    // (64×64). The reference's per-pixel standard errors are subtracted from the squared error
+    // so its noise does not count as disagreement. Pixels covering a silhouette or an emitter
+    // are left out: there both images are estimates of a pixel integral over a discontinuity,
+    // and their sampling noise (not the solution) would dominate the comparison.
+    Scene scene = BuiltinCornellBox();
+    scene.camera.width = scene.camera.height = 64;
+    auto s = std::make_unique<Solved>();
+    s->scene = std::move(scene);
+    s->vis = std::make_unique<Visibility>(s->scene);
+    s->sys = std::make_unique<RadiositySystem>(s->scene, MakeBasis("haar"));
+    HierarchicalSettings hs;
+    hs.refine.eps = 2e-5;  // the `solve` defaults
+    hs.refine.min_area = 1e-4 * s->scene.TotalArea();
+    hs.refine.min_visibility_area = hs.refine.min_area;
+    SolveHierarchical(*s->sys, *s->vis, hs, nullptr);
+    FinalGatherSettings gs;
+    gs.spp = 16;
+    const Image emitters_only = RenderFinalGather(*s->sys, *s->vis, s->scene.camera, gs, nullptr).image;
+    gs.sources = GatherSources::All;
+    const Image gathered = RenderFinalGather(*s->sys, *s->vis, s->scene.camera, gs, nullptr).image;
+    DisplaySettings ds;
+    ds.spp = 16;
+    const Image display = RenderDisplay(*s->sys, *s->vis, s->scene.camera, ds, nullptr);
+    ReferenceSettings rs;
+    rs.spp = 1024;
+    rs.seed = 5;
+    Image stderr_img;
+    const Image reference = RenderReference(s->scene, *s->vis, s->scene.camera, rs, nullptr, &stderr_img);
+
+    const CameraRays rays(s->scene.camera);
+    std::vector<std::uint8_t> interior(reference.pixels.size(), 1), contact(reference.pixels.size(), 0);
+    std::size_t contact_pixels = 0;
+    for (int y = 0; y < 64; ++y) {
+        for (int x = 0; x < 64; ++x) {
+            const std::size_t i = std::size_t(y) * 64 + x;
+            // Interior: the 3×3 sub-rays of the pixel all hit the same non-emitting surface.
+            int first = -2;
+            for (double dy : {0.02, 0.5, 0.98}) {
+                for (double dx : {0.02, 0.5, 0.98}) {
+                    std::uint32_t surf = 0;
+                    Vec3 p;
+                    int id = -1;
+                    if (ResolveVisibleSurface(s->scene, *s->vis, rays.eye(), rays.Direction(x + dx, y + dy), &surf, &p)) {
+                        id = int(surf);
+                        if (s->scene.materials[s->scene.surfaces[surf].material].IsEmitter()) interior[i] = 0;
+                    }
+                    if (first == -2) first = id;
+                    if (id != first || id < 0) interior[i] = 0;
+                }
+            }
+            // Contact: interior floor pixels within 25 units of a block's side face.
+            std::uint32_t surf = 0;
+            Vec3 p;
+            if (!interior[i] || !ResolveVisibleSurface(s->scene, *s->vis, rays.eye(), rays.Direction(x + 0.5, y + 0.5), &surf, &p) ||
+                s->scene.surfaces[surf].name != "floor")
+                continue;
+            for (const Surface& b : s->scene.surfaces) {
+                if (b.name.find("block") == std::string::npos || std::abs(b.normal.y) > 0.5) continue;
+                const double d = Dot(p - b.shape.v[0], b.normal);
+                const Vec3 foot = p - b.normal * d;
+                const Vec2 uv = b.shape.ParameterOf(foot);
+                if (std::abs(d) < 25 && Length(b.shape.At(uv.x, uv.y) - foot) < 25) {
+                    contact[i] = 1;
+                    ++contact_pixels;
+                    break;
+                }
+            }
+        }
+    }
+    REQUIRE(contact_pixels > 20);
+    const double gather_all = NoiseCorrectedRelativeRmse(gathered, reference, stderr_img, &interior);
+    const double emitters_all = NoiseCorrectedRelativeRmse(emitters_only, reference, stderr_img, &interior);
+    const double display_all = NoiseCorrectedRelativeRmse(display, reference, stderr_img, &interior);
+    const double gather_contact = NoiseCorrectedRelativeRmse(gathered, reference, stderr_img, &contact);
+    const double display_contact = NoiseCorrectedRelativeRmse(display, reference, stderr_img, &contact);
+    WARN("relative RMSE vs path tracer on interior pixels: gather (all sources) "
+         << gather_all << ", gather (emitters) " << emitters_all << ", display " << display_all
+         << "; near contacts (" << contact_pixels << " px): gather " << gather_contact
+         << ", display " << display_contact);
+    CHECK(gather_all < 0.03);
+    CHECK(emitters_all < display_all);
+    CHECK(display_contact > gather_contact);
 }

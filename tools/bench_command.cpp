@@ -14,6 +14,10 @@
 
 #include "commands.h"
 #include "io/atomic_file.h"
+#include "render/camera_rays.h"
+#include "render/display.h"
+#include "render/final_gather.h"
+#include "render/path_tracer.h"
 #include "scene/loader.h"
 #include "scene_generators.h"
 #include "scene_json.h"
@@ -158,11 +162,164 @@ std::vector<BenchCase> SolveCases() {
     return {solve_case("cornell-default", SolveSettings{}), solve_case("cornell-fine", fine)};
 }
 
+// ---- gather ----------------------------------------------------------------------------
+
+// Shared state of the gather suite: one solved Cornell box and a high-spp reference image.
+struct GatherBench {
+    std::unique_ptr<SolveRun> run, fine;
+    double fine_solve_seconds = 0;
+    Camera camera;
+    Image reference, reference_stderr;
+    std::vector<std::uint8_t> interior;
+    double solve_seconds = 0, reference_seconds = 0;
+    int reference_spp = 1024;
+};
+
+// Relative RMSE over interior pixels with the reference's noise removed (see final_gather_test).
+double NoiseCorrectedError(const GatherBench& g, const Image& test) {
+    double sq = 0, noise = 0, mean = 0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < test.pixels.size(); ++i) {
+        if (!g.interior[i]) continue;
+        for (int c = 0; c < 3; ++c) {
+            const double d = double(test.pixels[i][c]) - g.reference.pixels[i][c];
+            sq += d * d;
+            noise += double(g.reference_stderr.pixels[i][c]) * g.reference_stderr.pixels[i][c];
+            mean += g.reference.pixels[i][c];
+        }
+        n += 3;
+    }
+    return std::sqrt(std::max(0.0, (sq - noise) / double(n))) / (mean / double(n));
+}
+
+std::shared_ptr<GatherBench> MakeGatherBench() {
+    auto g = std::make_shared<GatherBench>();
+    Timer t;
+    g->run =
+        std::make_unique<SolveRun>(RunSolveOnScene(BuiltinCornellBox(), SolveSettings{}, nullptr));
+    g->solve_seconds = t.Seconds();
+    SolveSettings fine;
+    fine.eps = 5e-6;
+    fine.min_area = 2.5e-5;
+    t.Reset();
+    g->fine = std::make_unique<SolveRun>(RunSolveOnScene(BuiltinCornellBox(), fine, nullptr));
+    g->fine_solve_seconds = t.Seconds();
+    g->camera = g->run->scene.camera;
+    g->camera.width = g->camera.height = 256;
+    ReferenceSettings rs;
+    rs.spp = g->reference_spp;
+    rs.seed = 99;
+    t.Reset();
+    g->reference = RenderReference(g->run->scene, *g->run->visibility, g->camera, rs, nullptr,
+                                   &g->reference_stderr);
+    g->reference_seconds = t.Seconds();
+    // Interior pixels: the 3×3 sub-rays all hit one non-emitting surface (silhouettes and
+    // lights are pixel integrals over discontinuities, dominated by sampling noise).
+    const CameraRays rays(g->camera);
+    g->interior.assign(g->reference.pixels.size(), 1);
+    for (int y = 0; y < g->camera.height; ++y) {
+        for (int x = 0; x < g->camera.width; ++x) {
+            int first = -2;
+            for (double dy : {0.02, 0.5, 0.98}) {
+                for (double dx : {0.02, 0.5, 0.98}) {
+                    std::uint32_t s = 0;
+                    Vec3 p;
+                    int id = -1;
+                    if (ResolveVisibleSurface(g->run->scene, *g->run->visibility, rays.eye(),
+                                              rays.Direction(x + dx, y + dy), &s, &p) &&
+                        !g->run->scene.materials[g->run->scene.surfaces[s].material].IsEmitter())
+                        id = int(s);
+                    if (first == -2) first = id;
+                    if (id != first || id < 0)
+                        g->interior[std::size_t(y) * g->camera.width + x] = 0;
+                }
+            }
+        }
+    }
+    return g;
+}
+
+std::vector<BenchCase> GatherCases() {
+    auto state = std::make_shared<std::shared_ptr<GatherBench>>();
+    auto get = [state]() {
+        if (!*state) *state = MakeGatherBench();
+        return *state;
+    };
+    auto info = [](const GatherBench& g) {
+        return nlohmann::json{{"solve_seconds", g.solve_seconds},
+                              {"reference_spp", g.reference_spp},
+                              {"reference_seconds", g.reference_seconds},
+                              {"width", g.camera.width},
+                              {"height", g.camera.height}};
+    };
+    std::vector<BenchCase> cases;
+    struct GatherCase {
+        std::string name;
+        int spp;
+        bool all_sources, fine;
+    };
+    for (const GatherCase& gc :
+         std::vector<GatherCase>{{"gather-1spp", 1, false, false},
+                                 {"gather-4spp", 4, false, false},
+                                 {"gather-16spp", 16, false, false},
+                                 {"gather-all-sources-4spp", 4, true, false},
+                                 {"fine-gather-4spp", 4, false, true},
+                                 {"fine-gather-all-sources-4spp", 4, true, true}}) {
+        cases.push_back(
+            {gc.name, [=]() {
+                 const auto g = get();
+                 const SolveRun& run = gc.fine ? *g->fine : *g->run;
+                 FinalGatherSettings gs;
+                 gs.spp = gc.spp;
+                 gs.sources = gc.all_sources ? GatherSources::All : GatherSources::Emitters;
+                 Timer t;
+                 const Image img =
+                     RenderFinalGather(*run.system, *run.visibility, g->camera, gs, nullptr).image;
+                 nlohmann::json j = info(*g);
+                 const double solve = gc.fine ? g->fine_solve_seconds : g->solve_seconds;
+                 j["solve_seconds"] = solve;
+                 j["solve_settings"] = SettingsJson(run.settings);
+                 j["links"] = run.system->links().size();
+                 j["gather_seconds"] = t.Seconds();
+                 j["relative_rmse"] = NoiseCorrectedError(*g, img);
+                 j["solve_plus_gather_seconds"] = solve + j["gather_seconds"].get<double>();
+                 return j;
+             }});
+    }
+    cases.push_back({"path-tracer-sweep", [=]() {
+                         const auto g = get();
+                         nlohmann::json sweep = nlohmann::json::array();
+                         for (int spp : {4, 16, 64, 256}) {
+                             ReferenceSettings rs;
+                             rs.spp = spp;
+                             rs.seed = 7;
+                             Timer t;
+                             const Image img = RenderReference(g->run->scene, *g->run->visibility,
+                                                               g->camera, rs, nullptr);
+                             sweep.push_back({{"spp", spp},
+                                              {"seconds", t.Seconds()},
+                                              {"relative_rmse", NoiseCorrectedError(*g, img)}});
+                         }
+                         nlohmann::json j = info(*g);
+                         j["sweep"] = sweep;
+                         // Path-tracing error falls like spp^(-1/2): the time to reach 2% from the
+                         // last point of the sweep.
+                         const auto& last = sweep.back();
+                         const double e = last["relative_rmse"].get<double>();
+                         const double factor = (e / 0.02) * (e / 0.02);
+                         j["seconds_to_2_percent"] = last["seconds"].get<double>() * factor;
+                         return j;
+                     }});
+    return cases;
+}
+
 std::vector<Suite> Suites() {
-    return {{"visibility", "occlusion rays per second (Cornell box, 100k random triangles)",
-             VisibilityCases},
-            {"solve", "hierarchical radiosity on the Cornell box against a much finer solution",
-             SolveCases}};
+    return {
+        {"visibility", "occlusion rays per second (Cornell box, 100k random triangles)",
+         VisibilityCases},
+        {"solve", "hierarchical radiosity on the Cornell box against a much finer solution",
+         SolveCases},
+        {"gather", "final gather vs the path tracer on the Cornell box at 256x256", GatherCases}};
 }
 
 double Median(std::vector<double> v) {
@@ -230,7 +387,8 @@ void RegisterBench(CLI::App& app, CommandRegistry& registry) {
                 line += " max_s=" + std::to_string(metrics["max_seconds"].get<double>());
                 for (const char* key :
                      {"rays_per_second", "rays_per_second_per_thread", "links", "elements",
-                      "iterations", "surface_rel_rms", "surface_rel_max"}) {
+                      "iterations", "surface_rel_rms", "surface_rel_max", "gather_seconds",
+                      "solve_plus_gather_seconds", "relative_rmse", "seconds_to_2_percent"}) {
                     if (metrics.contains(key))
                         line += std::string(" ") + key + "=" + metrics[key].dump();
                 }

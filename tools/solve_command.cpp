@@ -47,6 +47,10 @@ void RegisterSolve(CLI::App& app, CommandRegistry& registry) {
                     "Fresh shadow rays per strong link and sample")
         ->check(CLI::Range(1, 64))
         ->capture_default_str();
+    sub->add_option("--gather-sources", opt->gather_sources,
+                    "Links re-gathered per pixel: from emitters (direct light) or from all sources")
+        ->check(CLI::IsMember({"emitters", "all"}))
+        ->capture_default_str();
     sub->add_option("--gather-threshold", opt->strong_fraction,
                     "Links carrying at least this fraction of an element's irradiance are "
                     "re-gathered per pixel")
@@ -87,6 +91,7 @@ int RunSolve(const SolveCliOptions& opt) {
         gs.spp = opt.spp;
         gs.shadow_rays = opt.gather_rays;
         gs.strong_fraction = opt.strong_fraction;
+        gs.sources = opt.gather_sources == "all" ? GatherSources::All : GatherSources::Emitters;
         gs.seed = run.settings.seed;
         gathered = RenderFinalGather(*run.system, *run.visibility, run.scene.camera, gs, &progress);
     }

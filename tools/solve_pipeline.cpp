@@ -132,8 +132,7 @@ SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
 }
 
 SolveRun RunSolveOnScene(Scene scene, const SolveSettings& settings, Interrupter* interrupter) {
-    SolveRun run;
-    run.scene = std::move(scene);
+    SolveRun run(std::move(scene));
     run.settings = settings;
     Timer bvh;
     run.visibility = std::make_unique<Visibility>(run.scene);

@@ -47,6 +47,7 @@ struct SolveCliOptions {
     double exposure = 0;
     int spp = 4;
     std::string render = "gather";
+    std::string gather_sources = "emitters";
     int gather_rays = 8;
     double strong_fraction = 0.02;
     bool quiet = false, verbose = false, stats = false;
@@ -58,8 +59,13 @@ void AddSolveOptions(CLI::App& sub, SolveCliOptions& opt);
 // block are SceneErrors naming "/solver/<key>".
 SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt);
 
+// One solve and everything it refers to. The scene lives on the heap so the visibility and the
+// system, which point at it, stay valid when a SolveRun is moved.
 struct SolveRun {
-    Scene scene;
+    explicit SolveRun(Scene s)
+        : scene_storage(std::make_unique<Scene>(std::move(s))), scene(*scene_storage) {}
+    std::unique_ptr<Scene> scene_storage;
+    Scene& scene;
     SolveSettings settings;
     std::unique_ptr<Visibility> visibility;
     std::unique_ptr<RadiositySystem> system;
