@@ -22,6 +22,10 @@ enum class LinkKind : std::uint8_t {
 inline constexpr int kLinkKindCount = 4;
 const char* ToString(LinkKind kind);
 
+// Link::flags bits.
+inline constexpr std::uint8_t kLinkOccluded = 1;  // no ray got through: zero coupling, kept so
+                                                  // the final gather can re-test it per pixel
+
 struct Link {
     NodeId receiver = kNoNode;
     NodeId source = kNoNode;

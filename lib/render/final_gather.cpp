@@ -90,10 +90,17 @@ GatherPlan MakePlan(const RadiositySystem& system, const FinalGatherSettings& se
                     rest += e;
                 }
             }
-            // Small gathered links use their stored visibility (strength marked negative).
+            // Small, fully visible gathered links use their stored visibility (strength marked
+            // negative). Partially visible ones are always re-tested: a stored fraction would
+            // show the element mesh in the penumbra. Links no ray got through during
+            // refinement are re-tested with a minimal ray share.
             const float threshold = float(settings.strong_fraction) * gathered_total.Average();
-            for (auto& [li, e] : mine)
-                if (e < threshold) e = -1.0f;
+            for (auto& [li, e] : mine) {
+                if (base[li].flags & kLinkOccluded)
+                    e = 1e-30f;
+                else if (e < threshold && base[li].visibility >= 1.0f)
+                    e = -1.0f;
+            }
             Rgb weak = rest;
             const std::uint32_t surface = h.Surface(f.node);
             const Rgb& rho = system.Reflectance(surface);

@@ -10,8 +10,9 @@
 // emitting surfaces (or every surface, `sources = All`): their links are re-evaluated at every
 // pixel, which removes the element mesh from direct light and shadows, the light leaks at
 // contact edges and the blur of contact shadows. V comes from fresh stratified shadow rays
-// from y (kernel-weighted) for links carrying at least `strong_fraction` of the gathered
-// irradiance of the leaf; smaller ones use the visibility stored on the link. The radiosity
+// from y (kernel-weighted), except for fully visible links carrying less than
+// `strong_fraction` of the leaf's gathered irradiance, which use the visibility stored on the
+// link. The radiosity
 // carried by all other links, W = B_e + ρ·E_rest, is reconstructed continuously over each
 // surface exactly as in direct display. Because the split depends only on the source surface,
 // W is consistent from element to element and shows no mesh.
@@ -35,8 +36,9 @@ struct FinalGatherSettings {
     // Fresh shadow rays per sample, shared among the strong links in proportion to their
     // strength (at least one each).
     int shadow_rays = 16;
-    // Gathered links carrying less than this fraction of a leaf's gathered irradiance use the
-    // visibility stored on the link instead of fresh rays.
+    // Fully visible gathered links carrying less than this fraction of a leaf's gathered
+    // irradiance use the visibility stored on the link (1) instead of fresh rays; partially
+    // visible and occluded links are always re-tested.
     double strong_fraction = 0.02;
     std::uint64_t seed = 1;
 };

@@ -25,7 +25,15 @@ StatCounter g_splits("Refine/subdivisions");
 StatCounter g_accepted("Oracle/accepted");
 StatCounter g_refused("Oracle/refused");
 
-enum class Action : std::uint8_t { Drop, DropFacing, Accept, Keep, SplitReceiver, SplitSource };
+enum class Action : std::uint8_t {
+    Drop,
+    DropFacing,
+    Accept,
+    Keep,
+    KeepOccluded,
+    SplitReceiver,
+    SplitSource
+};
 
 struct Decision {
     Action action = Action::Drop;
@@ -178,7 +186,12 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                         d.visibility = float(wsum > 0 ? vsum / wsum : 0.0);
                     }
                     if (d.visibility <= 0) {
-                        d.action = Action::Drop;
+                        const bool emitter =
+                            h.IsElement(c.source) &&
+                            system_.EmittedRadiosity(h.Surface(c.source)).Max() > 0;
+                        d.action = settings_.keep_occluded_emitter_links && emitter
+                                       ? Action::KeepOccluded
+                                       : Action::Drop;
                         continue;
                     }
                     if (d.visibility < 1 && est.error > partial_eps && !budget &&
@@ -213,6 +226,19 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                     case Action::Drop:
                         ++stats.dropped_invisible;
                         break;
+                    case Action::KeepOccluded: {
+                        Link l;
+                        l.receiver = c.receiver;
+                        l.source = c.source;
+                        l.visibility = 0;
+                        l.error = d.error;
+                        l.flags = kLinkOccluded;
+                        l.block = std::uint32_t(coupling.size());
+                        coupling.insert(coupling.end(), block_size, 0.0f);
+                        links.push_back(l);
+                        ++stats.kept_occluded;
+                        break;
+                    }
                     case Action::Keep:
                     case Action::Accept: {
                         Link l;

@@ -34,12 +34,17 @@ struct RefineSettings {
     int visibility_rays = 16;
     std::uint64_t seed = 0;
     std::size_t max_links = 0;  // 0: unlimited; otherwise stop subdividing at this many links
+    // Keep links from emitters that no shadow ray got through (zero coupling, flagged
+    // kLinkOccluded): the solve ignores them, the final gather re-tests them from each pixel,
+    // so a penumbra is not cut off at the element where the link's rays all happened to be
+    // blocked.
+    bool keep_occluded_emitter_links = true;
 };
 
 struct RefineStats {
     std::uint64_t candidates = 0, links = 0, kept = 0, new_links = 0, split_receiver = 0,
-                  split_source = 0, split_visibility = 0, dropped_invisible = 0, dropped_facing = 0,
-                  rays = 0;
+                  split_source = 0, split_visibility = 0, dropped_invisible = 0, kept_occluded = 0,
+                  dropped_facing = 0, rays = 0;
     int rounds = 0;
     bool budget_reached = false;
     double seconds = 0;
