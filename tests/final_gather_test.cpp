@@ -10,6 +10,7 @@
 #include "render/camera_rays.h"
 #include "render/display.h"
 #include "render/final_gather.h"
+#include "render/image_metrics.h"
 #include "render/path_tracer.h"
 #include "scene/loader.h"
 #include "solver/solver.h"
@@ -134,28 +135,6 @@ TEST_CASE("two squares: gathered radiance matches ρ F_point L_e", "[gather]") {
     CHECK(worst < 0.01);
 }
 
-namespace {
-// Relative RMSE of `test` against a noisy `reference`, with the reference's own noise removed:
-// E[(a − b)²] = bias² + σ_b², so bias² ≈ mean((a − b)²) − mean(σ_b²) (luminance-averaged).
-double NoiseCorrectedRelativeRmse(const Image& test, const Image& reference, const Image& stderr_img,
-                                  const std::vector<std::uint8_t>* mask) {
-    double sq = 0, noise = 0, mean = 0;
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < test.pixels.size(); ++i) {
-        if (mask && !(*mask)[i]) continue;
-        for (int c = 0; c < 3; ++c) {
-            const double d = double(test.pixels[i][c]) - reference.pixels[i][c];
-            sq += d * d;
-            noise += double(stderr_img.pixels[i][c]) * stderr_img.pixels[i][c];
-            mean += reference.pixels[i][c];
-        }
-        n += 3;
-    }
-    mean /= double(n);
-    return std::sqrt(std::max(0.0, (sq - noise) / double(n))) / mean;
-}
-}  // namespace
-
 TEST_CASE("Cornell box: final gather agrees with the path tracer; display is worse at contacts",
           "[gather]") {
     // Final gather against an unbiased path-traced reference of the same scene and camera
@@ -176,7 +155,8 @@ TEST_CASE("Cornell box: final gather agrees with the path tracer; display is wor
     SolveHierarchical(*s->sys, *s->vis, hs, nullptr);
     FinalGatherSettings gs;
     gs.spp = 16;
-    const Image emitters_only = RenderFinalGather(*s->sys, *s->vis, s->scene.camera, gs, nullptr).image;
+    const Image emitters_only =
+        RenderFinalGather(*s->sys, *s->vis, s->scene.camera, gs, nullptr).image;
     gs.sources = GatherSources::All;
     const Image gathered = RenderFinalGather(*s->sys, *s->vis, s->scene.camera, gs, nullptr).image;
     DisplaySettings ds;
@@ -186,37 +166,28 @@ TEST_CASE("Cornell box: final gather agrees with the path tracer; display is wor
     rs.spp = 1024;
     rs.seed = 5;
     Image stderr_img;
-    const Image reference = RenderReference(s->scene, *s->vis, s->scene.camera, rs, nullptr, &stderr_img);
+    const Image reference =
+        RenderReference(s->scene, *s->vis, s->scene.camera, rs, nullptr, &stderr_img);
 
+    const std::vector<std::uint8_t> interior =
+        InteriorPixelMask(s->scene, *s->vis, s->scene.camera);
     const CameraRays rays(s->scene.camera);
-    std::vector<std::uint8_t> interior(reference.pixels.size(), 1), contact(reference.pixels.size(), 0);
+    std::vector<std::uint8_t> contact(reference.pixels.size(), 0);
     std::size_t contact_pixels = 0;
     for (int y = 0; y < 64; ++y) {
         for (int x = 0; x < 64; ++x) {
-            const std::size_t i = std::size_t(y) * 64 + x;
-            // Interior: the 3×3 sub-rays of the pixel all hit the same non-emitting surface.
-            int first = -2;
-            for (double dy : {0.02, 0.5, 0.98}) {
-                for (double dx : {0.02, 0.5, 0.98}) {
-                    std::uint32_t surf = 0;
-                    Vec3 p;
-                    int id = -1;
-                    if (ResolveVisibleSurface(s->scene, *s->vis, rays.eye(), rays.Direction(x + dx, y + dy), &surf, &p)) {
-                        id = int(surf);
-                        if (s->scene.materials[s->scene.surfaces[surf].material].IsEmitter()) interior[i] = 0;
-                    }
-                    if (first == -2) first = id;
-                    if (id != first || id < 0) interior[i] = 0;
-                }
-            }
             // Contact: interior floor pixels within 25 units of a block's side face.
+            const std::size_t i = std::size_t(y) * 64 + x;
             std::uint32_t surf = 0;
             Vec3 p;
-            if (!interior[i] || !ResolveVisibleSurface(s->scene, *s->vis, rays.eye(), rays.Direction(x + 0.5, y + 0.5), &surf, &p) ||
+            if (!interior[i] ||
+                !ResolveVisibleSurface(s->scene, *s->vis, rays.eye(),
+                                       rays.Direction(x + 0.5, y + 0.5), &surf, &p) ||
                 s->scene.surfaces[surf].name != "floor")
                 continue;
             for (const Surface& b : s->scene.surfaces) {
-                if (b.name.find("block") == std::string::npos || std::abs(b.normal.y) > 0.5) continue;
+                if (b.name.find("block") == std::string::npos || std::abs(b.normal.y) > 0.5)
+                    continue;
                 const double d = Dot(p - b.shape.v[0], b.normal);
                 const Vec3 foot = p - b.normal * d;
                 const Vec2 uv = b.shape.ParameterOf(foot);
@@ -229,11 +200,16 @@ TEST_CASE("Cornell box: final gather agrees with the path tracer; display is wor
         }
     }
     REQUIRE(contact_pixels > 20);
-    const double gather_all = NoiseCorrectedRelativeRmse(gathered, reference, stderr_img, &interior);
-    const double emitters_all = NoiseCorrectedRelativeRmse(emitters_only, reference, stderr_img, &interior);
-    const double display_all = NoiseCorrectedRelativeRmse(display, reference, stderr_img, &interior);
-    const double gather_contact = NoiseCorrectedRelativeRmse(gathered, reference, stderr_img, &contact);
-    const double display_contact = NoiseCorrectedRelativeRmse(display, reference, stderr_img, &contact);
+    const double gather_all =
+        NoiseCorrectedRelativeRmse(gathered, reference, stderr_img, &interior);
+    const double emitters_all =
+        NoiseCorrectedRelativeRmse(emitters_only, reference, stderr_img, &interior);
+    const double display_all =
+        NoiseCorrectedRelativeRmse(display, reference, stderr_img, &interior);
+    const double gather_contact =
+        NoiseCorrectedRelativeRmse(gathered, reference, stderr_img, &contact);
+    const double display_contact =
+        NoiseCorrectedRelativeRmse(display, reference, stderr_img, &contact);
     WARN("relative RMSE vs path tracer on interior pixels: gather (all sources) "
          << gather_all << ", gather (emitters) " << emitters_all << ", display " << display_all
          << "; near contacts (" << contact_pixels << " px): gather " << gather_contact

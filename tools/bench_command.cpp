@@ -17,6 +17,7 @@
 #include "render/camera_rays.h"
 #include "render/display.h"
 #include "render/final_gather.h"
+#include "render/image_metrics.h"
 #include "render/path_tracer.h"
 #include "scene/loader.h"
 #include "scene_generators.h"
@@ -175,21 +176,9 @@ struct GatherBench {
     int reference_spp = 1024;
 };
 
-// Relative RMSE over interior pixels with the reference's noise removed (see final_gather_test).
+// Relative RMSE over interior pixels with the reference's noise removed.
 double NoiseCorrectedError(const GatherBench& g, const Image& test) {
-    double sq = 0, noise = 0, mean = 0;
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < test.pixels.size(); ++i) {
-        if (!g.interior[i]) continue;
-        for (int c = 0; c < 3; ++c) {
-            const double d = double(test.pixels[i][c]) - g.reference.pixels[i][c];
-            sq += d * d;
-            noise += double(g.reference_stderr.pixels[i][c]) * g.reference_stderr.pixels[i][c];
-            mean += g.reference.pixels[i][c];
-        }
-        n += 3;
-    }
-    return std::sqrt(std::max(0.0, (sq - noise) / double(n))) / (mean / double(n));
+    return NoiseCorrectedRelativeRmse(test, g.reference, g.reference_stderr, &g.interior);
 }
 
 std::shared_ptr<GatherBench> MakeGatherBench() {
@@ -213,29 +202,7 @@ std::shared_ptr<GatherBench> MakeGatherBench() {
     g->reference = RenderReference(g->run->scene, *g->run->visibility, g->camera, rs, nullptr,
                                    &g->reference_stderr);
     g->reference_seconds = t.Seconds();
-    // Interior pixels: the 3×3 sub-rays all hit one non-emitting surface (silhouettes and
-    // lights are pixel integrals over discontinuities, dominated by sampling noise).
-    const CameraRays rays(g->camera);
-    g->interior.assign(g->reference.pixels.size(), 1);
-    for (int y = 0; y < g->camera.height; ++y) {
-        for (int x = 0; x < g->camera.width; ++x) {
-            int first = -2;
-            for (double dy : {0.02, 0.5, 0.98}) {
-                for (double dx : {0.02, 0.5, 0.98}) {
-                    std::uint32_t s = 0;
-                    Vec3 p;
-                    int id = -1;
-                    if (ResolveVisibleSurface(g->run->scene, *g->run->visibility, rays.eye(),
-                                              rays.Direction(x + dx, y + dy), &s, &p) &&
-                        !g->run->scene.materials[g->run->scene.surfaces[s].material].IsEmitter())
-                        id = int(s);
-                    if (first == -2) first = id;
-                    if (id != first || id < 0)
-                        g->interior[std::size_t(y) * g->camera.width + x] = 0;
-                }
-            }
-        }
-    }
+    g->interior = InteriorPixelMask(g->run->scene, *g->run->visibility, g->camera);
     return g;
 }
 

@@ -18,7 +18,7 @@ void RegisterInfo(CLI::App& app, CommandRegistry& registry) {
     auto opt = std::make_shared<Options>();
     CLI::App* sub = app.add_subcommand("info", "Print scene statistics");
     sub->add_option("scene", opt->scene,
-                    "OBJ or JSON scene, or builtin:NAME (default: builtin:cornell)");
+                    "OBJ, MGF or JSON scene, or builtin:NAME (default: builtin:cornell)");
     sub->add_flag("--json", opt->json, "Print the statistics as JSON");
     registry.Add(sub, [opt]() {
         InstallStderrLog(opt->json, false);

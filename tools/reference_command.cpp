@@ -121,7 +121,7 @@ void RegisterReference(CLI::App& app, CommandRegistry& registry) {
     CLI::App* sub = app.add_subcommand(
         "reference", "Render an unbiased path-traced reference image of the radiosity model");
     sub->add_option("scene", opt->scene,
-                    "OBJ or JSON scene, or builtin:NAME (default: builtin:cornell)");
+                    "OBJ, MGF or JSON scene, or builtin:NAME (default: builtin:cornell)");
     sub->add_option("--spp", opt->settings.spp, "Paths per pixel")
         ->capture_default_str()
         ->check(CLI::PositiveNumber);

@@ -16,7 +16,7 @@ namespace wavelux::tools {
 void AddSolveOptions(CLI::App& sub, SolveCliOptions& opt) {
     SolveSettings& f = opt.flags;
     sub.add_option("scene", opt.scene,
-                   "OBJ or JSON scene, or builtin:NAME (default: builtin:cornell)");
+                   "OBJ, MGF or JSON scene, or builtin:NAME (default: builtin:cornell)");
     opt.o_basis = sub.add_option("--basis", f.basis, "Basis: haar")->capture_default_str();
     opt.o_oracle =
         sub.add_option("--oracle", f.oracle,

@@ -1,5 +1,9 @@
 #include "render/image_metrics.h"
 
+#include "render/camera_rays.h"
+#include "render/display.h"
+#include "scene/scene.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -210,6 +214,54 @@ std::vector<std::uint8_t> ErrorHeatmap(const Image& test, const Image& reference
             for (int y = tick_top; y < tick_top + ticks; ++y) put(x, y, {kTick, kTick, kTick});
     }
     return rgb;
+}
+
+double NoiseCorrectedRelativeRmse(const Image& test, const Image& reference,
+                                  const Image& reference_stderr,
+                                  const std::vector<std::uint8_t>* mask) {
+    if (test.width != reference.width || test.height != reference.height ||
+        reference_stderr.width != reference.width || reference_stderr.height != reference.height)
+        throw SettingsError("NoiseCorrectedRelativeRmse: image sizes differ");
+    double sq = 0, noise = 0, mean = 0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < test.pixels.size(); ++i) {
+        if (mask && !(*mask)[i]) continue;
+        for (int c = 0; c < 3; ++c) {
+            const double d = double(test.pixels[i][c]) - reference.pixels[i][c];
+            sq += d * d;
+            noise += double(reference_stderr.pixels[i][c]) * reference_stderr.pixels[i][c];
+            mean += reference.pixels[i][c];
+        }
+        n += 3;
+    }
+    if (n == 0 || mean <= 0) throw SettingsError("NoiseCorrectedRelativeRmse: nothing to compare");
+    return std::sqrt(std::max(0.0, (sq - noise) / double(n))) / (mean / double(n));
+}
+
+std::vector<std::uint8_t> InteriorPixelMask(const Scene& scene, const Visibility& visibility,
+                                            const Camera& camera) {
+    const CameraRays rays(camera);
+    std::vector<std::uint8_t> mask(std::size_t(camera.width) * std::size_t(camera.height), 1);
+    for (int y = 0; y < camera.height; ++y) {
+        for (int x = 0; x < camera.width; ++x) {
+            int first = -2;
+            std::uint8_t& m = mask[std::size_t(y) * std::size_t(camera.width) + std::size_t(x)];
+            for (double dy : {0.02, 0.5, 0.98}) {
+                for (double dx : {0.02, 0.5, 0.98}) {
+                    std::uint32_t s = 0;
+                    Vec3 p;
+                    int id = -1;
+                    if (ResolveVisibleSurface(scene, visibility, rays.eye(),
+                                              rays.Direction(x + dx, y + dy), &s, &p) &&
+                        !scene.materials[scene.surfaces[s].material].IsEmitter())
+                        id = int(s);
+                    if (first == -2) first = id;
+                    if (id != first || id < 0) m = 0;
+                }
+            }
+        }
+    }
+    return mask;
 }
 
 }  // namespace wavelux

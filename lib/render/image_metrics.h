@@ -58,4 +58,25 @@ std::vector<std::uint8_t> ErrorHeatmap(const Image& test, const Image& reference
 // The colour of the heatmap ramp at t in [0, 1] (clamped), as 8-bit RGB.
 std::array<std::uint8_t, 3> HeatmapColor(double t);
 
+// Relative RMSE of `test` against a noisy `reference` with the reference's own noise removed:
+// E[(a − b)²] = bias² + σ_b², so bias² ≈ mean((a − b)²) − mean(σ_b²) over the selected pixels
+// and channels, divided by the reference's mean. `reference_stderr` holds σ_b per pixel.
+double NoiseCorrectedRelativeRmse(const Image& test, const Image& reference,
+                                  const Image& reference_stderr,
+                                  const std::vector<std::uint8_t>* mask = nullptr);
+
+}  // namespace wavelux
+
+namespace wavelux {
+
+struct Scene;
+struct Camera;
+class Visibility;
+
+// Pixels whose 3×3 sub-pixel rays all hit the same non-emitting surface (1) — not silhouettes
+// and not lights, where any two renderers' pixel values are dominated by their sampling of a
+// discontinuity rather than by the lighting they computed.
+std::vector<std::uint8_t> InteriorPixelMask(const Scene& scene, const Visibility& visibility,
+                                            const Camera& camera);
+
 }  // namespace wavelux

@@ -39,6 +39,18 @@ Camera FramingCamera(const Scene& scene) {
     return cam;
 }
 
+Camera InteriorCameraZUp(const Scene& scene) {
+    Camera cam;
+    const Bounds3 b = scene.Bounds();
+    if (b.Empty()) return cam;
+    const Vec3 c = b.Center(), d = b.Diagonal();
+    cam.eye = {c.x, b.lo.y + 0.05 * d.y, b.lo.z + 0.5 * d.z};
+    cam.target = {c.x, b.hi.y, b.lo.z + 0.45 * d.z};
+    cam.up = {0, 0, 1};
+    cam.fov_deg = 60;
+    return cam;
+}
+
 std::vector<std::string> BuiltinSceneNames() {
     return {"builtin:cornell"};
 }
@@ -116,8 +128,16 @@ Scene LoadScene(const std::string& spec) {
         scene.camera = FramingCamera(scene);
         return scene;
     }
+    if (ext == ".mgf") {
+        Scene scene;
+        scene.source = spec;
+        LoadMgfInto(spec, scene);
+        scene.Finalize();
+        scene.camera = InteriorCameraZUp(scene);
+        return scene;
+    }
     throw SceneError({spec, 0, {}},
-                     fmt::format("unsupported scene format '{}' (use .obj or .json)", ext));
+                     fmt::format("unsupported scene format '{}' (use .obj, .mgf or .json)", ext));
 }
 
 }  // namespace wavelux

@@ -189,8 +189,10 @@ Scene LoadJsonScene(const std::string& path) {
                 r.Fail(p, fmt::format("included file '{}' does not exist", file.string()));
             if (ext == ".obj" || ext == ".OBJ") {
                 LoadObjInto(file.string(), scene);
+            } else if (ext == ".mgf" || ext == ".MGF") {
+                LoadMgfInto(file.string(), scene);
             } else {
-                r.Fail(p, fmt::format("cannot include '{}': supported formats are .obj",
+                r.Fail(p, fmt::format("cannot include '{}': supported formats are .obj and .mgf",
                                       file.string()));
             }
         }

@@ -14,13 +14,26 @@ std::vector<std::string> BuiltinSceneNames();
 
 // A camera that frames the scene's bounding box from the −z side (used when a file has none).
 Camera FramingCamera(const Scene& scene);
+// A camera for z-up interiors (MGF scenes are usually rooms): inside the bounding box near its
+// −y side at mid height, looking toward +y with z up and a 60° field of view.
+Camera InteriorCameraZUp(const Scene& scene);
 
-// Loads `spec`: an .obj or .json file, or "builtin:NAME"; an empty spec is the built-in Cornell
-// box. The returned scene is finalized.
+// Loads `spec`: an .obj, .mgf or .json file, or "builtin:NAME"; an empty spec is the built-in
+// Cornell box. The returned scene is finalized.
 Scene LoadScene(const std::string& spec);
 
 // Adds the surfaces and materials of an OBJ (+MTL) file to `scene` (not finalized).
 void LoadObjInto(const std::string& path, Scene& scene);
+// Options of the MGF loader (Materials and Geometry Format, Ward 1995).
+struct MgfOptions {
+    // Segments around every circular primitive (sph, cyl, cone, ring, torus); spheres use
+    // half as many latitude bands and the torus tube half as many segments. At least 3.
+    int sphere_segments = 24;
+};
+
+// Adds the surfaces and materials of an MGF file (and the files it includes) to `scene`
+// (not finalized). MGF units are metres; see mgf_loader.cpp for colour and unit conversions.
+void LoadMgfInto(const std::string& path, Scene& scene, const MgfOptions& options = {});
 // Loads a JSON scene file (see README "Scene format"); finalized.
 Scene LoadJsonScene(const std::string& path);
 // The classic Cornell box (Cornell University measurements, 555-unit box), finalized.
