@@ -24,6 +24,8 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenEXR CONFIG REQUIRED)
 find_package(Imath CONFIG REQUIRED)
 find_package(tinyobjloader CONFIG REQUIRED)
+# Debian ships tinygltf as a shared library (libtinygltf.so): no TINYGLTF_IMPLEMENTATION here.
+find_package(TinyGLTF CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(fmt CONFIG REQUIRED)

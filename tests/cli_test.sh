@@ -57,6 +57,12 @@ expect_exit 0 "info obj" "$W" info "$T/room.obj" --json
 expect_in "$T/out" '"surfaces": 2' "info obj json"
 expect_in "$T/out" '"emitters": 1' "info obj json"
 
+# convert writes OBJ + MTL that load back.
+expect_exit 0 "convert builtin" "$W" convert builtin:cornell --out "$T/conv.obj" --quiet
+expect_exit 0 "info converted" "$W" info "$T/conv.obj"
+expect_in "$T/out" "16 quads" "converted scene"
+expect_exit 2 "convert to a non-obj" "$W" convert builtin:cornell --out "$T/conv.ply"
+
 # Bad input: exit 2, message with file and line, no output written.
 printf 'v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n' >"$T/nan.obj"
 expect_exit 2 "NaN vertex" "$W" solve "$T/nan.obj" --quiet --out "$T/nan.exr" --report "$T/nan.json"

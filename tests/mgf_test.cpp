@@ -3,6 +3,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <cstdlib>
+#include <filesystem>
+
 #include <cmath>
 #include <string>
 
@@ -14,7 +17,24 @@ using test::TempDir;
 
 namespace {
 
-const std::string kMgfDir = std::string(WAVELUX_SHARED_DIR) + "/scenes/mgf/";
+// RenderPark's example scenes live in the project's shared/ folder beside the checkout (CI has
+// it there); WAVELUX_SHARED_DIR in the environment points elsewhere. Without it the tests that
+// read those files say so and do nothing else.
+std::string SharedDir() {
+    const char* env = std::getenv("WAVELUX_SHARED_DIR");
+    return env && *env ? std::string(env) : std::string(WAVELUX_SHARED_DIR);
+}
+const std::string kMgfDir = SharedDir() + "/scenes/mgf/";
+bool HaveSharedScenes() {
+    return std::filesystem::exists(kMgfDir + "cube.mgf");
+}
+#define REQUIRE_SHARED_SCENES()                                                    \
+    do {                                                                           \
+        if (!HaveSharedScenes()) {                                                 \
+            WARN("skipped: " << kMgfDir << " not found (set WAVELUX_SHARED_DIR)"); \
+            return;                                                                \
+        }                                                                          \
+    } while (0)
 constexpr double kPi = 3.14159265358979323846;
 
 template <typename F>
@@ -47,6 +67,7 @@ const char* kHeader =
 }  // namespace
 
 TEST_CASE("cube.mgf loads with exact counts", "[mgf]") {
+    REQUIRE_SHARED_SCENES();
     const Scene s = LoadScene(kMgfDir + "cube.mgf");
     const SceneStats st = s.Stats();
     // 65 triangles and one quad, all with two-sided (default) materials: 66 × 2 surfaces.
@@ -68,6 +89,7 @@ TEST_CASE("cube.mgf loads with exact counts", "[mgf]") {
 }
 
 TEST_CASE("floor_gloss.mgf: transformed block, glossy floor, clamped colour", "[mgf]") {
+    REQUIRE_SHARED_SCENES();
     const Scene s = LoadScene(kMgfDir + "floor_gloss.mgf");
     const SceneStats st = s.Stats();
     // 8 quads (the floor, a 6-face stand under xf, the light) and one sphere of 24 × 12
@@ -84,6 +106,7 @@ TEST_CASE("floor_gloss.mgf: transformed block, glossy floor, clamped colour", "[
 }
 
 TEST_CASE("every example MGF scene loads with sane counts", "[mgf]") {
+    REQUIRE_SHARED_SCENES();
     struct Case {
         const char* file;
         std::size_t min_surfaces;

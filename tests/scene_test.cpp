@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "scene/loader.h"
+#include "scene/obj_writer.h"
 #include "test_util.h"
 
 using namespace wavelux;
@@ -220,4 +221,25 @@ TEST_CASE("garbage geometry never crashes", "[scene][errors]") {
     s.Finalize();
     for (const Surface& surf : s.surfaces) CHECK(std::isfinite(surf.area));
     CHECK(s.warnings.size() >= 1);
+}
+
+TEST_CASE("OBJ export round-trips a scene", "[scene]") {
+    // Writing the built-in box as OBJ + MTL and loading it back gives the same surfaces,
+    // areas and materials (names, reflectance, emission).
+    test::TempDir dir;
+    const Scene original = BuiltinCornellBox();
+    const std::string path = dir.File("cornell.obj");
+    const ObjWriteStats st = WriteObj(original, path);
+    CHECK(st.faces == original.surfaces.size());
+    const Scene back = LoadScene(path);
+    REQUIRE(back.surfaces.size() == original.surfaces.size());
+    CHECK(back.TotalArea() == Approx(original.TotalArea()).epsilon(1e-6));
+    for (std::size_t i = 0; i < back.surfaces.size(); ++i) {
+        const Material& a = original.materials[original.surfaces[i].material];
+        const Material& b = back.materials[back.surfaces[i].material];
+        CHECK(a.name == b.name);
+        CHECK(a.diffuse == b.diffuse);
+        CHECK(a.emission == b.emission);
+        CHECK(back.surfaces[i].name == original.surfaces[i].name);
+    }
 }

@@ -30,5 +30,6 @@ void RegisterBench(CLI::App& app, CommandRegistry& registry);
 void RegisterSolve(CLI::App& app, CommandRegistry& registry);
 void RegisterReference(CLI::App& app, CommandRegistry& registry);
 void RegisterCompare(CLI::App& app, CommandRegistry& registry);
+void RegisterConvert(CLI::App& app, CommandRegistry& registry);
 
 }  // namespace wavelux::tools

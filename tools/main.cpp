@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
     tools::RegisterSolve(app, registry);
     tools::RegisterReference(app, registry);
     tools::RegisterCompare(app, registry);
+    tools::RegisterConvert(app, registry);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

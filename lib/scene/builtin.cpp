@@ -136,8 +136,18 @@ Scene LoadScene(const std::string& spec) {
         scene.camera = InteriorCameraZUp(scene);
         return scene;
     }
+    if (ext == ".gltf" || ext == ".glb") {
+        Scene scene;
+        scene.source = spec;
+        LoadGltfInto(spec, scene);
+        scene.Finalize();
+        if (!scene.has_camera) scene.camera = FramingCamera(scene);
+        return scene;
+    }
     throw SceneError({spec, 0, {}},
-                     fmt::format("unsupported scene format '{}' (use .obj, .mgf or .json)", ext));
+                     fmt::format("unsupported scene format '{}' (use .obj, .mgf, .gltf, .glb or "
+                                 ".json)",
+                                 ext));
 }
 
 }  // namespace wavelux

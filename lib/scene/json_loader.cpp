@@ -191,8 +191,11 @@ Scene LoadJsonScene(const std::string& path) {
                 LoadObjInto(file.string(), scene);
             } else if (ext == ".mgf" || ext == ".MGF") {
                 LoadMgfInto(file.string(), scene);
+            } else if (ext == ".gltf" || ext == ".GLTF" || ext == ".glb" || ext == ".GLB") {
+                LoadGltfInto(file.string(), scene);
             } else {
-                r.Fail(p, fmt::format("cannot include '{}': supported formats are .obj and .mgf",
+                r.Fail(p, fmt::format("cannot include '{}': supported formats are .obj, .mgf, "
+                                      ".gltf and .glb",
                                       file.string()));
             }
         }

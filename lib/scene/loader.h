@@ -18,7 +18,7 @@ Camera FramingCamera(const Scene& scene);
 // −y side at mid height, looking toward +y with z up and a 60° field of view.
 Camera InteriorCameraZUp(const Scene& scene);
 
-// Loads `spec`: an .obj, .mgf or .json file, or "builtin:NAME"; an empty spec is the built-in
+// Loads `spec`: an .obj, .mgf, .gltf, .glb or .json file, or "builtin:NAME"; an empty spec is the built-in
 // Cornell box. The returned scene is finalized.
 Scene LoadScene(const std::string& spec);
 
@@ -34,6 +34,9 @@ struct MgfOptions {
 // Adds the surfaces and materials of an MGF file (and the files it includes) to `scene`
 // (not finalized). MGF units are metres; see mgf_loader.cpp for colour and unit conversions.
 void LoadMgfInto(const std::string& path, Scene& scene, const MgfOptions& options = {});
+// Adds the triangle meshes, materials and (first perspective) camera of a glTF 2.0 file
+// (.gltf or .glb) to `scene` (not finalized); see gltf_loader.cpp for the material mapping.
+void LoadGltfInto(const std::string& path, Scene& scene);
 // Loads a JSON scene file (see README "Scene format"); finalized.
 Scene LoadJsonScene(const std::string& path);
 // The classic Cornell box (Cornell University measurements, 555-unit box), finalized.

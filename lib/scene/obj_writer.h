@@ -1,0 +1,21 @@
+#pragma once
+// Writes a loaded scene as OBJ + MTL (tessellated: quads and triangles as they are in the
+// scene). Both files are written atomically; the MTL sits beside the OBJ with the same stem.
+
+#include <string>
+
+namespace wavelux {
+
+struct Scene;
+
+struct ObjWriteStats {
+    std::size_t vertices = 0, faces = 0, materials = 0;
+    std::string mtl_path;
+};
+
+// Two-sided surfaces are written once (their back copies are implied); MTL cannot say
+// "two-sided" or hold Ward/GGX lobes, so those are written as comments. Emission → Ke,
+// diffuse → Kd, Phong → Ks/Ns, so LoadScene reads the diffuse scene back unchanged.
+ObjWriteStats WriteObj(const Scene& scene, const std::string& obj_path);
+
+}  // namespace wavelux
