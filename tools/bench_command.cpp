@@ -9,7 +9,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <functional>
+
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
@@ -280,13 +284,69 @@ std::vector<BenchCase> GatherCases() {
     return cases;
 }
 
+// ---- io ---------------------------------------------------------------------------------
+
+// Writes an MGF file of `faces` quads (a grid of unit squares, vertices shared along rows).
+std::string WriteGridMgf(const std::string& path, std::size_t faces) {
+    std::string text = "m white =\n\tc\n\trd .5\n";
+    const std::size_t n = std::size_t(std::ceil(std::sqrt(double(faces))));
+    std::size_t written = 0;
+    for (std::size_t j = 0; j < n && written < faces; ++j) {
+        for (std::size_t i = 0; i < n && written < faces; ++i, ++written) {
+            text += fmt::format(
+                "v a =\n\tp {} {} 0\nv b =\n\tp {} {} 0\nv c =\n\tp {} {} 0\nv d =\n\tp {} {} 0\nf "
+                "a b c d\n",
+                i, j, i + 1, j, i + 1, j + 1, i, j + 1);
+        }
+    }
+    WriteFileAtomic(path, text);
+    return path;
+}
+
+std::vector<BenchCase> IoCases() {
+    std::vector<BenchCase> cases;
+    auto load_case = [](const std::string& name, const std::string& path) {
+        return BenchCase{name, [path]() {
+                             Timer t;
+                             const Scene scene = LoadScene(path);
+                             const double seconds = t.Seconds();
+                             const SceneStats st = scene.Stats();
+                             return nlohmann::json{
+                                 {"file", path},
+                                 {"surfaces", st.surfaces},
+                                 {"load_seconds", seconds},
+                                 {"faces_per_second", double(st.surfaces) / seconds}};
+                         }};
+    };
+    const char* env = std::getenv("WAVELUX_SHARED_DIR");
+    const std::filesystem::path shared = env && *env
+                                             ? std::filesystem::path(env)
+                                             : std::filesystem::current_path() / ".." / "shared";
+    for (const char* f : {"cube.mgf", "office3/office.mgf", "hospital/hosp.mgf", "soda.mgf"}) {
+        const std::filesystem::path p = shared / "scenes" / "mgf" / f;
+        if (std::filesystem::exists(p))
+            cases.push_back(load_case(std::string("mgf-") + f, p.string()));
+    }
+    // A generated 10^6-face MGF file (written once to the temporary directory).
+    const std::string big =
+        (std::filesystem::temp_directory_path() / "wavelux_bench_1M.mgf").string();
+    cases.push_back({"mgf-generated-1M-faces", [big, load_case]() {
+                         if (!std::filesystem::exists(big)) WriteGridMgf(big, 1000000);
+                         return load_case("", big).run();
+                     }});
+    return cases;
+}
+
 std::vector<Suite> Suites() {
     return {
         {"visibility", "occlusion rays per second (Cornell box, 100k random triangles)",
          VisibilityCases},
         {"solve", "hierarchical radiosity on the Cornell box against a much finer solution",
          SolveCases},
-        {"gather", "final gather vs the path tracer on the Cornell box at 256x256", GatherCases}};
+        {"gather", "final gather vs the path tracer on the Cornell box at 256x256", GatherCases},
+        {"io",
+         "scene loading: example MGF scenes (../shared or WAVELUX_SHARED_DIR) and a 10^6-face MGF",
+         IoCases}};
 }
 
 double Median(std::vector<double> v) {
@@ -355,7 +415,8 @@ void RegisterBench(CLI::App& app, CommandRegistry& registry) {
                 for (const char* key :
                      {"rays_per_second", "rays_per_second_per_thread", "links", "elements",
                       "iterations", "surface_rel_rms", "surface_rel_max", "gather_seconds",
-                      "solve_plus_gather_seconds", "relative_rmse", "seconds_to_2_percent"}) {
+                      "solve_plus_gather_seconds", "relative_rmse", "seconds_to_2_percent",
+                      "surfaces", "load_seconds", "faces_per_second"}) {
                     if (metrics.contains(key))
                         line += std::string(" ") + key + "=" + metrics[key].dump();
                 }
