@@ -13,6 +13,7 @@
 #include "test_util.h"
 
 using namespace wavelux;
+using test::SceneErrorOf;
 using test::TempDir;
 
 namespace {
@@ -37,16 +38,6 @@ bool HaveSharedScenes() {
     } while (0)
 constexpr double kPi = 3.14159265358979323846;
 
-template <typename F>
-std::string SceneErrorOf(F&& f) {
-    try {
-        f();
-    } catch (const SceneError& e) {
-        return e.what();
-    }
-    FAIL("expected a SceneError");
-    return {};
-}
 
 Scene LoadMgf(const std::string& path, int segments = 24) {
     Scene s;

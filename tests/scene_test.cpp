@@ -10,20 +10,10 @@
 #include "test_util.h"
 
 using namespace wavelux;
+using test::SceneErrorOf;
 using test::TempDir;
 
 namespace {
-// Runs `f`, expects a SceneError, returns its message.
-template <typename F>
-std::string SceneErrorOf(F&& f) {
-    try {
-        f();
-    } catch (const SceneError& e) {
-        return e.what();
-    }
-    FAIL("expected a SceneError");
-    return {};
-}
 
 const char* kMtl =
     "newmtl white\nKd 0.7 0.7 0.7\n"

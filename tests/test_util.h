@@ -7,7 +7,23 @@
 
 #include "scene/scene.h"
 
+#include <catch2/catch.hpp>
+
+#include "util/error.h"
+
 namespace wavelux::test {
+
+// Runs `f`, expects it to throw a SceneError, and returns the error's message.
+template <typename F>
+std::string SceneErrorOf(F&& f) {
+    try {
+        f();
+    } catch (const SceneError& e) {
+        return e.what();
+    }
+    FAIL("expected a SceneError");
+    return {};
+}
 
 // A fresh directory under /tmp, removed when the object goes out of scope.
 class TempDir {
