@@ -18,8 +18,8 @@ Camera FramingCamera(const Scene& scene);
 // −y side at mid height, looking toward +y with z up and a 60° field of view.
 Camera InteriorCameraZUp(const Scene& scene);
 
-// Loads `spec`: an .obj, .mgf, .gltf, .glb or .json file, or "builtin:NAME"; an empty spec is the built-in
-// Cornell box. The returned scene is finalized.
+// Loads `spec`: an .obj, .mgf, .gltf, .glb or .json file, or "builtin:NAME"; an empty spec is the
+// built-in Cornell box. The returned scene is finalized.
 Scene LoadScene(const std::string& spec);
 
 // Adds the surfaces and materials of an OBJ (+MTL) file to `scene` (not finalized).
