@@ -154,6 +154,9 @@ void Scene::Finalize() {
         s.area = s.shape.Area();
         s.normal = s.shape.Normal();
     }
+    std::size_t two_sided = 0;
+    for (std::size_t i = 0; i < n; ++i) two_sided += materials[surfaces[i].material].two_sided;
+    surfaces.reserve(n + two_sided);  // back copies are appended without reallocating
     for (std::size_t i = 0; i < n; ++i) {
         if (!materials[surfaces[i].material].two_sided) continue;
         Surface back = surfaces[i];
