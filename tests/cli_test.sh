@@ -28,6 +28,11 @@ expect_in "$T/cb.json" '"converged": true' "report"
 expect_in "$T/cb.json" '"surfaces"' "report surfaces"
 ls "$T" | grep -q tmp && bad "temporary files left behind" || ok
 
+# The shipped JSON scene (OBJ + MTL include, camera, solver block) solves too.
+SRC="$(cd "$(dirname "$0")/.." && pwd)"
+expect_exit 0 "solve shipped scene" "$W" solve "$SRC/scenes/cornell_box.json" --quiet --render display --out "$T/shipped.exr" --report "$T/shipped.json"
+expect_in "$T/shipped.json" '"converged": true' "shipped scene report"
+
 # info on the built-in scene and on an OBJ + MTL.
 expect_exit 0 "info builtin" "$W" info
 expect_in "$T/out" "16 quads" "info builtin"
