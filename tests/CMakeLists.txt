@@ -1,7 +1,6 @@
 find_package(Catch2 2 CONFIG REQUIRED)
 include(Catch)
 file(GLOB WAVELUX_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-list(APPEND WAVELUX_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_util.cpp)
 add_executable(wavelux_tests ${WAVELUX_TEST_SOURCES})
 target_link_libraries(wavelux_tests PRIVATE wavelux_warnings wavelux::core wavelux::clustering
                       wavelux::radiance Catch2::Catch2WithMain nlohmann_json::nlohmann_json)

@@ -16,22 +16,12 @@
 
 using namespace wavelux;
 using nlohmann::json;
+using test::SceneErrorOf;
 using test::TempDir;
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-template <typename F>
-std::string SceneErrorOf(F&& f) {
-    try {
-        f();
-    } catch (const SceneError& e) {
-        return e.what();
-    }
-    FAIL("expected a SceneError");
-    return {};
-}
 
 template <typename T>
 void Append(std::string& bytes, const T& v) {

@@ -120,30 +120,22 @@ Scene LoadScene(const std::string& spec) {
     std::string ext = fs::path(spec).extension().string();
     for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
     if (ext == ".json") return LoadJsonScene(spec);
-    if (ext == ".obj") {
+    // File formats loaded into a fresh scene, finalized, and given a camera if they lack one.
+    using Loader = void (*)(const std::string&, Scene&);
+    using CameraFor = Camera (*)(const Scene&);
+    auto load_file = [&](Loader load, CameraFor camera) {
         Scene scene;
         scene.source = spec;
-        LoadObjInto(spec, scene);
+        load(spec, scene);
         scene.Finalize();
-        scene.camera = FramingCamera(scene);
+        if (!scene.has_camera) scene.camera = camera(scene);
         return scene;
-    }
-    if (ext == ".mgf") {
-        Scene scene;
-        scene.source = spec;
-        LoadMgfInto(spec, scene);
-        scene.Finalize();
-        scene.camera = InteriorCameraZUp(scene);
-        return scene;
-    }
-    if (ext == ".gltf" || ext == ".glb") {
-        Scene scene;
-        scene.source = spec;
-        LoadGltfInto(spec, scene);
-        scene.Finalize();
-        if (!scene.has_camera) scene.camera = FramingCamera(scene);
-        return scene;
-    }
+    };
+    if (ext == ".obj") return load_file(LoadObjInto, FramingCamera);
+    if (ext == ".mgf")
+        return load_file([](const std::string& p, Scene& s) { LoadMgfInto(p, s); },
+                         InteriorCameraZUp);
+    if (ext == ".gltf" || ext == ".glb") return load_file(LoadGltfInto, FramingCamera);
     throw SceneError({spec, 0, {}},
                      fmt::format("unsupported scene format '{}' (use .obj, .mgf, .gltf, .glb or "
                                  ".json)",
