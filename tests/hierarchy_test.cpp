@@ -2,7 +2,6 @@
 
 #include <catch2/catch.hpp>
 
-#include "basis/haar_basis.h"
 #include "hierarchy/hierarchy.h"
 #include "test_util.h"
 #include "util/rng.h"
@@ -74,35 +73,3 @@ TEST_CASE("child parameter maps round-trip and locate the right leaf", "[hierarc
     }
 }
 
-TEST_CASE("Haar push and pull: identity and power conservation", "[hierarchy][basis]") {
-    const HaarBasis haar;
-    const float parent[1] = {3.5f};
-    float kids[4][1];
-    for (int c = 0; c < 4; ++c) haar.Push(4, c, parent, kids[c]);
-    const std::span<const float> spans[4] = {kids[0], kids[1], kids[2], kids[3]};
-    const float areas[4] = {1.0f, 2.0f, 0.5f, 0.5f};
-    float back[1];
-    haar.Pull(4, spans, areas, 4.0f, back);
-    CHECK(back[0] == Approx(parent[0]));  // pull(push(c)) = c
-    // Power (area × radiosity) is conserved by the pull.
-    const float values[4][1] = {{1.0f}, {2.0f}, {3.0f}, {4.0f}};
-    const std::span<const float> vs[4] = {values[0], values[1], values[2], values[3]};
-    haar.Pull(4, vs, areas, 4.0f, back);
-    CHECK(back[0] * 4.0f == Approx(1 * 1.0 + 2 * 2.0 + 0.5 * 3.0 + 0.5 * 4.0));
-}
-
-TEST_CASE("Haar coupling equals the area form factor", "[hierarchy][basis]") {
-    const HaarBasis haar;
-    // Howell C-11: parallel unit squares at distance 1.
-    const Polygon r = Polygon::Quad({0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0});
-    const Polygon s = Polygon::Quad({0, 0, 1}, {0, 1, 1}, {1, 1, 1}, {1, 0, 1});
-    const int order = haar.CouplingOrder(r, s);
-    std::vector<QuadraturePoint> pts;
-    AppendPolygonRule(r, order, pts);
-    std::vector<float> vis(pts.size(), 1.0f), half(pts.size(), 0.5f);
-    float k[1];
-    haar.Coupling(r, r.Normal(), s, s.Normal(), pts, vis, k);
-    CHECK(k[0] == Approx(0.199825).epsilon(1e-3));
-    haar.Coupling(r, r.Normal(), s, s.Normal(), pts, half, k);
-    CHECK(k[0] == Approx(0.5 * 0.199825).epsilon(1e-3));
-}

@@ -37,8 +37,9 @@ class Basis {
     virtual void Pull(int vertex_count, const std::span<const float> children[4],
                       const float child_area[4], float parent_area,
                       std::span<float> parent) const = 0;
-    // Value of the expansion at element parameter (u, v).
-    virtual double Evaluate(std::span<const float> coeffs, double u, double v) const = 0;
+    // Value of the expansion at parameter (u, v) of an element with `vertex_count` vertices.
+    virtual double Evaluate(int vertex_count, std::span<const float> coeffs, double u,
+                            double v) const = 0;
 
     // Order of the receiver's coupling quadrature (PolygonRule). The refiner estimates the
     // visible fraction of the source over the cell of each node with shadow rays and passes
@@ -55,7 +56,8 @@ class Basis {
                           std::span<float> block) const = 0;
 };
 
-// Creates a basis by name ("haar"); throws SettingsError for unknown names.
+// Creates a basis by name ("haar", "f2", "m2", "m3": TreeBasis); throws SettingsError for unknown
+// names.
 std::unique_ptr<Basis> MakeBasis(std::string_view name);
 // Names MakeBasis accepts.
 std::string_view BasisNames();

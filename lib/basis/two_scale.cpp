@@ -15,11 +15,16 @@ namespace wavelux {
 double Legendre01(int k, double x) {
     const double t = 2 * x - 1;
     switch (k) {
-        case 0: return 1.0;
-        case 1: return std::sqrt(3.0) * t;
-        case 2: return std::sqrt(5.0) * 0.5 * (3 * t * t - 1);
-        case 3: return std::sqrt(7.0) * 0.5 * (5 * t * t * t - 3 * t);
-        default: return 0.0;
+        case 0:
+            return 1.0;
+        case 1:
+            return std::sqrt(3.0) * t;
+        case 2:
+            return std::sqrt(5.0) * 0.5 * (3 * t * t - 1);
+        case 3:
+            return std::sqrt(7.0) * 0.5 * (5 * t * t * t - 3 * t);
+        default:
+            return 0.0;
     }
 }
 
@@ -53,8 +58,8 @@ TwoScaleFilters Build(std::string_view family, int m, Scalar1D phi) {
     for (int i = 0; i < m; ++i)
         for (int c = 0; c < 2; ++c)
             for (int j = 0; j < m; ++j)
-                S(i, c * m + j) = IntegrateQuarters(
-                    [&](double x) { return phi(i, x) * Fine(phi, c, j, x); });
+                S(i, c * m + j) =
+                    IntegrateQuarters([&](double x) { return phi(i, x) * Fine(phi, c, j, x); });
     // Moments ⟨e_(c,j), x^k⟩ of the fine basis functions.
     auto moments = [&](int k) {
         Eigen::VectorXd mu(n);
@@ -79,7 +84,8 @@ TwoScaleFilters Build(std::string_view family, int m, Scalar1D phi) {
     for (int k = 0; k < m; ++k) {
         Eigen::MatrixXd constraints(m - 1, m);
         int row = 0;
-        for (int p = 0; p < k; ++p) constraints.row(row++) = (W.transpose() * psi.row(p).transpose()).transpose();
+        for (int p = 0; p < k; ++p)
+            constraints.row(row++) = (W.transpose() * psi.row(p).transpose()).transpose();
         for (int e = m; e <= 2 * m - 2 - k; ++e)
             constraints.row(row++) = (W.transpose() * moments(e)).transpose();
         Eigen::VectorXd alpha;

@@ -90,7 +90,7 @@ Rgb SolutionField::EvaluateLeaf(std::uint32_t surface, double u, double v, doubl
     for (int ch = 0; ch < 3; ++ch) {
         const std::span<const float> c{coefficients_.data() + id * stride + std::size_t(ch * m),
                                        std::size_t(m)};
-        out[ch] = float(basis.Evaluate(c, eu, ev));
+        out[ch] = float(basis.Evaluate(count, c, eu, ev));
     }
     return out;
 }
