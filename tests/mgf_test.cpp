@@ -38,7 +38,6 @@ bool HaveSharedScenes() {
     } while (0)
 constexpr double kPi = 3.14159265358979323846;
 
-
 Scene LoadMgf(const std::string& path, int segments = 24) {
     Scene s;
     s.source = path;
@@ -400,6 +399,28 @@ TEST_CASE("JSON scenes can include MGF files", "[mgf]") {
     CHECK(s.Stats().emitters == 2);
 }
 
+TEST_CASE("MGF lexing: CRLF, continuations, number forms, long lines, no final newline", "[mgf]") {
+    TempDir dir;
+    std::string text =
+        "m grey =\r\n sides 1\r\n c\r\n rd 0.5\r\n"
+        "v o =\r\n\tp 0 0 0\r\n"
+        "v a =\n p +2 0 0\n"              // leading '+'
+        "v b =\n p 0x1p1 2e0 .0\n"        // a hexadecimal float (strtod fallback)
+        "v c =\n p 0 \\\n 2 \\\r\n 0\n";  // continued over three lines
+    // A comment longer than the loader's read block, then a face on the last line without a
+    // newline.
+    text += "# " + std::string(3 << 20, 'x') + "\n";
+    text += "\t f o a b c";
+    const Scene s = LoadMgf(dir.Write("lex.mgf", text));
+    REQUIRE(s.surfaces.size() == 1);
+    const Surface& f = s.surfaces[0];
+    CHECK(f.shape.IsQuad());
+    CHECK(f.area == Approx(4.0));
+    CHECK(f.origin.line == 16);
+    CHECK(f.name == "lex");
+    CHECK(s.warnings.empty());
+}
+
 TEST_CASE("malformed MGF files give located errors", "[mgf]") {
     TempDir dir;
     auto check = [&](const std::string& name, const std::string& text, const std::string& where,
@@ -417,6 +438,9 @@ TEST_CASE("malformed MGF files give located errors", "[mgf]") {
     check("undefc.mgf", "c nothing\n", "undefc.mgf:1", "undefined colour");
     check("xf.mgf", "xf -t 1 2\n", "xf.mgf:1", "-t");
     check("num.mgf", "v a =\n p 1 x 3\n", "num.mgf:2", "malformed number");
+    check("huge.mgf", "v a =\n p 1e999 0 0\n", "huge.mgf:2", "non-finite number");
+    check("nan.mgf", "v a =\n p nan 0 0\n", "nan.mgf:2", "non-finite number");
+    check("plus.mgf", "v a =\n p +-1 0 0\n", "plus.mgf:2", "malformed number");
     // Include errors: the missing file is reported at the include line of the includer.
     dir.Write("inner.mgf", "v a =\n p 0 0 0\n\nf a a\n");
     check("outer.mgf", "# top\ni inner.mgf\n", "inner.mgf:4", "argument");

@@ -23,13 +23,15 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <set>
-#include <sstream>
+#include <string_view>
 #include <unordered_map>
 
 #include "scene/loader.h"
@@ -173,9 +175,111 @@ struct MgfMaterial {
 };
 
 struct Line {
-    std::vector<std::string> tokens;
+    std::vector<std::string_view> tokens;  // views into the reader's buffer
     int number = 0;
 };
+
+// Maps keyed by name that can be searched with a string_view (no allocation per lookup).
+struct NameHash {
+    using is_transparent = void;
+    std::size_t operator()(std::string_view s) const noexcept {
+        return std::hash<std::string_view>{}(s);
+    }
+};
+template <typename T>
+using NameMap = std::unordered_map<std::string, T, NameHash, std::equal_to<>>;
+
+template <typename T>
+T& Slot(NameMap<T>& map, std::string_view key) {
+    auto it = map.find(key);
+    if (it == map.end()) it = map.emplace(std::string(key), T{}).first;
+    return it->second;
+}
+
+// Reads a file line by line through a block buffer; the returned lines (without the '\n')
+// stay valid until the next call.
+class LineReader {
+  public:
+    explicit LineReader(const fs::path& path) : file_(std::fopen(path.c_str(), "rb")) {}
+    ~LineReader() {
+        if (file_) std::fclose(file_);
+    }
+    LineReader(const LineReader&) = delete;
+    LineReader& operator=(const LineReader&) = delete;
+    bool ok() const { return file_ != nullptr; }
+
+    bool Next(std::string_view& line) {
+        for (;;) {
+            const char* b = buf_.data() + pos_;
+            if (const void* nl = std::memchr(b, '\n', end_ - pos_)) {
+                const std::size_t len = std::size_t(static_cast<const char*>(nl) - b);
+                line = {b, len};
+                pos_ += len + 1;
+                return true;
+            }
+            if (eof_) {
+                if (pos_ == end_) return false;
+                line = {b, end_ - pos_};  // last line without a newline
+                pos_ = end_;
+                return true;
+            }
+            // Keep the partial line, then fill the rest of the buffer (grown for long lines).
+            std::memmove(buf_.data(), b, end_ - pos_);
+            end_ -= pos_;
+            pos_ = 0;
+            if (buf_.size() - end_ < kBlock / 2) buf_.resize(std::max(buf_.size() * 2, kBlock));
+            const std::size_t got = std::fread(buf_.data() + end_, 1, buf_.size() - end_, file_);
+            end_ += got;
+            if (got == 0) eof_ = true;
+        }
+    }
+
+  private:
+    static constexpr std::size_t kBlock = std::size_t(1) << 20;
+    std::FILE* file_;
+    std::string buf_;
+    std::size_t pos_ = 0, end_ = 0;
+    bool eof_ = false;
+};
+
+// Number of lines whose first token is "f" (a quick pre-scan used to reserve memory).
+std::size_t CountFaceLines(const fs::path& path) {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return 0;
+    std::vector<char> buf(std::size_t(1) << 20);
+    enum { kStart, kF, kRest } state = kStart;
+    std::size_t count = 0, got = 0;
+    while ((got = std::fread(buf.data(), 1, buf.size(), f)) > 0) {
+        for (std::size_t i = 0; i < got; ++i) {
+            const char c = buf[i];
+            if (c == '\n') {
+                state = kStart;
+            } else if (state == kStart) {
+                if (c != ' ' && c != '\t' && c != '\r') state = c == 'f' ? kF : kRest;
+            } else if (state == kF) {
+                count += c == ' ' || c == '\t';
+                state = kRest;
+            }
+        }
+    }
+    std::fclose(f);
+    return count;
+}
+
+// Splits `s` at white space (as istream >> does) into views appended to `out`.
+void Split(std::string_view s, std::vector<std::string_view>& out) {
+    auto space = [](char c) {
+        return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f';
+    };
+    std::size_t i = 0;
+    const std::size_t n = s.size();
+    while (i < n) {
+        while (i < n && space(s[i])) ++i;
+        const std::size_t start = i;
+        while (i < n && !space(s[i])) ++i;
+        if (i > start) out.push_back(s.substr(start, i - start));
+    }
+}
 
 class MgfLoader {
   public:
@@ -199,8 +303,8 @@ class MgfLoader {
                                  fmt::format("include cycle: '{}' includes itself", path.string()));
             }
         }
-        std::ifstream in(path);
-        if (!in) {
+        LineReader in(path);
+        if (!in.ok()) {
             if (from.file.empty()) throw SceneError({path.string(), 0, {}}, "cannot open file");
             throw SceneError(from,
                              fmt::format("included file '{}' cannot be opened", path.string()));
@@ -209,37 +313,50 @@ class MgfLoader {
         const std::string file = path.string();
         const std::string stem = path.stem().string();
         const std::size_t xf_depth = xforms_.size(), o_depth = objects_.size();
+        ++name_version_;  // the surface name depends on the file
+        ReserveSurfaces(CountFaceLines(path));
         int unknown = 0;
         std::string unknown_names;
 
-        std::string raw, text;
+        SourceLocation at{file, 0, {}};  // one per file; only the line changes
+        Line line;
+        std::string joined;  // a line continued with '\\'
+        bool continued = false;
         int number = 0, start = 0;
-        while (std::getline(in, raw)) {
-            ++number;
-            if (!raw.empty() && raw.back() == '\r') raw.pop_back();
-            if (text.empty()) start = number;
-            if (!raw.empty() && raw.back() == '\\') {  // continued on the next line
-                raw.pop_back();
-                text += raw + ' ';
-                continue;
-            }
-            text += raw;
-            Line line{Tokens(text), start};
-            text.clear();
-            if (line.tokens.empty() || line.tokens[0][0] == '#') continue;
-            const SourceLocation at{file, line.number, {}};
+        auto handle = [&](std::string_view text) {
+            line.tokens.clear();
+            Split(text, line.tokens);
+            if (line.tokens.empty() || line.tokens[0][0] == '#') return;
+            line.number = at.line = start;
             if (!Entity(line, at, path, stem, xf_depth, o_depth)) {
                 ++unknown;
-                if (unknown <= 5) unknown_names += (unknown > 1 ? ", " : "") + line.tokens[0];
+                if (unknown <= 5) {
+                    unknown_names += unknown > 1 ? ", " : "";
+                    unknown_names += line.tokens[0];
+                }
+            }
+        };
+        std::string_view raw;
+        while (in.Next(raw)) {
+            ++number;
+            if (!raw.empty() && raw.back() == '\r') raw.remove_suffix(1);
+            if (!continued) start = number;
+            if (!raw.empty() && raw.back() == '\\') {  // continued on the next line
+                if (!continued) joined.clear();
+                joined.append(raw.data(), raw.size() - 1);
+                joined += ' ';
+                continued = true;
+                continue;
+            }
+            if (continued) {
+                joined += raw;
+                continued = false;
+                handle(joined);
+            } else {
+                handle(raw);
             }
         }
-        if (!text.empty()) {
-            Line line{Tokens(text), start};
-            const SourceLocation at{file, line.number, {}};
-            if (!line.tokens.empty() && line.tokens[0][0] != '#' &&
-                !Entity(line, at, path, stem, xf_depth, o_depth))
-                ++unknown;
-        }
+        if (continued) handle(joined);
         if (unknown > 0 && warned_.insert(file).second) {  // once per file, not per include
             scene_.warnings.push_back(
                 fmt::format("{}: skipped {} line(s) with unknown MGF entities ({}{})", file,
@@ -251,6 +368,7 @@ class MgfLoader {
                     fmt::format("{}: unbalanced xf or o contexts at the end of the file", file));
             xforms_.resize(xf_depth);
             objects_.resize(o_depth);
+            ++name_version_;
         }
         include_stack_.pop_back();
     }
@@ -272,16 +390,20 @@ class MgfLoader {
     std::string root_;
 
   private:
-    static std::vector<std::string> Tokens(const std::string& s) {
-        std::istringstream is(s);
-        std::vector<std::string> t;
-        std::string w;
-        while (is >> w) t.push_back(w);
-        return t;
+    static double Number(std::string_view tok, const SourceLocation& at) {
+        const char* b = tok.data();
+        const char* end = b + tok.size();
+        if (b != end && *b == '+' && b + 1 != end && b[1] != '-') ++b;  // strtod allows '+'
+        double v = 0;
+        const auto [p, ec] = std::from_chars(b, end, v);
+        if (ec != std::errc{} || p != end) return SlowNumber(tok, at);
+        if (!std::isfinite(v)) throw SceneError(at, fmt::format("non-finite number '{}'", tok));
+        return v;
     }
-
-    static double Number(const std::string& tok, const SourceLocation& at) {
-        const char* b = tok.c_str();
+    // strtod for what from_chars rejects (hexadecimal floats, out-of-range values, errors).
+    static double SlowNumber(std::string_view tok, const SourceLocation& at) {
+        const std::string s(tok);
+        const char* b = s.c_str();
         char* e = nullptr;
         const double v = std::strtod(b, &e);
         if (e == b || *e != '\0') throw SceneError(at, fmt::format("malformed number '{}'", tok));
@@ -302,7 +424,7 @@ class MgfLoader {
     // Handles one entity; false when it is unknown.
     bool Entity(const Line& l, const SourceLocation& at, const fs::path& path,
                 const std::string& stem, std::size_t xf_depth, std::size_t o_depth) {
-        const std::string& e = l.tokens[0];
+        const std::string_view e = l.tokens[0];
         const auto& t = l.tokens;
         auto num = [&](std::size_t i) { return Number(t[i], at); };
         if (e == "v") {
@@ -408,9 +530,11 @@ class MgfLoader {
                     scene_.warnings.push_back(at.ToString() + ": 'o' end without a begin");
                 else
                     objects_.pop_back();
+                ++name_version_;
             } else {
                 Args(l, at, 1, 1);
-                objects_.push_back(t[1]);
+                objects_.emplace_back(t[1]);
+                ++name_version_;
             }
         } else if (e == "xf") {
             if (t.size() == 1) {
@@ -423,7 +547,7 @@ class MgfLoader {
             }
         } else if (e == "i") {
             Args(l, at, 1, std::size_t(-1));
-            fs::path inc = t[1];
+            fs::path inc(t[1]);
             if (inc.is_absolute())
                 throw SceneError(at, fmt::format("include path '{}' must be relative", t[1]));
             inc = path.parent_path() / inc;
@@ -434,15 +558,16 @@ class MgfLoader {
             if (has_xf) PushXform(t, 2, at);
             LoadFile(inc, at);
             if (has_xf) xforms_.pop_back();
+            ++name_version_;  // back in this file
         } else if (e == "ies") {
             if (warned_.insert(at.ToString()).second)
                 scene_.warnings.push_back(fmt::format(
                     "{}: 'ies' luminaires are unsupported in MGF files; skipped", at.ToString()));
         } else if (e == "f") {
             Args(l, at, 3, std::size_t(-1));
-            std::vector<Vec3> pts;
-            for (std::size_t i = 1; i < t.size(); ++i) pts.push_back(Find(t[i], at).p);
-            Emit({pts}, at, stem);
+            face_.clear();
+            for (std::size_t i = 1; i < t.size(); ++i) face_.push_back(Find(t[i], at).p);
+            EmitOne(face_, at, stem);
         } else if (e == "sph") {
             Args(l, at, 2, 2);
             Sphere(Find(t[1], at).p, num(2), at, stem);
@@ -472,8 +597,8 @@ class MgfLoader {
 
     // v/c contexts: "v", "v id", "v id =", "v id = template".
     template <typename T>
-    void Context(const Line& l, const SourceLocation& at, std::unordered_map<std::string, T>& map,
-                 T& unnamed, T*& current, const char* kind) {
+    void Context(const Line& l, const SourceLocation& at, NameMap<T>& map, T& unnamed, T*& current,
+                 const char* kind) {
         const auto& t = l.tokens;
         Args(l, at, 0, 3);
         if (t.size() == 1) {
@@ -494,7 +619,7 @@ class MgfLoader {
             if (it == map.end()) throw SceneError(at, fmt::format("undefined {} '{}'", kind, t[3]));
             value = it->second;
         }
-        T& slot = map[t[1]];
+        T& slot = Slot(map, t[1]);
         slot = value;
         current = &slot;
     }
@@ -514,7 +639,7 @@ class MgfLoader {
             if (it == materials_.end())
                 throw SceneError(at, fmt::format("undefined material '{}'", t[1]));
             material_ = &it->second;
-            material_name_ = t[1];
+            material_name_ = std::string(t[1]);
             return;
         }
         if (t[2] != "=") throw SceneError(at, fmt::format("expected '=' after '{}'", t[1]));
@@ -525,13 +650,13 @@ class MgfLoader {
                 throw SceneError(at, fmt::format("undefined material '{}'", t[3]));
             value = it->second;
         }
-        MgfMaterial& slot = materials_[t[1]];
+        MgfMaterial& slot = Slot(materials_, t[1]);
         const int version = slot.version;
         slot = value;
         slot.index = -1;  // a (re)definition is a new wavelux material
         slot.version = version + 1;
         material_ = &slot;
-        material_name_ = t[1];
+        material_name_ = std::string(t[1]);
         slot.origin = at;
     }
 
@@ -547,7 +672,7 @@ class MgfLoader {
         color_->xyz = xyz / xyz.y;
     }
 
-    const Vertex& Find(const std::string& name, const SourceLocation& at) const {
+    const Vertex& Find(std::string_view name, const SourceLocation& at) const {
         const auto it = vertices_.find(name);
         if (it == vertices_.end()) throw SceneError(at, fmt::format("undefined vertex '{}'", name));
         return it->second;
@@ -620,7 +745,8 @@ class MgfLoader {
 
     // Parses transform arguments t[first..] into a list of instance transforms and pushes
     // their composition with the enclosing context.
-    void PushXform(const std::vector<std::string>& t, std::size_t first, const SourceLocation& at) {
+    void PushXform(const std::vector<std::string_view>& t, std::size_t first,
+                   const SourceLocation& at) {
         struct Block {
             Xform x;
             int count = 1;
@@ -632,7 +758,7 @@ class MgfLoader {
                 throw SceneError(at, fmt::format("transform flag '{}' needs {} value(s)", t[i], n));
         };
         for (std::size_t i = first; i < t.size(); ++i) {
-            const std::string& f = t[i];
+            const std::string_view f = t[i];
             Xform a;
             if (f == "-t") {
                 need(i, 3);
@@ -688,34 +814,64 @@ class MgfLoader {
         xforms_.push_back(std::move(combined));
     }
 
-    std::string SurfaceName(const std::string& stem) const {
-        if (objects_.empty()) return stem;
-        std::string n;
-        for (const std::string& o : objects_) n += (n.empty() ? "" : ".") + o;
-        return n;
+    // Makes room for `faces` more surfaces and, as MGF materials are two-sided by default, their
+    // back copies (Scene::Finalize appends them), so the surface list is allocated once instead
+    // of growing and being copied repeatedly. Capacity grows at least geometrically across
+    // included files; untouched capacity costs address space, not memory.
+    void ReserveSurfaces(std::size_t faces) {
+        std::vector<Surface>& v = scene_.surfaces;
+        const std::size_t need = v.size() + 2 * faces;
+        if (need <= v.capacity()) return;
+        try {
+            v.reserve(std::max(need, v.capacity() + v.capacity() / 2));
+        } catch (const std::exception&) {
+            // Not enough address space for the estimate: let the vector grow as it goes.
+        }
+    }
+
+    // "object.sub.part" from the enclosing `o` contexts, else the file's stem; cached until
+    // the objects or the file change.
+    const std::string& SurfaceName(const std::string& stem) {
+        if (name_cached_ != name_version_ || (objects_.empty() && surface_name_ != stem)) {
+            surface_name_.clear();
+            for (const std::string& o : objects_) {
+                if (!surface_name_.empty()) surface_name_ += '.';
+                surface_name_ += o;
+            }
+            if (objects_.empty()) surface_name_ = stem;
+            name_cached_ = name_version_;
+        }
+        return surface_name_;
     }
 
     // Adds polygons given in untransformed coordinates, once per instance transform.
     void Emit(const std::vector<std::vector<Vec3>>& polys, const SourceLocation& at,
               const std::string& stem) {
         const std::uint32_t mat = CurrentMaterial(at);
-        const std::string name = SurfaceName(stem);
-        for (const Xform& x : xforms_.back()) {
-            for (const auto& poly : polys) {
-                std::vector<Vec3> v;
-                v.reserve(poly.size());
-                for (const Vec3& p : poly) v.push_back(x.Point(p));
-                // A mirroring transform reverses the winding; restore the orientation.
-                if (x.det < 0) std::reverse(v.begin(), v.end());
-                AddFace(v, mat, name, at);
-            }
-        }
+        const std::string& name = SurfaceName(stem);
+        for (const Xform& x : xforms_.back())
+            for (const auto& poly : polys) AddPlaced(poly, x, mat, name, at);
+    }
+    void EmitOne(const std::vector<Vec3>& poly, const SourceLocation& at, const std::string& stem) {
+        const std::uint32_t mat = CurrentMaterial(at);
+        const std::string& name = SurfaceName(stem);
+        for (const Xform& x : xforms_.back()) AddPlaced(poly, x, mat, name, at);
     }
 
-    void AddFace(std::vector<Vec3> v, std::uint32_t mat, const std::string& name,
+    void AddPlaced(const std::vector<Vec3>& poly, const Xform& x, std::uint32_t mat,
+                   const std::string& name, const SourceLocation& at) {
+        placed_.clear();
+        for (const Vec3& p : poly) placed_.push_back(x.Point(p));
+        // A mirroring transform reverses the winding; restore the orientation.
+        if (x.det < 0) std::reverse(placed_.begin(), placed_.end());
+        AddFace(placed_, mat, name, at);
+    }
+
+    void AddFace(const std::vector<Vec3>& v, std::uint32_t mat, const std::string& name,
                  const SourceLocation& at) {
         // Drop consecutive duplicates (including last == first).
-        std::vector<Vec3> u;
+        std::vector<Vec3>& u = unique_;
+        u.clear();
         for (const Vec3& p : v)
             if (u.empty() || !(u.back() == p)) u.push_back(p);
         while (u.size() > 1 && u.front() == u.back()) u.pop_back();
@@ -972,9 +1128,9 @@ class MgfLoader {
     std::vector<fs::path> include_stack_;
     std::vector<std::vector<Xform>> xforms_;  // per level: every instance transform
     std::vector<std::string> objects_;
-    std::unordered_map<std::string, Vertex> vertices_;
-    std::unordered_map<std::string, Color> colors_;
-    std::unordered_map<std::string, MgfMaterial> materials_;
+    NameMap<Vertex> vertices_;
+    NameMap<Color> colors_;
+    NameMap<MgfMaterial> materials_;
     Vertex unnamed_vertex_;
     Color unnamed_color_;
     std::unique_ptr<MgfMaterial> unnamed_material_;
@@ -982,6 +1138,9 @@ class MgfLoader {
     Color* color_ = nullptr;
     MgfMaterial* material_ = nullptr;
     std::string material_name_;
+    std::vector<Vec3> face_, placed_, unique_;  // scratch polygons (no allocation per face)
+    std::string surface_name_;                  // SurfaceName's cache
+    std::uint64_t name_version_ = 1, name_cached_ = 0;
     std::unordered_map<std::string, std::vector<std::uint32_t>> made_;
     std::set<std::string> warned_;  // files and lines already warned about
     int transmission_materials_ = 0;
