@@ -7,11 +7,15 @@
 #include <cmath>
 #include <numbers>
 
+#include "basis/basis.h"
+#include "kernel/kernel.h"
+#include "kernel/quadrature.h"
 #include "scene/loader.h"
 #include "solver/gather_push_pull.h"
 #include "solver/solver.h"
 #include "solver/system.h"
 #include "test_util.h"
+#include "util/rng.h"
 #include "visibility/visibility.h"
 
 using namespace wavelux;
@@ -39,11 +43,12 @@ HierarchicalSettings Settings(double eps, double min_area_rel, const Scene& scen
     return hs;
 }
 
-std::unique_ptr<Solved> Solve(Scene scene, const HierarchicalSettings& hs) {
+std::unique_ptr<Solved> Solve(Scene scene, const HierarchicalSettings& hs,
+                              const char* basis = "haar") {
     auto s = std::make_unique<Solved>();
     s->scene = std::move(scene);
     s->visibility = std::make_unique<Visibility>(s->scene);
-    s->system = std::make_unique<RadiositySystem>(s->scene, MakeBasis("haar"));
+    s->system = std::make_unique<RadiositySystem>(s->scene, MakeBasis(basis));
     s->result = SolveHierarchical(*s->system, *s->visibility, hs, nullptr);
     return s;
 }
@@ -146,6 +151,118 @@ TEST_CASE("furnace: L = L_e / (1 − ρ) on every surface, every ε and solver",
             }
         }
     }
+}
+
+TEST_CASE("furnace in every basis: L = L_e / (1 − ρ) with the interpolation oracle", "[solver]") {
+    // The uniform solution lies in every basis (coefficient 0 only), and each receiver
+    // point's links still cover its hemisphere exactly once, so per-surface averages are
+    // exact up to quadrature; the higher coefficients only carry quadrature noise.
+    const float rho = 0.5f, le = 1.0f;
+    const double expected = le / (1.0 - rho);
+    // (Haar is covered by the furnace test above.)
+    for (const char* basis : {"f2", "m2", "m3"}) {
+        const Scene scene = Furnace(rho, le);
+        HierarchicalSettings hs =
+            Settings(1e-2, 1e-3, scene, SolverKind::Jacobi, ErrorNorm::Radiance);
+        hs.oracle = "interpolation";
+        auto s = Solve(scene, hs, basis);
+        INFO(basis << ": " << s->system->links().size() << " links");
+        CHECK(s->result.converged);
+        for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
+            const double l = s->system->solution().Average(i).Average() / std::numbers::pi;
+            INFO("surface " << i);
+            CHECK(l == Approx(expected).epsilon(0.005));
+        }
+    }
+}
+
+TEST_CASE("wavelet bases converge like h^M under uniform refinement", "[solver]") {
+    // Receiver: unit square, emitter: parallel unit square at height 1 (L_e = 1, offset by
+    // half a side so the irradiance is not symmetric). With the receiver split uniformly into
+    // 4^L elements, each linked to the whole emitter, the gathered irradiance on an element is
+    // the L² projection of the smooth point form factor F(x → emitter) onto the element's M²
+    // functions, whose error falls like h^M (h = 2^-L). Measured against Lambert's closed form
+    // at 4096 random points; the fitted slope of log error over log h must be within 0.3 of M.
+    Scene scene;
+    const auto rec = scene.AddMaterial(test::MakeMaterial("receiver", 0.5f));
+    const auto em = scene.AddMaterial(test::MakeMaterial("emitter", 0.0f, 1.0f));
+    scene.AddPolygon({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, rec, "receiver", {});
+    scene.AddPolygon({{0.5, 0, 1}, {0.5, 1, 1}, {1.5, 1, 1}, {1.5, 0, 1}}, em, "emitter", {});
+    scene.Finalize();
+    const Polygon emitter = scene.surfaces[1].shape;
+    const Polygon receiver = scene.surfaces[0].shape;
+    double at_level2[3] = {};
+    int bi = 0;
+    for (const char* name : {"haar", "m2", "m3"}) {
+        RadiositySystem sys(scene, MakeBasis(name));
+        const Basis& basis = sys.basis();
+        const int n = basis.size();
+        std::vector<NodeId> leaves{0};
+        std::vector<double> log_h, log_err;
+        for (int level = 1; level <= 5; ++level) {
+            std::vector<NodeId> next;
+            for (NodeId l : leaves) {
+                sys.hierarchy().Subdivide(l);
+                for (NodeId c : sys.hierarchy().Children(l)) next.push_back(c);
+            }
+            leaves.swap(next);
+            sys.SyncSolutionSize();
+            sys.ResetToEmission();
+            std::vector<Link> links;
+            std::vector<float> coupling;
+            std::vector<QuadraturePoint> pts;
+            for (NodeId l : leaves) {
+                const Polygon rp = sys.hierarchy().shape(l).ToPolygon();
+                pts.clear();
+                AppendPolygonRule(rp, basis.CouplingOrder(rp, emitter), pts);
+                std::vector<float> vis(pts.size(), 1.0f), block(std::size_t(n * n));
+                basis.Coupling(rp, rp.Normal(), emitter, emitter.Normal(), pts, vis, block);
+                Link link;
+                link.receiver = l;
+                link.source = 1;
+                link.block = std::uint32_t(coupling.size());
+                coupling.insert(coupling.end(), block.begin(), block.end());
+                links.push_back(link);
+            }
+            sys.links().Assign(std::move(links), std::move(coupling), sys.hierarchy().size());
+            GatherAll(sys);
+            // Random points: a regular grid would sit near the projection's superconvergent
+            // points on some levels and fake a higher order.
+            double err2 = 0;
+            Rng rng(11);
+            const int samples = 4096;
+            for (int a = 0; a < samples; ++a) {
+                const double u = rng.Uniform(), v = rng.Uniform();
+                double lu = 0, lv = 0;
+                const NodeId leaf = sys.hierarchy().Locate(0, u, v, &lu, &lv);
+                const double value = basis.Evaluate(4, sys.solution().Ec(leaf, 0), lu, lv);
+                // E is the radiosity arriving: F times the emitter's B_e = π L_e.
+                const double exact =
+                    sys.EmittedRadiosity(1)[0] *
+                    PointToPolygonFormFactorOneSided(receiver.At(u, v), receiver.Normal(), emitter);
+                err2 += (value - exact) * (value - exact) / samples;
+            }
+            log_h.push_back(std::log(std::ldexp(1.0, -level)));
+            log_err.push_back(0.5 * std::log(err2));
+            if (level == 2) at_level2[bi] = std::sqrt(err2);
+        }
+        // Least-squares slope over levels 2..5 (level 1 is not yet asymptotic).
+        double mx = 0, my = 0;
+        for (std::size_t i = 1; i < log_h.size(); ++i) mx += log_h[i], my += log_err[i];
+        mx /= double(log_h.size() - 1), my /= double(log_h.size() - 1);
+        double sxy = 0, sxx = 0;
+        for (std::size_t i = 1; i < log_h.size(); ++i) {
+            sxy += (log_h[i] - mx) * (log_err[i] - my);
+            sxx += (log_h[i] - mx) * (log_h[i] - mx);
+        }
+        const double slope = sxy / sxx;
+        INFO(name << ": slope " << slope << ", rms at h = 1/32 " << std::exp(log_err.back()));
+        CHECK(std::abs(slope - basis.order()) < 0.3);
+        ++bi;
+    }
+    // At a fixed subdivision the error falls with M.
+    CHECK(at_level2[1] < 0.5 * at_level2[0]);
+    CHECK(at_level2[2] < 0.5 * at_level2[1]);
 }
 
 TEST_CASE("two squares: receiver radiance = ρ F L_e (Howell)", "[solver]") {

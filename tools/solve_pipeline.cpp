@@ -17,11 +17,16 @@ void AddSolveOptions(CLI::App& sub, SolveCliOptions& opt) {
     SolveSettings& f = opt.flags;
     sub.add_option("scene", opt.scene,
                    "OBJ, MGF or JSON scene, or builtin:NAME (default: builtin:cornell)");
-    opt.o_basis = sub.add_option("--basis", f.basis, "Basis: haar")->capture_default_str();
+    opt.o_basis = sub.add_option("--basis", f.basis,
+                                 "Basis: haar (constant), f2 (flatlets), m2 (bilinear), m3 "
+                                 "(biquadratic multiwavelets)")
+                      ->capture_default_str();
     opt.o_oracle =
         sub.add_option("--oracle", f.oracle,
-                       "Refinement oracle: bf (brightness × form factor), variation (kernel "
-                       "variation × brightness) or ff (form factor only)")
+                       "Refinement oracle: auto (bf for haar, interpolation otherwise), bf "
+                       "(brightness × form factor), variation (kernel variation × brightness), "
+                       "interpolation (kernel-interpolation residual × brightness) or ff (form "
+                       "factor only)")
             ->capture_default_str();
     opt.o_norm =
         sub.add_option("--norm", f.norm,
@@ -126,9 +131,15 @@ SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
         throw SettingsError("--multigrid must be in 1..8");
     ParseSolverKind(s.solver);  // validates the names
     ParseErrorNorm(s.norm);
-    MakeOracle(s.oracle);
     MakeBasis(s.basis);
+    s.oracle = ResolveOracleName(s.oracle, s.basis);
+    MakeOracle(s.oracle);
     return s;
+}
+
+std::string ResolveOracleName(const std::string& oracle, const std::string& basis) {
+    if (oracle != "auto") return oracle;
+    return basis == "haar" ? "bf" : "interpolation";
 }
 
 SolveRun RunSolveOnScene(Scene scene, const SolveSettings& settings, Interrupter* interrupter) {
@@ -140,7 +151,7 @@ SolveRun RunSolveOnScene(Scene scene, const SolveSettings& settings, Interrupter
     run.system = std::make_unique<RadiositySystem>(run.scene, MakeBasis(settings.basis));
 
     HierarchicalSettings hs;
-    hs.oracle = settings.oracle;
+    hs.oracle = ResolveOracleName(settings.oracle, settings.basis);
     hs.norm = ParseErrorNorm(settings.norm);
     const double total_area = run.scene.TotalArea();
     hs.refine.eps = settings.eps;

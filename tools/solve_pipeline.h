@@ -20,7 +20,7 @@ namespace wavelux::tools {
 // Settings of one solve after defaults, the scene's "solver" block and flags were applied.
 struct SolveSettings {
     std::string basis = "haar";
-    std::string oracle = "bf";
+    std::string oracle = "auto";  // auto: bf for haar, interpolation for the wavelet bases
     std::string norm = "power";
     double eps = 2e-5;
     double min_area = 1e-4;  // relative to the scene's total area
@@ -75,6 +75,8 @@ struct SolveRun {
 
 SolveRun RunSolvePipeline(const SolveCliOptions& opt, Interrupter* interrupter);
 // Runs an already loaded scene with explicit settings (bench uses this).
+// "auto" → the default oracle of the basis (bf for haar, interpolation otherwise).
+std::string ResolveOracleName(const std::string& oracle, const std::string& basis);
 SolveRun RunSolveOnScene(Scene scene, const SolveSettings& settings, Interrupter* interrupter);
 
 nlohmann::json SettingsJson(const SolveSettings& s);

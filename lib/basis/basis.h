@@ -40,6 +40,15 @@ class Basis {
     // Value of the expansion at parameter (u, v) of an element with `vertex_count` vertices.
     virtual double Evaluate(int vertex_count, std::span<const float> coeffs, double u,
                             double v) const = 0;
+    // Functions actually used on an element with `vertex_count` vertices (≤ size(); the rest
+    // of the coefficient slots stay zero).
+    virtual int FunctionCount(int vertex_count) const = 0;
+    // Values of every basis function at (u, v) (size() entries, unused ones zero).
+    virtual void Values(int vertex_count, double u, double v, double* out) const = 0;
+    // Integration points over a source element for the non-constant source functions, with
+    // their (u, v) in the source's parameters (shared by Coupling and the oracles).
+    virtual void SourceRule(const Polygon& source, int order,
+                            std::vector<QuadraturePoint>& out) const = 0;
 
     // Order of the receiver's coupling quadrature (PolygonRule). The refiner estimates the
     // visible fraction of the source over the cell of each node with shadow rays and passes

@@ -38,9 +38,8 @@ class TreeBasis final : public Basis {
     std::string_view name() const override { return family_; }
     int order() const override { return m_; }
     // Functions actually used on an element with `vertex_count` vertices (≤ size()).
-    int FunctionCount(int vertex_count) const { return Domain(vertex_count).count; }
-    // Values of every basis function at (u, v) of an element (size() entries, unused zero).
-    void Values(int vertex_count, double u, double v, double* out) const;
+    int FunctionCount(int vertex_count) const override { return Domain(vertex_count).count; }
+    void Values(int vertex_count, double u, double v, double* out) const override;
 
     void Push(int vertex_count, int child, std::span<const float> parent,
               std::span<float> child_coeffs) const override;
@@ -61,9 +60,9 @@ class TreeBasis final : public Basis {
                   const Vec3& source_normal, std::span<const QuadraturePoint> points,
                   std::span<const float> point_visibility, std::span<float> block) const override;
 
-    // The source-side integration points of Coupling() for source `source` at `order`
-    // (with their (u, v) in the source's parameters), shared with the interpolation oracle.
-    void SourceRule(const Polygon& source, int order, std::vector<QuadraturePoint>& out) const;
+    // PolygonRule of the order; f2: composite over the four children at half the order.
+    void SourceRule(const Polygon& source, int order,
+                    std::vector<QuadraturePoint>& out) const override;
 
   private:
     struct Shape {

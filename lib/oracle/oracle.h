@@ -2,7 +2,8 @@
 // Oracle: estimates the error of accepting a candidate link receiver ← source and says which
 // end to subdivide if it is too large. The refiner compares the (dimensionless) error with ε
 // and never knows which oracle it has. Implementations: FormFactorOracle and
-// BrightnessOracle here; wavelet, cluster and radiance oracles in their modules.
+// BrightnessOracle, KernelVariationOracle, KernelInterpolationOracle (wavelet bases) here;
+// cluster and radiance oracles in their modules.
 
 #include <memory>
 #include <string_view>
@@ -38,9 +39,19 @@ class Oracle {
     // Must be thread-safe: the refiner calls it from many threads at once.
     virtual OracleEstimate Estimate(const RadiositySystem& system, NodeId receiver,
                                     NodeId source) const = 0;
+    // Error of a link the refiner found partly occluded (0 < visibility < 1), compared with
+    // ε · partial_visibility_scale. A shadow boundary inside the link is a discontinuity no
+    // basis on the element represents, so oracles whose Estimate() measures smoothness
+    // return a bound on the whole transfer here; the default is Estimate()'s error.
+    virtual double PartiallyVisibleError(const RadiositySystem& system, NodeId receiver,
+                                         NodeId source, const OracleEstimate& estimate) const {
+        (void)system, (void)receiver, (void)source;
+        return estimate.error;
+    }
 };
 
-// Creates an oracle by name ("variation", "bf", "ff"); throws SettingsError for unknown names.
+// Creates an oracle by name ("bf", "variation", "interpolation", "ff"); throws SettingsError
+// for unknown names.
 std::unique_ptr<Oracle> MakeOracle(std::string_view name, ErrorNorm norm = ErrorNorm::Power);
 
 }  // namespace wavelux

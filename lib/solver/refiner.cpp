@@ -194,7 +194,9 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                                        : Action::Drop;
                         continue;
                     }
-                    if (d.visibility < 1 && est.error > partial_eps && !budget &&
+                    if (d.visibility < 1 && !budget &&
+                        oracle_.PartiallyVisibleError(system_, c.receiver, c.source, est) >
+                            partial_eps &&
                         choose_split(est.preferred, c.receiver, c.source,
                                      settings_.min_visibility_area, &end)) {
                         d.action =
