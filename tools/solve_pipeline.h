@@ -74,9 +74,9 @@ struct SolveRun {
 };
 
 SolveRun RunSolvePipeline(const SolveCliOptions& opt, Interrupter* interrupter);
-// Runs an already loaded scene with explicit settings (bench uses this).
 // "auto" → the default oracle of the basis (bf for haar, interpolation otherwise).
 std::string ResolveOracleName(const std::string& oracle, const std::string& basis);
+// Runs an already loaded scene with explicit settings (bench uses this).
 SolveRun RunSolveOnScene(Scene scene, const SolveSettings& settings, Interrupter* interrupter);
 
 nlohmann::json SettingsJson(const SolveSettings& s);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "basis/source_coupling.h"
 #include "basis/two_scale.h"
 #include "hierarchy/hierarchy.h"
 #include "kernel/kernel.h"
@@ -230,35 +231,18 @@ void TreeBasis::Coupling(const Polygon& receiver, const Vec3& receiver_normal,
                          std::span<const float> point_visibility, std::span<float> block) const {
     const int n = size();
     std::fill(block.begin(), block.end(), 0.0f);
-    const int nr = FunctionCount(receiver.count), ns = FunctionCount(source.count);
+    const int nr = FunctionCount(receiver.count);
     double wsum = 0;
     for (const QuadraturePoint& q : points) wsum += q.w;
     if (wsum <= 0) return;
-    // Source points and their basis values (functions 1..ns−1 only; 0 is Lambert's).
-    thread_local std::vector<QuadraturePoint> src;
-    thread_local std::vector<double> src_phi;
-    if (ns > 1) {
-        SourceRule(source, CouplingOrder(receiver, source), src);
-        src_phi.resize(src.size() * std::size_t(n));
-        for (std::size_t p = 0; p < src.size(); ++p)
-            Values(source.count, src[p].u, src[p].v, src_phi.data() + p * std::size_t(n));
-    }
+    const SourceCoupling from(*this, source, source_normal, CouplingOrder(receiver, source));
+    const int ns = from.count();
     double acc[kMaxSize * kMaxSize] = {};
     double phi_r[kMaxSize], g[kMaxSize];
     for (std::size_t q = 0; q < points.size(); ++q) {
         const double vis = point_visibility[q];
         if (vis <= 0) continue;
-        const Vec3& x = points[q].p;
-        g[0] = PointToPolygonFormFactorOneSided(x, receiver_normal, source);
-        for (int j = 1; j < ns; ++j) g[j] = 0;
-        if (ns > 1)
-            for (std::size_t p = 0; p < src.size(); ++p) {
-                const double k =
-                    src[p].w * PointKernel3D(x, receiver_normal, src[p].p, source_normal);
-                if (k == 0) continue;
-                const double* phi = src_phi.data() + p * std::size_t(n);
-                for (int j = 1; j < ns; ++j) g[j] += k * phi[j];
-            }
+        from.Evaluate(points[q].p, receiver_normal, g);
         Values(receiver.count, points[q].u, points[q].v, phi_r);
         const double w = points[q].w / wsum * vis;
         for (int i = 0; i < nr; ++i)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "basis/source_coupling.h"
 #include "kernel/kernel.h"
 #include "kernel/quadrature.h"
 #include "oracle/form_factor_oracle.h"
@@ -38,7 +39,7 @@ template <class F>
 void ProjectionResidual(const Basis& basis, const Polygon& element,
                         std::span<const QuadraturePoint> rule, const double* f_at_rule,
                         int channels, F&& f_at, double* residual) {
-    const int n = basis.size(), used = basis.FunctionCount(element.count);
+    const int used = basis.FunctionCount(element.count);
     double wsum = 0;
     for (const QuadraturePoint& q : rule) wsum += q.w;
     double coeff[3][kMaxSize] = {};
@@ -60,7 +61,6 @@ void ProjectionResidual(const Basis& basis, const Polygon& element,
             residual[c] = std::max(residual[c], std::abs(value[c] - approx));
         }
     }
-    (void)n;
 }
 
 }  // namespace
@@ -120,36 +120,20 @@ OracleEstimate KernelInterpolationOracle::Estimate(const RadiositySystem& system
                 f.f_sr > f.f_rs ? SplitEnd::Receiver : SplitEnd::Source};
     }
     const Basis& basis = system.basis();
-    const int n = basis.size();
     const Vec3 nr(h.shape(receiver).normal), ns(h.shape(source).normal);
     const int order = basis.CouplingOrder(rp, sp);
-    const int used_s = basis.FunctionCount(sp.count);
 
     thread_local std::vector<QuadraturePoint> rrule, srule;
-    thread_local std::vector<double> sphi, values;
+    thread_local std::vector<double> values;
     rrule.clear();
     AppendPolygonRule(rp, order, rrule);
-    basis.SourceRule(sp, order, srule);
-    sphi.resize(srule.size() * std::size_t(n));
-    for (std::size_t p = 0; p < srule.size(); ++p)
-        basis.Values(sp.count, srule[p].u, srule[p].v, sphi.data() + p * std::size_t(n));
-    const std::span<const float> bs[3] = {sol.Bc(source, 0), sol.Bc(source, 1), sol.Bc(source, 2)};
+    const SourceCoupling from(basis, sp, ns, order);
+    const float* bs = sol.B.data() + std::size_t(source) * std::size_t(sol.stride());
 
-    // Receiver side: t_c(x) = Σ_j B_s,j g_j(x), ρ-weighted.
+    // Receiver side: t_c(x) = ρ_c Σ_j B_s,j g_j(x).
     auto transfer = [&](const Vec3& x, double* out) {
-        double g[kMaxSize];
-        g[0] = PointToPolygonFormFactorOneSided(x, nr, sp);
-        for (int j = 1; j < used_s; ++j) g[j] = 0;
-        for (std::size_t p = 0; p < srule.size() && used_s > 1; ++p) {
-            const double k = srule[p].w * PointKernel3D(x, nr, srule[p].p, ns);
-            if (k == 0) continue;
-            for (int j = 1; j < used_s; ++j) g[j] += k * sphi[p * std::size_t(n) + std::size_t(j)];
-        }
-        for (int c = 0; c < 3; ++c) {
-            double t = 0;
-            for (int j = 0; j < used_s; ++j) t += double(bs[c][std::size_t(j)]) * g[j];
-            out[c] = double(rho[c]) * t;
-        }
+        from.Transfer(x, nr, bs, sol.basis_size, out);
+        for (int c = 0; c < 3; ++c) out[c] *= double(rho[c]);
     };
     values.resize(rrule.size() * 3);
     for (std::size_t q = 0; q < rrule.size(); ++q) transfer(rrule[q].p, values.data() + q * 3);
@@ -165,6 +149,8 @@ OracleEstimate KernelInterpolationOracle::Estimate(const RadiositySystem& system
         for (const QuadraturePoint& q : rrule) sum += q.w * PointKernel3D(q.p, nr, y, ns);
         out[0] = sum / rw;
     };
+    srule.clear();
+    basis.SourceRule(sp, order, srule);
     values.resize(srule.size() * 3);
     for (std::size_t p = 0; p < srule.size(); ++p)
         averaged_kernel(srule[p].p, values.data() + p * 3);

@@ -9,11 +9,13 @@
 #include <numbers>
 #include <vector>
 
+#include "basis/source_coupling.h"
 #include "kernel/kernel.h"
 #include "render/camera_rays.h"
 #include "render/display.h"
 #include "render/solution_field.h"
 #include "scene/scene.h"
+#include "solver/gather_push_pull.h"
 #include "solver/system.h"
 #include "util/interrupter.h"
 #include "util/rng.h"
@@ -59,6 +61,14 @@ GatherPlan MakePlan(const RadiositySystem& system, const FinalGatherSettings& se
         NodeId node;
         std::size_t inherited;  // how many entries of `chain` belong to ancestors
     };
+    // Irradiance of the links that are not re-gathered, accumulated top-down: each node holds
+    // its own links' gathered coefficients plus its ancestors' pushed onto it.
+    const Basis& basis = system.basis();
+    std::vector<float> rest(n * std::size_t(stride), 0.0f);
+    auto is_gathered = [&](const Link& l) {
+        return l.kind == LinkKind::Surface && h.IsElement(l.source) &&
+               gathered_surface[h.Surface(l.source)];
+    };
     tbb::parallel_for(std::uint32_t(0), std::uint32_t(h.surface_count()), [&](std::uint32_t root) {
         std::vector<std::uint32_t> chain;
         std::vector<Frame> stack{{root, 0}};
@@ -66,29 +76,36 @@ GatherPlan MakePlan(const RadiositySystem& system, const FinalGatherSettings& se
             const Frame f = stack.back();
             stack.pop_back();
             chain.resize(f.inherited);
-            for (const Link& l : links.Into(f.node)) chain.push_back(std::uint32_t(&l - base));
+            float* total = rest.data() + std::size_t(f.node) * std::size_t(stride);
+            for (const Link& l : links.Into(f.node)) {
+                if (is_gathered(l))
+                    chain.push_back(std::uint32_t(&l - base));
+                else
+                    GatherLink(system, l, {total, std::size_t(stride)});
+            }
             const Node& node = h.node(f.node);
             if (!node.IsLeaf()) {
-                for (NodeId c : h.Children(f.node)) stack.push_back({c, chain.size()});
+                const auto kids = h.Children(f.node);
+                const int count = h.shape(f.node).count;
+                for (std::size_t c = 0; c < kids.size(); ++c) {
+                    float* child = rest.data() + std::size_t(kids[c]) * std::size_t(stride);
+                    for (int ch = 0; ch < 3; ++ch)
+                        basis.Push(count, int(c), {total + ch * m, std::size_t(m)},
+                                   {child + ch * m, std::size_t(m)});
+                    stack.push_back({kids[c], chain.size()});
+                }
                 // Children share the chain prefix; each restores it with resize().
                 continue;
             }
-            // Irradiance gathered across each link (Haar: coefficient 0); the links from
-            // gathered source surfaces are re-evaluated per pixel, the rest make up W.
-            Rgb rest, gathered_total;
+            // Irradiance (coefficient 0) gathered across each re-gathered link: its strength.
+            Rgb gathered_total;
             auto& mine = per_leaf[f.node];
             for (std::uint32_t li : chain) {
                 const Link& l = base[li];
                 const float k = links.Block(l, std::size_t(m * m))[0];
                 const Rgb e = sol.Average(l.source) * k;
-                const bool gathered = l.kind == LinkKind::Surface && h.IsElement(l.source) &&
-                                      gathered_surface[h.Surface(l.source)];
-                if (gathered) {
-                    mine.emplace_back(li, e.Average());
-                    gathered_total += e;
-                } else {
-                    rest += e;
-                }
+                mine.emplace_back(li, e.Average());
+                gathered_total += e;
             }
             // Small, fully visible gathered links use their stored visibility (strength marked
             // negative). Partially visible ones are always re-tested: a stored fraction would
@@ -101,12 +118,15 @@ GatherPlan MakePlan(const RadiositySystem& system, const FinalGatherSettings& se
                 else if (e < threshold && base[li].visibility >= 1.0f)
                     e = -1.0f;
             }
-            Rgb weak = rest;
+            // W = B_e + ρ · (irradiance of the other links), the full expansion per channel.
             const std::uint32_t surface = h.Surface(f.node);
             const Rgb& rho = system.Reflectance(surface);
             const Rgb& be = system.EmittedRadiosity(surface);
             float* w = plan.weak_radiosity.data() + std::size_t(f.node) * stride;
-            for (int c = 0; c < 3; ++c) w[c * m] = be[c] + rho[c] * std::max(0.0f, weak[c]);
+            for (int c = 0; c < 3; ++c) {
+                w[c * m] = be[c] + rho[c] * std::max(0.0f, total[c * m]);
+                for (int k = 1; k < m; ++k) w[c * m + k] = rho[c] * total[c * m + k];
+            }
         }
     });
     plan.offsets.assign(n + 1, 0);
@@ -157,6 +177,7 @@ FinalGatherImages RenderFinalGather(const RadiositySystem& system, const Visibil
                                     const Camera& camera, const FinalGatherSettings& settings,
                                     Interrupter* interrupter) {
     const GatherPlan plan = MakePlan(system, settings);
+    const int m = system.solution().basis_size, stride = system.solution().stride();
     const SolutionField weak(system, plan.weak_radiosity, system.basis().order() > 1 ? 2 : 0);
     const Hierarchy& h = system.hierarchy();
     const Scene& scene = system.scene();
@@ -208,9 +229,15 @@ FinalGatherImages RenderFinalGather(const RadiositySystem& system, const Visibil
                                         const Link& l = links.links()[plan.strong[k]];
                                         const Polygon src = h.shape(l.source).ToPolygon();
                                         const Vec3 ns(h.shape(l.source).normal);
-                                        const double f =
-                                            PointToPolygonFormFactorOneSided(p, surf.normal, src);
-                                        if (f <= 0) continue;
+                                        const SourceCoupling from(
+                                            system.basis(), src, ns,
+                                            system.basis().CouplingOrder(surf.shape, src));
+                                        double t[3];
+                                        from.Transfer(p, surf.normal,
+                                                      system.solution().B.data() +
+                                                          std::size_t(l.source) * stride,
+                                                      m, t);
+                                        if (t[0] <= 0 && t[1] <= 0 && t[2] <= 0) continue;
                                         double v = l.visibility;
                                         if (plan.strength[k] > 0) {
                                             const int n_rays = std::clamp(
@@ -223,7 +250,7 @@ FinalGatherImages RenderFinalGather(const RadiositySystem& system, const Visibil
                                         ++local_links;
                                         ++strong_links;
                                         gathered +=
-                                            system.solution().Average(l.source) * float(f * v);
+                                            Rgb(float(t[0]), float(t[1]), float(t[2])) * float(v);
                                     }
                                     b += system.Reflectance(s) * gathered;
                                     radiance = b * float(1.0 / std::numbers::pi);
