@@ -16,6 +16,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "bench_case.h"
 #include "commands.h"
 #include "io/atomic_file.h"
 #include "render/camera_rays.h"
@@ -37,12 +38,6 @@
 
 namespace wavelux::tools {
 namespace {
-
-struct BenchCase {
-    std::string name;
-    // Runs once and returns the case's metrics (counts, errors, phase times).
-    std::function<nlohmann::json()> run;
-};
 
 struct Suite {
     std::string name;
@@ -286,36 +281,37 @@ std::vector<BenchCase> GatherCases() {
 
 // ---- io ---------------------------------------------------------------------------------
 
-// Writes an MGF file of `faces` quads (a grid of unit squares, vertices shared along rows).
-std::string WriteGridMgf(const std::string& path, std::size_t faces) {
-    std::string text = "m white =\n\tc\n\trd .5\n";
-    const std::size_t n = std::size_t(std::ceil(std::sqrt(double(faces))));
-    std::size_t written = 0;
-    for (std::size_t j = 0; j < n && written < faces; ++j) {
-        for (std::size_t i = 0; i < n && written < faces; ++i, ++written) {
-            text += fmt::format(
-                "v a =\n\tp {} {} 0\nv b =\n\tp {} {} 0\nv c =\n\tp {} {} 0\nv d =\n\tp {} {} 0\nf "
-                "a b c d\n",
-                i, j, i + 1, j, i + 1, j + 1, i, j + 1);
-        }
+// Lets VmHWM (PeakRssBytes) restart from the current RSS, so a case's peak is its own and not
+// an earlier case's. Linux only; elsewhere the peak stays process-wide.
+void ResetPeakRss() {
+    if (std::FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
+        std::fputs("5", f);
+        std::fclose(f);
     }
-    WriteFileAtomic(path, text);
-    return path;
 }
 
 std::vector<BenchCase> IoCases() {
     std::vector<BenchCase> cases;
+    // faces: input polygons (front surfaces; two-sided materials add a back copy each).
     auto load_case = [](const std::string& name, const std::string& path) {
         return BenchCase{name, [path]() {
+                             ResetPeakRss();
+                             const std::uint64_t rss_before = CurrentRssBytes();
                              Timer t;
                              const Scene scene = LoadScene(path);
                              const double seconds = t.Seconds();
+                             const std::uint64_t peak = PeakRssBytes();
                              const SceneStats st = scene.Stats();
+                             const std::size_t faces = st.surfaces - st.two_sided;
                              return nlohmann::json{
                                  {"file", path},
                                  {"surfaces", st.surfaces},
+                                 {"faces", faces},
+                                 {"materials", st.materials},
                                  {"load_seconds", seconds},
-                                 {"faces_per_second", double(st.surfaces) / seconds}};
+                                 {"faces_per_second", double(faces) / seconds},
+                                 {"load_peak_rss_mb", double(peak) / 1e6},
+                                 {"load_rss_growth_mb", (double(peak) - double(rss_before)) / 1e6}};
                          }};
     };
     const char* env = std::getenv("WAVELUX_SHARED_DIR");
@@ -327,13 +323,22 @@ std::vector<BenchCase> IoCases() {
         if (std::filesystem::exists(p))
             cases.push_back(load_case(std::string("mgf-") + f, p.string()));
     }
-    // A generated 10^6-face MGF file (written once to the temporary directory).
-    const std::string big =
-        (std::filesystem::temp_directory_path() / "wavelux_bench_1M.mgf").string();
-    cases.push_back({"mgf-generated-1M-faces", [big, load_case]() {
-                         if (!std::filesystem::exists(big)) WriteGridMgf(big, 1000000);
-                         return load_case("", big).run();
-                     }});
+    // Generated 10^6-face files, written once to the temporary directory.
+    const std::filesystem::path tmp = std::filesystem::temp_directory_path();
+    auto generated = [&](const std::string& name, const std::string& file,
+                         std::function<void(const std::string&)> write) {
+        const std::string path = (tmp / file).string();
+        cases.push_back({name, [path, write, load_case]() {
+                             if (!std::filesystem::exists(path)) write(path);
+                             return load_case("", path).run();
+                         }});
+    };
+    generated("mgf-generated-1M-faces", "wavelux_bench_1M.mgf",
+              [](const std::string& p) { WriteGridMgf(p, 1000000); });
+    generated("gltf-generated-1M-faces", "wavelux_bench_1M.glb",
+              [](const std::string& p) { WriteGridGlb(p, 1000000); });
+    generated("gltf-generated-1M-faces-textured", "wavelux_bench_1M_textured.glb",
+              [](const std::string& p) { WriteGridGlb(p, 1000000, 256); });
     return cases;
 }
 
@@ -344,8 +349,13 @@ std::vector<Suite> Suites() {
         {"solve", "hierarchical radiosity on the Cornell box against a much finer solution",
          SolveCases},
         {"gather", "final gather vs the path tracer on the Cornell box at 256x256", GatherCases},
+        {"wavelet",
+         "haar, f2, m2, m3 at an eps sweep on the Cornell box and two parallel squares: error vs "
+         "cost",
+         WaveletCases},
         {"io",
-         "scene loading: example MGF scenes (../shared or WAVELUX_SHARED_DIR) and a 10^6-face MGF",
+         "scene loading: example MGF scenes (../shared or WAVELUX_SHARED_DIR), generated "
+         "10^6-face MGF and glTF (plain and textured .glb) files",
          IoCases}};
 }
 
@@ -416,7 +426,8 @@ void RegisterBench(CLI::App& app, CommandRegistry& registry) {
                      {"rays_per_second", "rays_per_second_per_thread", "links", "elements",
                       "iterations", "surface_rel_rms", "surface_rel_max", "gather_seconds",
                       "solve_plus_gather_seconds", "relative_rmse", "seconds_to_2_percent",
-                      "surfaces", "load_seconds", "faces_per_second"}) {
+                      "surfaces", "faces", "load_seconds", "faces_per_second",
+                      "load_peak_rss_mb"}) {
                     if (metrics.contains(key))
                         line += std::string(" ") + key + "=" + metrics[key].dump();
                 }
