@@ -33,6 +33,18 @@ SRC="$(cd "$(dirname "$0")/.." && pwd)"
 expect_exit 0 "solve shipped scene" "$W" solve "$SRC/scenes/cornell_box.json" --quiet --render display --out "$T/shipped.exr" --report "$T/shipped.json"
 expect_in "$T/shipped.json" '"converged": true' "shipped scene report"
 
+# A wavelet basis end to end (coarse ε keeps it quick), and a bad basis name.
+expect_exit 0 "solve m2" "$W" solve --quiet --basis m2 --eps 1e-4 --render display --out "$T/m2.exr" --report "$T/m2.json" --export-mesh "$T/m2.ply"
+expect_in "$T/m2.json" '"basis": "m2"' "m2 report basis"
+expect_in "$T/m2.json" '"oracle": "interpolation"' "m2 default oracle"
+expect_exit 2 "unknown basis" "$W" solve --quiet --basis m7 --out "$T/m7.exr"
+expect_in "$T/err" "unknown basis 'm7'" "unknown basis message"
+[ -e "$T/m7.exr" ] && bad "unknown basis wrote an image" || ok
+# Flatland: a seed figure and a small sparsity table.
+expect_exit 0 "flatland matrix" "$W" flatland matrix --config perpendicular --n 16 --basis m2 --realization nonstandard --out "$T/fl.png"
+[ -s "$T/fl.png" ] && ok || bad "flatland matrix did not write the PNG"
+expect_exit 2 "flatland matrix bad n" "$W" flatland matrix --config parallel --n 12 --out "$T/fl12.png"
+
 # info on the built-in scene and on an OBJ + MTL.
 expect_exit 0 "info builtin" "$W" info
 expect_in "$T/out" "16 quads" "info builtin"
