@@ -235,35 +235,74 @@ class LineReader {
     }
 
   private:
-    static constexpr std::size_t kBlock = std::size_t(1) << 20;
+    static constexpr std::size_t kBlock = std::size_t(1) << 16;
     std::FILE* file_;
     std::string buf_;
     std::size_t pos_ = 0, end_ = 0;
     bool eof_ = false;
 };
 
-// Number of lines whose first token is "f" (a quick pre-scan used to reserve memory).
-std::size_t CountFaceLines(const fs::path& path) {
+// Surfaces a file's entities will add, estimated from the first token of every line (a quick
+// pre-scan used to reserve memory): a face with k ≤ 4 vertices gives one, a larger one k − 2
+// triangles, a primitive its tessellation's count. Transform arrays and included files are
+// not expanded, so this is a lower bound for most files.
+std::size_t EstimateSurfaces(const fs::path& path, int segments) {
     std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) return 0;
-    std::vector<char> buf(std::size_t(1) << 20);
-    enum { kStart, kF, kRest } state = kStart;
-    std::size_t count = 0, got = 0;
+    const auto n = std::size_t(segments), half = std::size_t(std::max(3, segments / 2));
+    auto primitive = [&](std::string_view e) -> std::size_t {
+        if (e == "sph" || e == "torus") return n * half;
+        if (e == "cyl" || e == "cone" || e == "ring") return n;
+        if (e == "prism") return 6;
+        return 0;
+    };
+    std::vector<char> buf(std::size_t(1) << 16);
+    enum { kStart, kToken, kRest } state = kStart;
+    char token[8];
+    std::size_t len = 0, total = 0, got = 0, words = 0;
+    bool face = false, in_word = false;
+    auto end_line = [&]() {
+        if (state == kToken) total += primitive({token, len});
+        if (face) total += words <= 4 ? 1 : words - 2;
+        state = kStart;
+        face = false;
+    };
     while ((got = std::fread(buf.data(), 1, buf.size(), f)) > 0) {
         for (std::size_t i = 0; i < got; ++i) {
             const char c = buf[i];
             if (c == '\n') {
-                state = kStart;
-            } else if (state == kStart) {
-                if (c != ' ' && c != '\t' && c != '\r') state = c == 'f' ? kF : kRest;
-            } else if (state == kF) {
-                count += c == ' ' || c == '\t';
+                end_line();
+                continue;
+            }
+            const bool space = c == ' ' || c == '\t' || c == '\r';
+            if (state == kStart) {
+                if (space) continue;
+                state = kToken;
+                len = 0;
+            }
+            if (state == kToken) {
+                if (!space) {
+                    if (len < sizeof token)
+                        token[len++] = c;
+                    else
+                        state = kRest;  // longer than any entity counted here
+                    continue;
+                }
+                face = len == 1 && token[0] == 'f';
+                if (!face) total += primitive({token, len});
                 state = kRest;
+                words = 0;
+                in_word = false;
+            }
+            if (face) {  // count the vertex names
+                if (!space && !in_word) ++words;
+                in_word = !space;
             }
         }
     }
+    end_line();
     std::fclose(f);
-    return count;
+    return total;
 }
 
 // Splits `s` at white space (as istream >> does) into views appended to `out`.
@@ -314,7 +353,11 @@ class MgfLoader {
         const std::string stem = path.stem().string();
         const std::size_t xf_depth = xforms_.size(), o_depth = objects_.size();
         ++name_version_;  // the surface name depends on the file
-        ReserveSurfaces(CountFaceLines(path));
+        // Room for the faces and, as MGF materials are two-sided by default, their back copies:
+        // the surface list is allocated once instead of growing (untouched capacity costs
+        // address space, not memory).
+        const std::size_t estimate = EstimateSurfaces(path, Segments()) * xforms_.back().size();
+        scene_.ReserveSurfaces(2 * (estimate + estimate / 16));
         int unknown = 0;
         std::string unknown_names;
 
@@ -427,8 +470,14 @@ class MgfLoader {
         const std::string_view e = l.tokens[0];
         const auto& t = l.tokens;
         auto num = [&](std::size_t i) { return Number(t[i], at); };
+        // The commonest entities (v, p, f) come first.
         if (e == "v") {
             Context(l, at, vertices_, unnamed_vertex_, vertex_, "vertex");
+        } else if (e == "f") {
+            Args(l, at, 3, std::size_t(-1));
+            face_.clear();
+            for (std::size_t i = 1; i < t.size(); ++i) face_.push_back(Find(t[i], at).p);
+            EmitOne(face_, at, stem);
         } else if (e == "p" || e == "n") {
             Args(l, at, 3, 3);
             const Vec3 v{num(1), num(2), num(3)};
@@ -563,11 +612,6 @@ class MgfLoader {
             if (warned_.insert(at.ToString()).second)
                 scene_.warnings.push_back(fmt::format(
                     "{}: 'ies' luminaires are unsupported in MGF files; skipped", at.ToString()));
-        } else if (e == "f") {
-            Args(l, at, 3, std::size_t(-1));
-            face_.clear();
-            for (std::size_t i = 1; i < t.size(); ++i) face_.push_back(Find(t[i], at).p);
-            EmitOne(face_, at, stem);
         } else if (e == "sph") {
             Args(l, at, 2, 2);
             Sphere(Find(t[1], at).p, num(2), at, stem);
@@ -814,21 +858,6 @@ class MgfLoader {
         xforms_.push_back(std::move(combined));
     }
 
-    // Makes room for `faces` more surfaces and, as MGF materials are two-sided by default, their
-    // back copies (Scene::Finalize appends them), so the surface list is allocated once instead
-    // of growing and being copied repeatedly. Capacity grows at least geometrically across
-    // included files; untouched capacity costs address space, not memory.
-    void ReserveSurfaces(std::size_t faces) {
-        std::vector<Surface>& v = scene_.surfaces;
-        const std::size_t need = v.size() + 2 * faces;
-        if (need <= v.capacity()) return;
-        try {
-            v.reserve(std::max(need, v.capacity() + v.capacity() / 2));
-        } catch (const std::exception&) {
-            // Not enough address space for the estimate: let the vector grow as it goes.
-        }
-    }
-
     // "object.sub.part" from the enclosing `o` contexts, else the file's stem; cached until
     // the objects or the file change.
     const std::string& SurfaceName(const std::string& stem) {
@@ -880,6 +909,12 @@ class MgfLoader {
                 fmt::format("{}: dropped degenerate face '{}'", at.ToString(), name));
             return;
         }
+        // Keep room for every surface's back copy too (MGF materials are two-sided by default),
+        // so neither growth nor Finalize copies the list; usually the estimate in LoadFile
+        // already covers it.
+        const std::size_t pieces = u.size() - 2, size = scene_.surfaces.size();
+        if (2 * (size + pieces) > scene_.surfaces.capacity())
+            scene_.ReserveSurfaces(size + 2 * pieces);
         bool repeated = false;
         for (std::size_t i = 0; i < u.size() && !repeated; ++i)
             for (std::size_t j = i + 1; j < u.size(); ++j)

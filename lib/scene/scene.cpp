@@ -2,7 +2,15 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <new>
+#include <stdexcept>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "util/check.h"
 #include "util/log.h"
@@ -144,6 +152,28 @@ void Scene::AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material
         add(Polygon::Triangle(vertices[t[0]], vertices[t[1]], vertices[t[2]]), name);
 }
 
+void Scene::ReserveSurfaces(std::size_t more) {
+    WAVELUX_CHECK(!finalized_);
+    const std::size_t need = surfaces.size() + more;
+    if (need <= surfaces.capacity()) return;
+    try {
+        surfaces.reserve(std::max(need, 2 * surfaces.capacity()));
+    } catch (const std::bad_alloc&) {
+        return;  // the estimate does not fit: let the list grow as it goes
+    } catch (const std::length_error&) {
+        return;
+    }
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    // Filling hundreds of megabytes 4 KiB page by page is dominated by page faults (notably in
+    // virtual machines); huge pages cut their number 512-fold. Advisory: errors are ignored.
+    constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
+    const auto begin = reinterpret_cast<std::uintptr_t>(surfaces.data());
+    const std::uintptr_t end = begin + surfaces.capacity() * sizeof(Surface);
+    const std::uintptr_t lo = (begin + kHuge - 1) & ~(kHuge - 1), hi = end & ~(kHuge - 1);
+    if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+#endif
+}
+
 void Scene::Finalize() {
     WAVELUX_CHECK(!finalized_);
     for (const Material& m : materials) ValidateMaterial(m);
@@ -156,7 +186,7 @@ void Scene::Finalize() {
     }
     std::size_t two_sided = 0;
     for (std::size_t i = 0; i < n; ++i) two_sided += materials[surfaces[i].material].two_sided;
-    surfaces.reserve(n + two_sided);  // back copies are appended without reallocating
+    ReserveSurfaces(two_sided);  // back copies are appended without reallocating
     for (std::size_t i = 0; i < n; ++i) {
         if (!materials[surfaces[i].material].two_sided) continue;
         Surface back = surfaces[i];

@@ -59,6 +59,10 @@ struct Scene {
     // pieces are dropped with a warning. Throws SceneError on non-finite coordinates.
     void AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material,
                     const std::string& name, const SourceLocation& origin);
+    // Makes room for `more` surfaces beyond the current ones (at least doubling the capacity),
+    // so a loader that knows its face count allocates the list once; include the back copies
+    // Finalize will add. On Linux the storage is advised for transparent huge pages.
+    void ReserveSurfaces(std::size_t more);
 
     // Validates materials, creates back copies of two-sided surfaces, computes normals and
     // areas. Call once after loading; afterwards the surface list is fixed.
