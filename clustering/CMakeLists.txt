@@ -1,6 +1,15 @@
 file(GLOB_RECURSE WAVELUX_CLUSTERING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(WAVELUX_CLUSTERING_SOURCES)
   add_library(wavelux_clustering STATIC ${WAVELUX_CLUSTERING_SOURCES})
+  # Headers are included as "clustering/…" from the repository root.
+  target_include_directories(wavelux_clustering PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(wavelux_clustering PUBLIC wavelux::core PRIVATE wavelux_warnings)
+  # OpenVDB stays inside this library's .cpp files (density grids).
+  find_package(OpenVDB QUIET)
+  if(NOT OpenVDB_FOUND)
+    message(FATAL_ERROR "OpenVDB not found (Debian: libopenvdb-dev)")
+  endif()
+  target_link_libraries(wavelux_clustering PRIVATE OpenVDB::openvdb)
 else()
   add_library(wavelux_clustering INTERFACE)
 endif()
