@@ -1,6 +1,7 @@
 // glTF loader: node hierarchy transforms, the material mapping, the camera, .gltf with an
 // embedded base64 buffer, a .glb container built here, dispatch, and located errors.
 
+#include <tiny_gltf.h>
 #include <catch2/catch.hpp>
 
 #include <fmt/format.h>
@@ -720,4 +721,51 @@ TEST_CASE("glTF textures over huge footprints are sampled (stratified)", "[gltf]
     const Rgb& d = s.materials[s.surfaces[0].material].diffuse;
     INFO("mean " << mean << " got " << d.r << " " << d.g << " " << d.b);
     for (int k = 0; k < 3; ++k) CHECK(std::abs(d[k] - mean[k]) < 0.03);
+}
+
+TEST_CASE("glTF base-colour texture from an external PNG file", "[gltf]") {
+    TempDir dir;
+    const TestTexture tex = Stripes();
+    PngBytes(dir, tex);  // writes texture.png into the directory
+    TexturedDoc doc;
+    doc.mag_filter = 9728;
+    doc.uvs = {{{{1, 0}, {1, 1}, {0.5, 1}}}};
+    doc.image = {{"uri", "texture.png"}};
+    const Scene s = LoadScene(dir.Write("external.gltf", doc.Gltf()));
+    REQUIRE(s.surfaces.size() == 1);
+    auto column = [&](int i) {
+        return Vec3{tex.Linear(i, 0, 0), tex.Linear(i, 0, 1), tex.Linear(i, 0, 2)};
+    };
+    CheckColour(s, 0, column(3) * 0.75 + column(2) * 0.25);
+}
+
+TEST_CASE("glTF base-colour texture from an embedded JPEG", "[gltf]") {
+    // A 16 × 8 JPEG (written by tinygltf's stb encoder at quality 100, no chroma subsampling):
+    // two flat 8 × 8 blocks, so decoding reproduces the colours to within a code or two.
+    tinygltf::Image image;
+    image.width = 16;
+    image.height = 8;
+    image.component = 3;
+    image.bits = 8;
+    image.pixel_type = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+    const std::uint8_t left[3] = {180, 60, 40}, right[3] = {30, 90, 200};
+    for (int j = 0; j < 8; ++j)
+        for (int i = 0; i < 16; ++i)
+            for (int k = 0; k < 3; ++k) image.image.push_back(i < 8 ? left[k] : right[k]);
+    const std::string base = ".", file = "texture.jpg";
+    std::string uri;
+    REQUIRE(tinygltf::WriteImageData(&base, &file, &image, true, &uri, nullptr));
+    REQUIRE(uri.rfind("data:image/jpeg;base64,", 0) == 0);
+    TempDir dir;
+    TexturedDoc doc;
+    doc.mag_filter = 9728;
+    doc.uvs = {{{{0.05, 0.1}, {0.4, 0.1}, {0.1, 0.9}}}, {{{0.6, 0.1}, {0.95, 0.2}, {0.7, 0.8}}}};
+    doc.image = {{"uri", uri}};
+    const Scene s = LoadScene(dir.Write("jpeg.gltf", doc.Gltf()));
+    REQUIRE(s.surfaces.size() == 2);
+    for (std::size_t t = 0; t < 2; ++t) {
+        const std::uint8_t* want = t == 0 ? left : right;
+        const Rgb& d = s.materials[s.surfaces[t].material].diffuse;
+        for (int k = 0; k < 3; ++k) CHECK(std::abs(LinearToSrgb(d[k]) * 255 - want[k]) < 2.5);
+    }
 }
