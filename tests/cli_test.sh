@@ -45,6 +45,14 @@ expect_exit 0 "flatland matrix" "$W" flatland matrix --config perpendicular --n 
 [ -s "$T/fl.png" ] && ok || bad "flatland matrix did not write the PNG"
 expect_exit 2 "flatland matrix bad n" "$W" flatland matrix --config parallel --n 12 --out "$T/fl12.png"
 
+# Large-scene generator: reproducible, loadable, about the asked size.
+expect_exit 0 "generate city" "$W" generate --kind city --polygons 2000 --seed 3 --out "$T/city.obj" --quiet
+expect_exit 0 "info generated" "$W" info "$T/city.json" --json
+expect_in "$T/out" '"emitters": 1' "generated scene has its sky"
+expect_exit 0 "generate again" "$W" generate --kind city --polygons 2000 --seed 3 --out "$T/city2.obj" --quiet
+cmp -s "$T/city.obj" "$T/city2.obj" && ok || bad "generate is not reproducible"
+expect_exit 2 "generate bad kind" "$W" generate --kind moon --polygons 2000 --out "$T/moon.obj"
+
 # info on the built-in scene and on an OBJ + MTL.
 expect_exit 0 "info builtin" "$W" info
 expect_in "$T/out" "16 quads" "info builtin"

@@ -31,6 +31,7 @@ void RegisterSolve(CLI::App& app, CommandRegistry& registry);
 void RegisterReference(CLI::App& app, CommandRegistry& registry);
 void RegisterCompare(CLI::App& app, CommandRegistry& registry);
 void RegisterConvert(CLI::App& app, CommandRegistry& registry);
+void RegisterGenerate(CLI::App& app, CommandRegistry& registry);
 void RegisterFlatland(CLI::App& app, CommandRegistry& registry);
 
 }  // namespace wavelux::tools

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
     tools::RegisterReference(app, registry);
     tools::RegisterCompare(app, registry);
     tools::RegisterConvert(app, registry);
+    tools::RegisterGenerate(app, registry);
     tools::RegisterFlatland(app, registry);
     try {
         app.parse(argc, argv);
