@@ -49,8 +49,9 @@ expect_exit 2 "flatland matrix bad n" "$W" flatland matrix --config parallel --n
 expect_exit 0 "generate city" "$W" generate --kind city --polygons 2000 --seed 3 --out "$T/city.obj" --quiet
 expect_exit 0 "info generated" "$W" info "$T/city.json" --json
 expect_in "$T/out" '"emitters": 1' "generated scene has its sky"
-expect_exit 0 "generate again" "$W" generate --kind city --polygons 2000 --seed 3 --out "$T/city2.obj" --quiet
-cmp -s "$T/city.obj" "$T/city2.obj" && ok || bad "generate is not reproducible"
+mkdir -p "$T/again"
+expect_exit 0 "generate again" "$W" generate --kind city --polygons 2000 --seed 3 --out "$T/again/city.obj" --quiet
+cmp -s "$T/city.obj" "$T/again/city.obj" && ok || bad "generate is not reproducible"
 expect_exit 2 "generate bad kind" "$W" generate --kind moon --polygons 2000 --out "$T/moon.obj"
 
 # info on the built-in scene and on an OBJ + MTL.
