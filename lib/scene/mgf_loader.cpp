@@ -242,11 +242,27 @@ class LineReader {
     bool eof_ = false;
 };
 
+// Splits `s` at white space (as istream >> does) into views appended to `out`.
+void Split(std::string_view s, std::vector<std::string_view>& out) {
+    auto space = [](char c) {
+        return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f';
+    };
+    std::size_t i = 0;
+    const std::size_t n = s.size();
+    while (i < n) {
+        while (i < n && space(s[i])) ++i;
+        const std::size_t start = i;
+        while (i < n && !space(s[i])) ++i;
+        if (i > start) out.push_back(s.substr(start, i - start));
+    }
+}
+
 // Surfaces a file's entities will add, estimated from the first token of every line (a quick
 // pre-scan used to reserve memory): a face with k ≤ 4 vertices gives one, a larger one k − 2
-// triangles, a primitive its tessellation's count. Transform arrays and included files are
-// not expanded, so this is a lower bound for most files.
-std::size_t EstimateSurfaces(const fs::path& path, int segments) {
+// triangles, a primitive its tessellation's count, an include (up to `depth` levels) its
+// file's estimate times the instances of its -a/-i arrays. Arrays in xf contexts are not
+// expanded, so this is a lower bound for most files.
+std::size_t EstimateSurfaces(const fs::path& path, int segments, int depth) {
     std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) return 0;
     const auto n = std::size_t(segments), half = std::size_t(std::max(3, segments / 2));
@@ -258,14 +274,28 @@ std::size_t EstimateSurfaces(const fs::path& path, int segments) {
     };
     std::vector<char> buf(std::size_t(1) << 16);
     enum { kStart, kToken, kRest } state = kStart;
+    enum { kOther, kFace, kInclude } kind = kOther;
     char token[8];
     std::size_t len = 0, total = 0, got = 0, words = 0;
-    bool face = false, in_word = false;
+    bool in_word = false;
+    std::string include;  // the rest of an "i" line
     auto end_line = [&]() {
         if (state == kToken) total += primitive({token, len});
-        if (face) total += words <= 4 ? 1 : words - 2;
+        if (kind == kFace) total += words <= 4 ? 1 : words - 2;
+        if (kind == kInclude && depth > 0) {
+            std::vector<std::string_view> t;
+            Split(include, t);
+            double instances = 1;
+            for (std::size_t k = 1; k + 1 < t.size(); ++k)
+                if (t[k] == "-a" || t[k] == "-i")
+                    instances *= std::max(1.0, std::strtod(std::string(t[k + 1]).c_str(), nullptr));
+            const fs::path inc(t.empty() ? std::string_view() : t[0]);
+            if (!t.empty() && inc.is_relative() && instances <= 1e6)
+                total += std::size_t(instances) *
+                         EstimateSurfaces(path.parent_path() / inc, segments, depth - 1);
+        }
         state = kStart;
-        face = false;
+        kind = kOther;
     };
     while ((got = std::fread(buf.data(), 1, buf.size(), f)) > 0) {
         for (std::size_t i = 0; i < got; ++i) {
@@ -288,36 +318,26 @@ std::size_t EstimateSurfaces(const fs::path& path, int segments) {
                         state = kRest;  // longer than any entity counted here
                     continue;
                 }
-                face = len == 1 && token[0] == 'f';
-                if (!face) total += primitive({token, len});
+                kind = len == 1 && token[0] == 'f'   ? kFace
+                       : len == 1 && token[0] == 'i' ? kInclude
+                                                     : kOther;
+                if (kind == kOther) total += primitive({token, len});
                 state = kRest;
                 words = 0;
                 in_word = false;
+                include.clear();
             }
-            if (face) {  // count the vertex names
+            if (kind == kFace) {  // count the vertex names
                 if (!space && !in_word) ++words;
                 in_word = !space;
+            } else if (kind == kInclude) {
+                include += c;
             }
         }
     }
     end_line();
     std::fclose(f);
     return total;
-}
-
-// Splits `s` at white space (as istream >> does) into views appended to `out`.
-void Split(std::string_view s, std::vector<std::string_view>& out) {
-    auto space = [](char c) {
-        return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f';
-    };
-    std::size_t i = 0;
-    const std::size_t n = s.size();
-    while (i < n) {
-        while (i < n && space(s[i])) ++i;
-        const std::size_t start = i;
-        while (i < n && !space(s[i])) ++i;
-        if (i > start) out.push_back(s.substr(start, i - start));
-    }
 }
 
 class MgfLoader {
@@ -356,8 +376,11 @@ class MgfLoader {
         // Room for the faces and, as MGF materials are two-sided by default, their back copies:
         // the surface list is allocated once instead of growing (untouched capacity costs
         // address space, not memory).
-        const std::size_t estimate = EstimateSurfaces(path, Segments()) * xforms_.back().size();
-        scene_.ReserveSurfaces(2 * (estimate + estimate / 16));
+        // The first file's estimate includes its included files.
+        if (include_stack_.size() == 1) {
+            const std::size_t estimate = EstimateSurfaces(path, Segments(), 16);
+            scene_.ReserveSurfaces(2 * (estimate + estimate / 16));
+        }
         int unknown = 0;
         std::string unknown_names;
 
