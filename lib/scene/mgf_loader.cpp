@@ -299,6 +299,11 @@ std::size_t EstimateSurfaces(const fs::path& path, int segments, int depth) {
     };
     while ((got = std::fread(buf.data(), 1, buf.size(), f)) > 0) {
         for (std::size_t i = 0; i < got; ++i) {
+            if (state == kRest && kind == kOther) {  // nothing more to see on this line
+                const void* nl = std::memchr(buf.data() + i, '\n', got - i);
+                if (!nl) break;
+                i = std::size_t(static_cast<const char*>(nl) - buf.data());
+            }
             const char c = buf[i];
             if (c == '\n') {
                 end_line();
