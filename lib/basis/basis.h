@@ -28,14 +28,17 @@ class Basis {
     // Coefficients per channel on one element.
     int size() const { return order() * order(); }
 
-    // Expresses the parent's function on child `child` (0..3, see Polygon::Subdivide) of an
-    // element with `vertex_count` vertices: child = push(parent). One channel.
+    // Expresses the parent's function on child `child` (0..3, or 0..1 for a segment; see
+    // Polygon::Subdivide) of an element with `vertex_count` vertices: child = push(parent).
+    // One channel.
     virtual void Push(int vertex_count, int child, std::span<const float> parent,
                       std::span<float> child_coeffs) const = 0;
-    // Projects the children's functions back onto the parent: parent = pull(children).
-    // Areas let constant bases weight by true area on non-parallelogram quads.
-    virtual void Pull(int vertex_count, const std::span<const float> children[4],
-                      const float child_area[4], float parent_area,
+    // Projects the children's functions back onto the parent: parent = pull(children), one
+    // entry per child (Polygon::ChildCount: 4, or 2 for a segment) in `children` and
+    // `child_area`. Areas (lengths for segments) let constant bases weight by true area on
+    // non-parallelogram quads.
+    virtual void Pull(int vertex_count, std::span<const std::span<const float>> children,
+                      std::span<const float> child_area, float parent_area,
                       std::span<float> parent) const = 0;
     // Value of the expansion at parameter (u, v) of an element with `vertex_count` vertices.
     virtual double Evaluate(int vertex_count, std::span<const float> coeffs, double u,

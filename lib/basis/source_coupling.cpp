@@ -30,7 +30,8 @@ void SourceCoupling::Evaluate(const Vec3& x, const Vec3& normal, double* g) cons
     g[0] = PointToPolygonFormFactorOneSided(x, normal, source_);
     for (int j = 1; j < count_; ++j) g[j] = 0;
     for (int p = 0; p < points_; ++p) {
-        const double k = w_[std::size_t(p)] * PointKernel3D(x, normal, p_[std::size_t(p)], normal_);
+        const double k = w_[std::size_t(p)] *
+                         ElementKernel(source_.count, x, normal, p_[std::size_t(p)], normal_);
         if (k == 0) continue;
         const double* phi = phi_.data() + std::size_t(p * kMaxFunctions);
         for (int j = 1; j < count_; ++j) g[j] += k * phi[j];

@@ -3,9 +3,11 @@
 // element and reused for many receiver points. For a receiver point x with normal n_x,
 //
 //   g_j(x) = ∫_s G(x, y) φ_j(y) dA_y,   G = cosθ_x cosθ_y / (π r²) (one-sided source),
+// or for flatland segments G = cosθ_x cosθ_y / (2r) per unit length (ElementKernel),
 //
 // so the radiosity arriving at x from a source with coefficients B_j is Σ_j B_j g_j(x).
-// g_0 (the constant) is Lambert's closed form, exact also for near sources; the other
+// g_0 (the constant) is Lambert's closed form (the flatland point-to-segment form factor for
+// segments), exact also for near sources; the other
 // functions use the basis' SourceRule. Shared by Basis couplings, the kernel-interpolation
 // oracle and the final gather, so all three integrate the same way.
 

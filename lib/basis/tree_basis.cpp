@@ -25,13 +25,16 @@ struct RefPoint {
 // midpoint children, so functions that are polynomial (degree ≤ 8) on every child integrate
 // exactly, including f2's piecewise constants.
 std::vector<RefPoint> ReferenceRule(int vertex_count) {
-    const Polygon ref = vertex_count == 3
+    const Polygon ref = vertex_count == 2 ? Polygon::Segment({0, 0, 0}, {1, 0, 0})
+                        : vertex_count == 3
                             ? Polygon::Triangle({0, 0, 0}, {1, 0, 0}, {0, 1, 0})
                             : Polygon::Quad({0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0});
     const double area = ref.Area();
     std::vector<RefPoint> out;
     std::vector<QuadraturePoint> pts;
-    for (const Polygon& child : ref.Subdivide()) {
+    const auto kids = ref.Subdivide();
+    for (int c = 0; c < ref.ChildCount(); ++c) {
+        const Polygon& child = kids[std::size_t(c)];
         pts.clear();
         AppendPolygonRule(child, 5, pts);
         for (const QuadraturePoint& q : pts) out.push_back({q.p.x, q.p.y, q.w / area});
@@ -47,6 +50,40 @@ int SubTriangle(double u, double v) {
     return 3;
 }
 
+// Triangles, Legendre families: Gram–Schmidt on the monomials of total degree < M, in degree
+// order (a separate function: inlined into BuildShape, GCC 12 misreports a free of the
+// temporaries as -Wfree-nonheap-object).
+[[gnu::noinline]] int BuildTrianglePolynomials(int m, const std::vector<RefPoint>& rule,
+                                               std::vector<std::array<int, 2>>& monomials,
+                                               std::vector<double>& poly) {
+    for (int d = 0; d < m; ++d)
+        for (int b = 0; b <= d; ++b) monomials.push_back({d - b, b});
+    const std::size_t nm = monomials.size();
+    poly.assign(nm * nm, 0.0);
+    auto eval = [&](const std::vector<double>& c, double u, double v) {
+        double sum = 0;
+        for (std::size_t t = 0; t < nm; ++t)
+            sum += c[t] * std::pow(u, monomials[t][0]) * std::pow(v, monomials[t][1]);
+        return sum;
+    };
+    std::vector<std::vector<double>> done;
+    for (std::size_t k = 0; k < nm; ++k) {
+        std::vector<double> c(nm, 0.0);
+        c[k] = 1;
+        for (const auto& prev : done) {
+            double dot = 0;
+            for (const RefPoint& q : rule) dot += q.w * eval(c, q.u, q.v) * eval(prev, q.u, q.v);
+            for (std::size_t t = 0; t < nm; ++t) c[t] -= dot * prev[t];
+        }
+        double norm = 0;
+        for (const RefPoint& q : rule) norm += q.w * eval(c, q.u, q.v) * eval(c, q.u, q.v);
+        for (double& x : c) x /= std::sqrt(norm);
+        done.push_back(c);
+        std::copy(c.begin(), c.end(), poly.begin() + std::ptrdiff_t(k * nm));
+    }
+    return int(nm);
+}
+
 }  // namespace
 
 TreeBasis::TreeBasis(std::string_view family) {
@@ -56,6 +93,7 @@ TreeBasis::TreeBasis(std::string_view family) {
     flatlet_ = family_ == "f2";
     BuildShape(4, quad_);
     BuildShape(3, tri_);
+    BuildShape(2, seg_);
 }
 
 void TreeBasis::Values(int vertex_count, double u, double v, double* out) const {
@@ -65,6 +103,11 @@ void TreeBasis::Values(int vertex_count, double u, double v, double* out) const 
 void TreeBasis::ValuesFor(int vertex_count, const Shape& s, double u, double v, double* out) const {
     const int n = size();
     std::fill(out, out + n, 0.0);
+    if (vertex_count == 2) {
+        const TwoScaleFilters& f = FiltersFor(family_);
+        for (int a = 0; a < m_; ++a) out[a] = f.Scaling(a, std::clamp(u, 0.0, 1.0));
+        return;
+    }
     if (vertex_count == 4) {
         const TwoScaleFilters& f = FiltersFor(family_);
         double pu[3], pv[3];
@@ -96,6 +139,8 @@ void TreeBasis::BuildShape(int vertex_count, Shape& shape) {
     const int n = size();
     if (vertex_count == 4) {
         shape.count = n;
+    } else if (vertex_count == 2) {
+        shape.count = m_;  // φ_a(u), a < M
     } else if (flatlet_) {
         // Gram–Schmidt on {1, χ0, χ1, χ2} (χ: indicator of a corner sub-triangle), each
         // sub-triangle carrying a quarter of the measure; the span is all piecewise constants.
@@ -116,39 +161,12 @@ void TreeBasis::BuildShape(int vertex_count, Shape& shape) {
             for (int p = 0; p < 4; ++p) shape.piece[std::size_t(k * 4 + p)] = f[p] / norm;
         }
     } else {
-        // Gram–Schmidt on the monomials of total degree < M, in degree order.
-        for (int d = 0; d < m_; ++d)
-            for (int b = 0; b <= d; ++b) shape.monomials.push_back({d - b, b});
-        const std::size_t nm = shape.monomials.size();
-        shape.count = int(nm);
-        shape.poly.assign(nm * nm, 0.0);
-        auto eval = [&](const std::vector<double>& c, double u, double v) {
-            double sum = 0;
-            for (std::size_t t = 0; t < nm; ++t)
-                sum +=
-                    c[t] * std::pow(u, shape.monomials[t][0]) * std::pow(v, shape.monomials[t][1]);
-            return sum;
-        };
-        std::vector<std::vector<double>> done;
-        for (std::size_t k = 0; k < nm; ++k) {
-            std::vector<double> c(nm, 0.0);
-            c[k] = 1;
-            for (const auto& prev : done) {
-                double dot = 0;
-                for (const RefPoint& q : rule)
-                    dot += q.w * eval(c, q.u, q.v) * eval(prev, q.u, q.v);
-                for (std::size_t t = 0; t < nm; ++t) c[t] -= dot * prev[t];
-            }
-            double norm = 0;
-            for (const RefPoint& q : rule) norm += q.w * eval(c, q.u, q.v) * eval(c, q.u, q.v);
-            for (double& x : c) x /= std::sqrt(norm);
-            done.push_back(c);
-            std::copy(c.begin(), c.end(), shape.poly.begin() + std::ptrdiff_t(k * nm));
-        }
+        shape.count = BuildTrianglePolynomials(m_, rule, shape.monomials, shape.poly);
     }
     // push[c](k, i) = ∫ φ_k(t) φ_i(child map(t)) dμ(t) over the child's own parameters.
     double phi_child[kMaxSize], phi_parent[kMaxSize];
-    for (int c = 0; c < 4; ++c) {
+    shape.children = vertex_count == 2 ? 2 : 4;
+    for (int c = 0; c < shape.children; ++c) {
         shape.push[c].assign(std::size_t(n * n), 0.0);
         for (const RefPoint& q : rule) {
             double pu = q.u, pv = q.v;
@@ -174,12 +192,14 @@ void TreeBasis::Push(int vertex_count, int child, std::span<const float> parent,
     }
 }
 
-void TreeBasis::Pull(int vertex_count, const std::span<const float> children[4],
-                     const float child_area[4], float parent_area, std::span<float> parent) const {
+void TreeBasis::Pull(int vertex_count, std::span<const std::span<const float>> children,
+                     std::span<const float> child_area, float parent_area,
+                     std::span<float> parent) const {
     const Shape& s = Domain(vertex_count);
+    WAVELUX_DCHECK(int(children.size()) == s.children && child_area.size() == children.size());
     const int n = size();
     double acc[kMaxSize] = {};
-    for (int c = 0; c < 4; ++c) {
+    for (int c = 0; c < s.children; ++c) {
         const double weight = double(child_area[c]) / double(parent_area);
         const std::vector<double>& p = s.push[c];
         for (int k = 0; k < s.count; ++k) {
@@ -217,7 +237,7 @@ void TreeBasis::SourceRule(const Polygon& source, int order,
         return;
     }
     const std::array<Polygon, 4> kids = source.Subdivide();
-    for (int c = 0; c < 4; ++c) {
+    for (int c = 0; c < source.ChildCount(); ++c) {
         const std::size_t first = out.size();
         AppendPolygonRule(kids[std::size_t(c)], std::max(2, order / 2), out);
         for (std::size_t i = first; i < out.size(); ++i)

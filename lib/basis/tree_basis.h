@@ -18,6 +18,9 @@
 // (4 functions). Unused coefficient slots stay zero. Both spaces are refinable, so push is
 // exact on triangles as on quads.
 //
+// Segments (flatland, documented choice): the 1D functions φ_a(u), a < M, of the family's
+// TwoScaleFilters on [0,1] — M functions in the first M coefficient slots, two children.
+//
 // Push/pull matrices are computed once per element shape by composite Gauss quadrature over
 // the four children (exact for all families). Pull weights child σ by A_σ/A_parent, which is
 // ¼ on parallelograms and triangles (pull∘push = identity) and keeps the total power
@@ -43,8 +46,9 @@ class TreeBasis final : public Basis {
 
     void Push(int vertex_count, int child, std::span<const float> parent,
               std::span<float> child_coeffs) const override;
-    void Pull(int vertex_count, const std::span<const float> children[4], const float child_area[4],
-              float parent_area, std::span<float> parent) const override;
+    void Pull(int vertex_count, std::span<const std::span<const float>> children,
+              std::span<const float> child_area, float parent_area,
+              std::span<float> parent) const override;
     double Evaluate(int vertex_count, std::span<const float> coeffs, double u,
                     double v) const override;
     // Gauss points per direction on the receiver and the source: haar 3 (5 when the elements
@@ -66,7 +70,8 @@ class TreeBasis final : public Basis {
 
   private:
     struct Shape {
-        int count = 0;  // functions used
+        int count = 0;     // functions used
+        int children = 4;  // children of midpoint subdivision (2 for segments)
         // push[c]: size()×size() row-major, child coefficient k = Σ_i push[c](k, i) parent_i.
         std::array<std::vector<double>, 4> push;
         // Triangles: the functions as polynomials (Legendre families) — coefficients of
@@ -76,14 +81,16 @@ class TreeBasis final : public Basis {
         // f2 triangles: function values on the four sub-triangles, count × 4.
         std::vector<double> piece;
     };
-    const Shape& Domain(int vertex_count) const { return vertex_count == 3 ? tri_ : quad_; }
+    const Shape& Domain(int vertex_count) const {
+        return vertex_count == 3 ? tri_ : vertex_count == 2 ? seg_ : quad_;
+    }
     void BuildShape(int vertex_count, Shape& shape);
     void ValuesFor(int vertex_count, const Shape& shape, double u, double v, double* out) const;
 
     std::string_view family_;
     int m_ = 1;
     bool flatlet_ = false;
-    Shape quad_, tri_;
+    Shape quad_, tri_, seg_;
 };
 
 }  // namespace wavelux

@@ -5,6 +5,13 @@
 
 namespace wavelux {
 
+Polygon Polygon::Segment(const Vec3& a, const Vec3& b) {
+    Polygon p;
+    p.v = {a, b, Vec3{}, Vec3{}};
+    p.count = 2;
+    return p;
+}
+
 Polygon Polygon::Triangle(const Vec3& a, const Vec3& b, const Vec3& c) {
     Polygon p;
     p.v = {a, b, c, Vec3{}};
@@ -20,12 +27,17 @@ Polygon Polygon::Quad(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d
 }
 
 Vec3 Polygon::AreaVector() const {
+    if (count == 2) {
+        const Vec3 d = v[1] - v[0];
+        return {-d.y, d.x, 0};
+    }
     Vec3 n{};
     for (int i = 0; i < count; ++i) n += Cross(v[i], v[(i + 1) % count]);
     return n * 0.5;
 }
 
 Vec3 Polygon::Centroid() const {
+    if (count == 2) return (v[0] + v[1]) * 0.5;
     if (count == 3) return (v[0] + v[1] + v[2]) / 3.0;
     // Split the quad along v0-v2 and weight the two triangle centroids by area.
     const double a1 = Length(Cross(v[1] - v[0], v[2] - v[0]));
@@ -51,12 +63,18 @@ double Polygon::Radius() const {
 }
 
 Vec3 Polygon::At(double u, double w) const {
+    if (count == 2) return v[0] + (v[1] - v[0]) * u;
     if (count == 3) return v[0] + (v[1] - v[0]) * u + (v[2] - v[0]) * w;
     return v[0] * ((1 - u) * (1 - w)) + v[1] * (u * (1 - w)) + v[2] * (u * w) +
            v[3] * ((1 - u) * w);
 }
 
 Vec2 Polygon::ParameterOf(const Vec3& p) const {
+    if (count == 2) {
+        const Vec3 d = v[1] - v[0];
+        const double len2 = Dot(d, d);
+        return {len2 > 0 ? std::clamp(Dot(p - v[0], d) / len2, 0.0, 1.0) : 0.0, 0.0};
+    }
     if (count == 3) {
         // Barycentric coordinates by least squares in the triangle's plane.
         const Vec3 e1 = v[1] - v[0], e2 = v[2] - v[0], d = p - v[0];
@@ -92,6 +110,7 @@ Vec2 Polygon::ParameterOf(const Vec3& p) const {
 }
 
 double Polygon::Jacobian(double u, double w) const {
+    if (count == 2) return Length(v[1] - v[0]);
     if (count == 3) return Length(Cross(v[1] - v[0], v[2] - v[0]));
     const Vec3 du = (v[1] - v[0]) * (1 - w) + (v[2] - v[3]) * w;
     const Vec3 dw = (v[3] - v[0]) * (1 - u) + (v[2] - v[1]) * u;
@@ -99,6 +118,7 @@ double Polygon::Jacobian(double u, double w) const {
 }
 
 Vec3 Polygon::Sample(double s, double t) const {
+    if (count == 2) return At(s, 0);
     if (count == 3) {
         // Square-root warp for uniform triangle sampling.
         const double su = std::sqrt(s);
@@ -114,6 +134,10 @@ Vec3 Polygon::Sample(double s, double t) const {
 }
 
 std::array<Polygon, 4> Polygon::Subdivide() const {
+    if (count == 2) {
+        const Vec3 m = (v[0] + v[1]) * 0.5;
+        return {Segment(v[0], m), Segment(m, v[1]), Polygon{}, Polygon{}};
+    }
     if (count == 3) {
         const Vec3 m01 = (v[0] + v[1]) * 0.5, m12 = (v[1] + v[2]) * 0.5, m20 = (v[2] + v[0]) * 0.5;
         return {Triangle(v[0], m01, m20), Triangle(m01, v[1], m12), Triangle(m20, m12, v[2]),
@@ -127,7 +151,7 @@ std::array<Polygon, 4> Polygon::Subdivide() const {
 }
 
 double Polygon::NonPlanarity() const {
-    if (count == 3) return 0;
+    if (count <= 3) return 0;
     const Vec3 n = Normal();
     double size = 0, dev = 0;
     for (int i = 0; i < 4; ++i) {
@@ -138,7 +162,7 @@ double Polygon::NonPlanarity() const {
 }
 
 std::ostream& operator<<(std::ostream& os, const Polygon& p) {
-    os << (p.count == 3 ? "triangle[" : "quad[");
+    os << (p.count == 2 ? "segment[" : p.count == 3 ? "triangle[" : "quad[");
     for (int i = 0; i < p.count; ++i) os << (i ? ", " : "") << p.v[i];
     return os << ']';
 }

@@ -42,8 +42,9 @@ void Hierarchy::Subdivide(NodeId id) {
     const Polygon parent = shapes_[id].ToPolygon();
     const Vec3 normal = Vec3(shapes_[id].normal);
     const auto kids = parent.Subdivide();
+    const int child_count = parent.ChildCount();
     const std::uint32_t first = std::uint32_t(child_ids_.size());
-    for (int c = 0; c < 4; ++c) {
+    for (int c = 0; c < child_count; ++c) {
         Node n;
         n.parent = id;
         n.payload = nodes_[id].payload;
@@ -54,7 +55,7 @@ void Hierarchy::Subdivide(NodeId id) {
         shapes_.push_back(ElementShape::From(kids[c], normal));
     }
     nodes_[id].first_child = first;
-    nodes_[id].child_count = 4;
+    nodes_[id].child_count = std::uint16_t(child_count);
 }
 
 NodeId Hierarchy::AddNode(const Node& node, const ElementShape& shape,
@@ -74,6 +75,11 @@ NodeId Hierarchy::AddNode(const Node& node, const ElementShape& shape,
 }
 
 bool Hierarchy::ToChildParameter(int count, int c, double& u, double& v) {
+    if (count == 2) {
+        if ((u >= 0.5) != (c == 1)) return false;
+        u = 2 * u - c;
+        return true;
+    }
     if (count == 4) {
         const int cu = (c == 1 || c == 2) ? 1 : 0;
         const int cv = (c == 2 || c == 3) ? 1 : 0;
@@ -104,6 +110,10 @@ bool Hierarchy::ToChildParameter(int count, int c, double& u, double& v) {
 }
 
 void Hierarchy::FromChildParameter(int count, int c, double& u, double& v) {
+    if (count == 2) {
+        u = 0.5 * (u + c);
+        return;
+    }
     if (count == 4) {
         const int cu = (c == 1 || c == 2) ? 1 : 0;
         const int cv = (c == 2 || c == 3) ? 1 : 0;
@@ -133,14 +143,15 @@ NodeId Hierarchy::Locate(std::uint32_t surface, double u, double v, double* loca
     const int count = shapes_[id].count;
     u = std::clamp(u, 0.0, 1.0);
     v = std::clamp(v, 0.0, 1.0);
+    if (count == 2) v = 0;
     if (count == 3 && u + v > 1) {
         const double s = u + v;
         u /= s, v /= s;
     }
-    while (nodes_[id].child_count == 4 && nodes_[id].level < max_level) {
+    while (nodes_[id].child_count != 0 && nodes_[id].level < max_level) {
         const auto kids = Children(id);
         bool moved = false;
-        for (int c = 0; c < 4 && !moved; ++c) {
+        for (int c = 0; c < int(kids.size()) && !moved; ++c) {
             double cu = u, cv = v;
             if (ToChildParameter(count, c, cu, cv)) {
                 id = kids[c];

@@ -17,7 +17,8 @@ struct Scene;
 struct ElementShape {
     Vec3f v[4];
     Vec3f normal;
-    std::uint8_t count = 0;  // 3 or 4; 0 for nodes without a surface shape (clusters)
+    // 2 (flatland segment), 3 or 4; 0 for nodes without a surface shape (clusters)
+    std::uint8_t count = 0;
 
     Polygon ToPolygon() const;
     static ElementShape From(const Polygon& p, const Vec3& normal);
@@ -43,7 +44,8 @@ class Hierarchy {
     std::uint32_t Surface(NodeId id) const { return nodes_[id].payload; }
     bool IsElement(NodeId id) const { return nodes_[id].kind == NodeKind::Element; }
 
-    // Creates the four children of a leaf element (midpoint subdivision) if it has none.
+    // Creates the children of a leaf element (midpoint subdivision: four, or two for a
+    // segment) if it has none.
     // Not thread-safe: the refiner calls it from one thread between parallel phases.
     void Subdivide(NodeId id);
 
@@ -63,6 +65,7 @@ class Hierarchy {
 
     // Child parameter map (see Polygon): for child c of an element of `count` vertices, maps
     // the parent's (u, v) into the child's, returns false if (u, v) is not in child c.
+    // Segments (count 2): child c covers u in [c/2, (c+1)/2]; v is left unchanged.
     static bool ToChildParameter(int count, int c, double& u, double& v);
     static void FromChildParameter(int count, int c, double& u, double& v);
 

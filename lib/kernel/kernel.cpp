@@ -75,6 +75,21 @@ double LambertClipped(const ClippedPolygon& c, const Vec3& ny) {
     return std::abs(sum) / (2 * kPi);
 }
 
+// Flatland: the point-to-segment form factor (kernel.h) with y's visible half-plane applied.
+double SegmentFormFactor(const Vec3& y, const Vec3& ny, const Polygon& q) {
+    Vec3 a = q.v[0] - y, b = q.v[1] - y;
+    a.z = b.z = 0;
+    const double da = Dot(ny, a), db = Dot(ny, b);
+    if (da <= 0 && db <= 0) return 0;
+    // Clip to ny·x >= 0: the clipped end lies on y's tangent line.
+    if (da < 0) a = a + (b - a) * (da / (da - db));
+    if (db < 0) b = b + (a - b) * (db / (db - da));
+    const double la = Length(a), lb = Length(b);
+    if (!(la > 0) || !(lb > 0)) return 0;
+    const Vec3 t{ny.y, -ny.x, 0};  // ny rotated by −90°: sin φ = t · direction
+    return std::abs(Dot(t, a) / la - Dot(t, b) / lb) * 0.5;
+}
+
 }  // namespace
 
 double PointKernel3D(const Vec3& x, const Vec3& nx, const Vec3& y, const Vec3& ny) {
@@ -97,6 +112,7 @@ double PointToPolygonFormFactor(const Vec3& y, const Vec3& ny, const Polygon& q)
     bool in_plane = false;
     PlaneDistance(y, q, in_plane);
     if (in_plane) return 0;
+    if (q.count == 2) return SegmentFormFactor(y, ny, q);
     return LambertClipped(ClipAbove(q, y, ny), ny);
 }
 
@@ -104,6 +120,7 @@ double PointToPolygonFormFactorOneSided(const Vec3& y, const Vec3& ny, const Pol
     bool in_plane = false;
     const double h = PlaneDistance(y, q, in_plane);
     if (in_plane || h <= 0) return 0;
+    if (q.count == 2) return SegmentFormFactor(y, ny, q);
     return LambertClipped(ClipAbove(q, y, ny), ny);
 }
 

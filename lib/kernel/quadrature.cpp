@@ -73,6 +73,12 @@ void AppendQuad(const Polygon& q, const GaussRule& g, std::vector<QuadraturePoin
     }
 }
 
+// Segments: n Gauss–Legendre points along u, weights × length, v = 0.
+void AppendSegment(const Polygon& seg, const GaussRule& g, std::vector<QuadraturePoint>& out) {
+    const double length = seg.Jacobian(0, 0);
+    for (int i = 0; i < g.n; ++i) out.push_back({seg.At(g.x[i], 0), g.w[i] * length, g.x[i], 0});
+}
+
 void AppendTriangle(const Polygon& t, const GaussRule& g, std::vector<QuadraturePoint>& out) {
     const double jac = t.Jacobian(0, 0);  // |e1 x e2| = 2A, constant on a triangle
     if (g.n == 1) {
@@ -121,6 +127,8 @@ void AppendPolygonRule(const Polygon& poly, int order, std::vector<QuadraturePoi
     const GaussRule& g = GaussLegendre(order);
     if (poly.IsQuad()) {
         AppendQuad(poly, g, out);
+    } else if (poly.IsSegment()) {
+        AppendSegment(poly, g, out);
     } else {
         AppendTriangle(poly, g, out);
     }
@@ -128,13 +136,15 @@ void AppendPolygonRule(const Polygon& poly, int order, std::vector<QuadraturePoi
 
 Vec3 SampleRuleCell(const Polygon& poly, int order, int index, double s, double t) {
     const GaussRule& g = GaussLegendre(order);
-    const int i = index % g.n, j = index / g.n;
+    const bool segment = poly.IsSegment();
+    const int i = segment ? index : index % g.n, j = segment ? 0 : index / g.n;
     auto edge = [&](int k) {
         double c = 0;
         for (int m = 0; m < k; ++m) c += g.w[m];
         return c;
     };
     const double a = edge(i) + s * g.w[i];
+    if (segment) return poly.At(a, 0);
     const double b = edge(j) + t * g.w[j];
     if (poly.IsQuad()) return poly.At(a, b);
     if (g.n == 1) return poly.Sample(s, t);

@@ -7,6 +7,8 @@
 //              is affine in (u,v) for a planar quad. A polynomial of total degree k in position
 //              becomes degree <= k+1 per variable, so the rule is exact for k <= 2n-2
 //              (k <= 2n-1 on parallelograms, whose Jacobian is constant).
+//   segment:   n Gauss–Legendre points along the segment (u = node, v = 0), weights × length;
+//              exact for degree <= 2n-1.
 //   triangle:  collapsed (Duffy) map of the unit square onto the triangle, radial from v0:
 //              P(s,t) = v0 + s [(1-t)(v1-v0) + t (v2-v0)], dA = 2A s ds dt, Gauss–Legendre in
 //              s and t. Exact for total degree <= 2n-2. Order 1 is the centroid rule instead
@@ -46,7 +48,7 @@ struct QuadraturePoint {
 std::vector<QuadraturePoint> QuadRule(const Polygon& quad, int order);
 // Collapsed Gauss–Legendre rule over a triangle (order^2 points; 1 point for order 1).
 std::vector<QuadraturePoint> TriangleRule(const Polygon& tri, int order);
-// QuadRule or TriangleRule according to the polygon's vertex count.
+// QuadRule, TriangleRule or the segment rule (order points) by the polygon's vertex count.
 std::vector<QuadraturePoint> PolygonRule(const Polygon& poly, int order);
 // Same as PolygonRule but appends to `out` (no allocation once `out` has grown).
 void AppendPolygonRule(const Polygon& poly, int order, std::vector<QuadraturePoint>& out);
@@ -55,6 +57,7 @@ void AppendPolygonRule(const Polygon& poly, int order, std::vector<QuadraturePoi
 // partition the parameter square into cells whose sides are the cumulative Gauss weights;
 // (s, t) in [0,1)² places the point uniformly (in parameter) inside that cell. Used to
 // estimate visibility per quadrature node without the node's weight magnifying one ray.
+// Segments: the cells are the intervals of cumulative weights along u; t is ignored.
 Vec3 SampleRuleCell(const Polygon& poly, int order, int index, double s, double t);
 
 }  // namespace wavelux

@@ -42,8 +42,16 @@ DiscEstimate EstimateDiscFormFactor(const RadiositySystem& system, NodeId receiv
     const double cos_r = MaxCosine(cr, Vec3(r.normal), s, cs);
     const double cos_s = MaxCosine(cs, Vec3(s.normal), r, cr);
     const double ar = h.node(receiver).area, as = h.node(source).area;
-    const double pi_d2 = std::numbers::pi * dist2;
     DiscEstimate e;
+    if (s.count == 2) {
+        // Flatland: the on-axis form factor of a segment of length L at distance d,
+        // L / √(4d² + L²) (exact on the axis, at most 1), times the cosine bounds.
+        const double d2 = 4 * dist2;
+        e.f_rs = as * cos_r * cos_s / std::sqrt(d2 + as * as);
+        e.f_sr = ar * cos_r * cos_s / std::sqrt(d2 + ar * ar);
+        return e;
+    }
+    const double pi_d2 = std::numbers::pi * dist2;
     e.f_rs = as * cos_r * cos_s / (pi_d2 + as);
     e.f_sr = ar * cos_r * cos_s / (pi_d2 + ar);
     return e;

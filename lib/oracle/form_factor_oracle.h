@@ -8,6 +8,10 @@
 // and centroid (an upper bound that stays useful for large adjacent elements), clamped below
 // at kMinCosine so grazing pairs still refine. The end whose area makes its form factor larger is
 // the one to subdivide.
+//
+// Flatland segments (length L, "area" = length): the analogue of the disc is the on-axis
+// segment, whose form factor from a point at distance d is exactly L / √(4d² + L²) ≤ 1:
+//   f_rs = L_s cosθ_r cosθ_s / √(4d² + L_s²),   f_sr = L_r cosθ_r cosθ_s / √(4d² + L_r²).
 
 #include "oracle/oracle.h"
 

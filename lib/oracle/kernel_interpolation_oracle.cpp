@@ -23,12 +23,16 @@ double PointSegmentDistance(const Vec3& p, const Vec3& a, const Vec3& b) {
     return Length(p - (a + ab * t));
 }
 
-// Test points: corners, edge midpoints and centre, in element parameters.
+// Test points: corners, edge midpoints and centre, in element parameters (segments: the end
+// points, midpoint and quarter points).
 std::span<const std::array<double, 2>> TestPoints(int count) {
     static constexpr std::array<std::array<double, 2>, 9> kQuad = {
         {{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0.5, 0}, {1, 0.5}, {0.5, 1}, {0, 0.5}, {0.5, 0.5}}};
     static constexpr std::array<std::array<double, 2>, 7> kTri = {
         {{0, 0}, {1, 0}, {0, 1}, {0.5, 0}, {0.5, 0.5}, {0, 0.5}, {1.0 / 3, 1.0 / 3}}};
+    static constexpr std::array<std::array<double, 2>, 5> kSegment = {
+        {{0, 0}, {1, 0}, {0.5, 0}, {0.25, 0}, {0.75, 0}}};
+    if (count == 2) return kSegment;
     if (count == 3) return kTri;
     return kQuad;
 }
@@ -146,7 +150,7 @@ OracleEstimate KernelInterpolationOracle::Estimate(const RadiositySystem& system
     for (const QuadraturePoint& q : rrule) rw += q.w;
     auto averaged_kernel = [&](const Vec3& y, double* out) {
         double sum = 0;
-        for (const QuadraturePoint& q : rrule) sum += q.w * PointKernel3D(q.p, nr, y, ns);
+        for (const QuadraturePoint& q : rrule) sum += q.w * ElementKernel(sp.count, q.p, nr, y, ns);
         out[0] = sum / rw;
     };
     srule.clear();

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "util/check.h"
@@ -107,6 +108,9 @@ void Scene::AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material
                                     v.y, v.z));
         }
     }
+    if (flatland)
+        throw SceneError(origin,
+                         fmt::format("surface '{}': a flatland scene holds only segments", name));
     if (vertices.size() < 3) {
         throw SceneError(
             origin, fmt::format("surface '{}' has {} vertices; a polygon needs at least 3", name,
@@ -144,6 +148,27 @@ void Scene::AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material
         add(Polygon::Triangle(vertices[t[0]], vertices[t[1]], vertices[t[2]]), name);
 }
 
+void Scene::AddSegment(const Vec2& a, const Vec2& b, std::uint32_t material,
+                       const std::string& name, const SourceLocation& origin) {
+    WAVELUX_CHECK(!finalized_);
+    if (!std::isfinite(a.x) || !std::isfinite(a.y) || !std::isfinite(b.x) || !std::isfinite(b.y))
+        throw SceneError(origin, fmt::format("segment '{}' has a non-finite end point", name));
+    if (!flatland && !surfaces.empty())
+        throw SceneError(origin,
+                         fmt::format("segment '{}': the scene already holds polygons", name));
+    const double length = std::hypot(b.x - a.x, b.y - a.y);
+    const double size = std::max({std::abs(a.x), std::abs(a.y), std::abs(b.x), std::abs(b.y)});
+    if (!(length > 1e-12 * std::max(size, 1e-300)))
+        throw SceneError(origin, fmt::format("segment '{}' has zero length", name));
+    flatland = true;
+    Surface s;
+    s.name = name;
+    s.shape = Polygon::Segment({a.x, a.y, 0}, {b.x, b.y, 0});
+    s.material = material;
+    s.origin = origin;
+    surfaces.push_back(std::move(s));
+}
+
 void Scene::Finalize() {
     WAVELUX_CHECK(!finalized_);
     for (const Material& m : materials) ValidateMaterial(m);
@@ -163,6 +188,7 @@ void Scene::Finalize() {
         // Reverse the winding so the back copy faces the other way; keep v0 first.
         const int c = back.shape.count;
         for (int k = 1; k <= (c - 1) / 2; ++k) std::swap(back.shape.v[k], back.shape.v[c - k]);
+        if (c == 2) std::swap(back.shape.v[0], back.shape.v[1]);  // segments: b → a
         back.normal = back.shape.Normal();
         back.back_side = true;
         back.twin = std::int32_t(i);
@@ -191,7 +217,7 @@ SceneStats Scene::Stats() const {
     st.surfaces = surfaces.size();
     st.materials = materials.size();
     for (const Surface& s : surfaces) {
-        (s.shape.IsQuad() ? st.quads : st.triangles)++;
+        (s.shape.IsQuad() ? st.quads : s.shape.IsSegment() ? st.segments : st.triangles)++;
         if (materials[s.material].IsEmitter()) st.emitters++;
         if (s.back_side) st.two_sided++;
         st.total_area += s.area;

@@ -1,6 +1,11 @@
 #pragma once
 // The scene model every module reads: input surfaces (planar quads and triangles), materials
 // and a camera. Loaders build it; Finalize() checks it and derives what the rest needs.
+//
+// Flatland scenes (`flatland` = true) are the same Scene whose surfaces are all segments
+// (Polygon count 2) in the z = 0 plane: "area" is length, the normal is the segment's
+// direction rotated by +90° about +z (Polygon). Hierarchy, basis, refiner, solver and
+// Visibility (which extrudes segments along z) take them as they are; the renderers do not.
 
 #include <cstdint>
 #include <string>
@@ -22,7 +27,8 @@ struct Camera {
 
 struct Surface {
     std::string name;  // source object/group name
-    Polygon shape;     // planar triangle or quad, counter-clockwise seen from the front
+    // Planar triangle or quad, counter-clockwise seen from the front; or a flatland segment.
+    Polygon shape;
     std::uint32_t material = 0;
     Vec3 normal;  // unit front normal
     double area = 0;
@@ -33,7 +39,7 @@ struct Surface {
 };
 
 struct SceneStats {
-    std::size_t surfaces = 0, quads = 0, triangles = 0, emitters = 0, two_sided = 0;
+    std::size_t surfaces = 0, quads = 0, triangles = 0, segments = 0, emitters = 0, two_sided = 0;
     std::size_t materials = 0;
     double total_area = 0;
     Bounds3 bounds;
@@ -48,6 +54,8 @@ struct Scene {
     std::vector<std::string> warnings;
     // Solver settings given by the scene file, as a JSON object text ("{}" when none).
     std::string solver_settings_json = "{}";
+    // Flatland scene: every surface is a segment in z = 0 (AddSegment); no polygons.
+    bool flatland = false;
 
     // Adds a material and returns its index; a material of the same name is replaced.
     std::uint32_t AddMaterial(Material m);
@@ -59,6 +67,12 @@ struct Scene {
     // pieces are dropped with a warning. Throws SceneError on non-finite coordinates.
     void AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material,
                     const std::string& name, const SourceLocation& origin);
+
+    // Adds a flatland segment a → b (z = 0, facing (−dy, dx)) and marks the scene flatland.
+    // Throws SceneError on non-finite or non-zero z coordinates, zero length, or when the
+    // scene already has polygons (AddPolygon likewise refuses segments' scenes).
+    void AddSegment(const Vec2& a, const Vec2& b, std::uint32_t material, const std::string& name,
+                    const SourceLocation& origin);
 
     // Validates materials, creates back copies of two-sided surfaces, computes normals and
     // areas. Call once after loading; afterwards the surface list is fixed.

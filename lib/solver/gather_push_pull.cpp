@@ -52,22 +52,23 @@ PushPullResult PushPullNode(RadiositySystem& system, NodeId node, const float* d
         return r;
     }
     const auto kids = h.Children(node);
-    WAVELUX_CHECK(kids.size() == 4 && n.kind == NodeKind::Element);
+    const std::size_t nk = kids.size();  // 4, or 2 for a flatland segment
+    WAVELUX_CHECK((nk == 4 || nk == 2) && n.kind == NodeKind::Element);
     const int count = h.shape(node).count;
     PushPullResult result;
     float child_down[kMaxStride];
-    for (int c = 0; c < 4; ++c) {
+    for (std::size_t c = 0; c < nk; ++c) {
         for (int ch = 0; ch < 3; ++ch)
-            basis.Push(count, c, {total + ch * m, std::size_t(m)},
+            basis.Push(count, int(c), {total + ch * m, std::size_t(m)},
                        {child_down + ch * m, std::size_t(m)});
         result.Merge(PushPullNode(system, kids[c], child_down, gather_inline));
     }
     float areas[4];
-    for (int c = 0; c < 4; ++c) areas[c] = h.node(kids[c]).area;
+    for (std::size_t c = 0; c < nk; ++c) areas[c] = h.node(kids[c]).area;
+    std::span<const float> child_b[4];
     for (int ch = 0; ch < 3; ++ch) {
-        const std::span<const float> child_b[4] = {sol.Bc(kids[0], ch), sol.Bc(kids[1], ch),
-                                                   sol.Bc(kids[2], ch), sol.Bc(kids[3], ch)};
-        basis.Pull(count, child_b, areas, n.area, sol.Bc(node, ch));
+        for (std::size_t c = 0; c < nk; ++c) child_b[c] = sol.Bc(kids[c], ch);
+        basis.Pull(count, {child_b, nk}, {areas, nk}, n.area, sol.Bc(node, ch));
     }
     return result;
 }

@@ -114,8 +114,13 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
     // Which end to split: the oracle's preference if that end may still be subdivided,
     // otherwise the other end; false when neither may (RecursionLimit).
     auto choose_split = [&](SplitEnd preferred, NodeId r, NodeId s, double limit, SplitEnd* end) {
+        // An element may split while each child keeps at least `limit`: area ≥ 4·limit for
+        // quads and triangles, length ≥ 2·limit for flatland segments (whose "area" is their
+        // length; the limit is then a length, RefineSettings::min_area).
         auto can = [&](NodeId n) {
-            return h.IsElement(n) && double(h.node(n).area) >= 4.0 * limit;
+            if (!h.IsElement(n)) return false;
+            const double children = h.shape(n).count == 2 ? 2.0 : 4.0;
+            return double(h.node(n).area) >= children * limit;
         };
         const bool cr = can(r), cs = can(s);
         if (!cr && !cs) return false;

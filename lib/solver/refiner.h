@@ -26,8 +26,10 @@ class Visibility;
 class Interrupter;
 
 struct RefineSettings {
-    double eps = 1e-3;               // Acceptable: oracle error ≤ eps
-    double min_area = 0;             // RecursionLimit: elements smaller than 4·min_area stay whole
+    double eps = 1e-3;  // Acceptable: oracle error ≤ eps
+    // RecursionLimit: elements smaller than 4·min_area stay whole (flatland segments: shorter
+    // than 2·min_area, which is then a length).
+    double min_area = 0;
     double min_visibility_area = 0;  // partial-visibility refinement stops at this area
     // A partially visible link is refined while its error exceeds eps × this factor.
     double partial_visibility_scale = 0.25;

@@ -56,7 +56,14 @@ Visibility::Visibility(const Scene& scene) : impl_(std::make_unique<Impl>()) {
     rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
     rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
 
-    // Quads only: a triangle is a quad whose last vertex repeats the third.
+    // Quads only: a triangle is a quad whose last vertex repeats the third, and a flatland
+    // segment a → b becomes the tall quad (a − Z, b − Z, b + Z, a + Z) extruded along z. Flatland
+    // rays join points of segments, so they stay in z = 0 (direction z exactly 0) and meet the
+    // extruded quads exactly where they cross the segments; Z (10× the scene's diagonal) only
+    // keeps the quads well away from the rays' ends in z.
+    const Bounds3 scene_bounds = scene.Bounds();
+    const double extrude =
+        scene_bounds.Empty() ? 1.0 : 10.0 * std::max(1.0, Length(scene_bounds.Diagonal()));
     std::vector<std::uint32_t> prims;
     for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i)
         if (!scene.surfaces[i].back_side) prims.push_back(i);
@@ -72,7 +79,11 @@ Visibility::Visibility(const Scene& scene) : impl_(std::make_unique<Impl>()) {
         for (std::size_t k = 0; k < prims.size(); ++k) {
             const Polygon& p = scene.surfaces[prims[k]].shape;
             for (int c = 0; c < 4; ++c) {
-                const Vec3& v = p.v[std::min(c, p.count - 1)];
+                Vec3 v = p.v[std::min(c, p.count - 1)];
+                if (p.count == 2) {
+                    v = p.v[c == 1 || c == 2 ? 1 : 0];
+                    v.z += c < 2 ? -extrude : extrude;
+                }
                 verts[3 * (4 * k + c) + 0] = float(v.x);
                 verts[3 * (4 * k + c) + 1] = float(v.y);
                 verts[3 * (4 * k + c) + 2] = float(v.z);
