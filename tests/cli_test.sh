@@ -85,5 +85,21 @@ expect_exit 2 "bad solver name" "$W" solve --solver nope --quiet --out "$T/x.exr
 expect_exit 3 "missing output directory" "$W" solve --quiet --out "$T/nodir/x.exr"
 expect_exit 2 "missing file" "$W" info "$T/does-not-exist.obj"
 
+# Flatland: the shipped segment scenes solve; bad segment scenes give exit 2 and no report.
+expect_exit 0 "flatland solve box" "$W" flatland solve "$SRC/scenes/flatland_box.json" --basis m2 --quiet --report "$T/fbox.json"
+expect_in "$T/fbox.json" '"converged": true' "flatland report"
+expect_in "$T/fbox.json" '"segments"' "flatland report segments"
+expect_exit 0 "flatland solve parallel" "$W" flatland solve "$SRC/scenes/flatland_parallel.json"
+expect_in "$T/out" "receiver" "flatland table"
+expect_exit 0 "info flatland" "$W" info "$SRC/scenes/flatland_box.json"
+expect_in "$T/out" "9 flatland segments" "info flatland"
+printf '{"flatland": true, "materials": {"w": {"diffuse": 0.5}},\n "segments": [{"from": [0, 0], "to": [1], "material": "w"}]}\n' >"$T/fbad.json"
+expect_exit 2 "flatland bad point" "$W" flatland solve "$T/fbad.json" --quiet --report "$T/fbad_report.json"
+expect_in "$T/err" "/segments/0/to" "flatland error path"
+[ -e "$T/fbad_report.json" ] && bad "report written for a bad flatland scene" || ok
+expect_exit 2 "flatland solve of a 3D scene" "$W" flatland solve "$SRC/scenes/cornell_box.json" --quiet
+expect_exit 2 "solve of a flatland scene" "$W" solve "$SRC/scenes/flatland_box.json" --quiet --out "$T/f.exr"
+[ -e "$T/f.exr" ] && bad "image written for a flatland scene" || ok
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

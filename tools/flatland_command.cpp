@@ -1,7 +1,8 @@
 // `wavelux flatland …`: the flatland experiments of the seed chapter §3 on two unit segments
-// (lib/flatland/operator_matrix.h).
+// (lib/flatland/operator_matrix.h), and flatland radiosity of segment scenes.
 //   flatland matrix     the coupling matrix as a dot picture (seed Figures 2–4)
 //   flatland sparsity   entries kept above ε and the thresholded mat-vec error against n
+//   flatland solve      a JSON segment scene through the same refiner and solver as `solve`
 // Each subcommand has its own Register… function below; RegisterFlatland adds them to the
 // `flatland` group.
 
@@ -23,9 +24,14 @@
 #include "flatland/operator_matrix.h"
 #include "io/atomic_file.h"
 #include "io/png.h"
+#include "scene_json.h"
+#include "solve_pipeline.h"
 #include "terminal.h"
 #include "util/error.h"
+#include "util/log.h"
 #include "util/parallel.h"
+#include "util/stats.h"
+#include "util/timer.h"
 
 namespace wavelux::tools {
 namespace {
@@ -332,16 +338,167 @@ void RegisterSparsity(CLI::App& group, CommandRegistry& registry) {
     });
 }
 
+// ---- flatland solve -------------------------------------------------------------------------
+
+// Per segment: name, end points, length, material, average radiosity, and its elements.
+nlohmann::json SegmentsJson(const SolveRun& run) {
+    const RadiositySystem& sys = *run.system;
+    const Hierarchy& h = sys.hierarchy();
+    // Elements and leaves per input segment (every element node's payload is its segment).
+    std::vector<std::size_t> elements(h.surface_count(), 0), leaves(h.surface_count(), 0);
+    for (NodeId n = 0; n < h.size(); ++n) {
+        if (!h.IsElement(n)) continue;
+        ++elements[h.Surface(n)];
+        leaves[h.Surface(n)] += h.node(n).IsLeaf();
+    }
+    nlohmann::json out = nlohmann::json::array();
+    for (std::uint32_t i = 0; i < run.scene.surfaces.size(); ++i) {
+        const Surface& s = run.scene.surfaces[i];
+        out.push_back({{"index", i},
+                       {"name", s.name},
+                       {"side", s.back_side ? "back" : "front"},
+                       {"from", {s.shape.v[0].x, s.shape.v[0].y}},
+                       {"to", {s.shape.v[1].x, s.shape.v[1].y}},
+                       {"length", s.area},
+                       {"material", run.scene.materials[s.material].name},
+                       {"radiosity", ToJson(sys.solution().Average(i))},
+                       {"elements", elements[i]},
+                       {"leaf_elements", leaves[i]}});
+    }
+    return out;
+}
+
+void RegisterSolveFlatland(CLI::App& group, CommandRegistry& registry) {
+    struct Options {
+        SolveCliOptions solve;
+        bool stats = false;
+    };
+    auto opt = std::make_shared<Options>();
+    CLI::App* sub = group.add_subcommand(
+        "solve",
+        "Solve a flatland scene (JSON segments with \"flatland\": true) by hierarchical or "
+        "wavelet radiosity with the same refiner and solver as `wavelux solve`");
+    SolveCliOptions& o = opt->solve;
+    SolveSettings& f = o.flags;
+    sub->add_option("scene", o.scene, "JSON flatland scene")->required();
+    o.o_basis = sub->add_option("--basis", f.basis,
+                                "haar (constant), f2 (flatlets), m2 (linear), m3 (quadratic)")
+                    ->capture_default_str();
+    o.o_oracle = sub->add_option("--oracle", f.oracle,
+                                 "auto (bf for haar, interpolation otherwise), bf, variation, "
+                                 "interpolation or ff")
+                     ->capture_default_str();
+    o.o_norm = sub->add_option("--norm", f.norm, "power or radiance")->capture_default_str();
+    o.o_eps = sub->add_option("--eps", f.eps, "Oracle threshold ε")->capture_default_str();
+    o.o_min_area = sub->add_option("--min-length", f.min_area,
+                                   "Smallest element length, relative to the total length")
+                       ->capture_default_str();
+    o.o_solver = sub->add_option("--solver", f.solver, "jacobi, gauss-seidel or southwell")
+                     ->capture_default_str();
+    o.o_tolerance = sub->add_option("--tolerance", f.tolerance,
+                                    "Stop when the largest radiosity change is below this")
+                        ->capture_default_str();
+    o.o_max_iter = sub->add_option("--max-iterations", f.max_iterations, "Iteration limit")
+                       ->capture_default_str();
+    o.o_rays = sub->add_option("--visibility-rays", f.visibility_rays, "Shadow rays per link")
+                   ->capture_default_str();
+    o.o_levels = sub->add_option("--multigrid", f.multigrid_levels, "Multigridding passes")
+                     ->capture_default_str();
+    o.o_seed = sub->add_option("--seed", f.seed, "Random seed")->capture_default_str();
+    sub->add_option("--threads", o.threads, "Worker threads (0: all cores)")->capture_default_str();
+    sub->add_option("--report", o.report,
+                    "JSON report: per-segment average radiosity, elements, links, time per phase");
+    sub->add_flag("--quiet,-q", o.quiet, "No progress or informational output");
+    sub->add_flag("--stats", opt->stats, "Print named counters at the end");
+    registry.Add(sub, [opt]() {
+        const SolveCliOptions& o = opt->solve;
+        InstallStderrLog(o.quiet, false);
+        if (o.threads < 0) throw SettingsError("--threads must be >= 0");
+        CheckOutputDirectory(o.report);
+        const ThreadLimit threads(o.threads);
+        stats::ResetAll();
+        Timer total, load;
+        Scene scene = LoadSceneVerbose(o.scene);
+        if (!scene.flatland)
+            throw SettingsError(o.scene +
+                                " is not a flatland scene (give \"flatland\": true and "
+                                "\"segments\"); use `wavelux solve` for 3D scenes");
+        const double load_seconds = load.Seconds();
+        const SolveSettings settings = ResolveSettings(scene, o);
+        TerminalProgress progress(o.quiet);
+        SolveRun run = RunSolveOnScene(std::move(scene), settings, &progress);
+        run.times["load"] = load_seconds;
+        run.times["total"] = total.Seconds();
+        const RadiositySystem& sys = *run.system;
+        if (!o.report.empty()) {
+            nlohmann::json j;
+            j["wavelux_version"] = "0.1.0";
+            j["scene"] = run.scene.source;
+            j["flatland"] = true;
+            j["settings"] = SettingsJson(run.settings);
+            j["elements"] = sys.hierarchy().size();
+            std::size_t leaves = 0;
+            for (NodeId n = 0; n < sys.hierarchy().size(); ++n)
+                leaves += sys.hierarchy().node(n).IsLeaf();
+            j["leaf_elements"] = leaves;
+            j["links"] = sys.links().size();
+            j["iterations"] = run.result.total_iterations;
+            j["residual"] = run.result.last.residual;
+            j["converged"] = run.result.converged;
+            nlohmann::json passes = nlohmann::json::array();
+            for (const RefineStats& r : run.result.refinements)
+                passes.push_back({{"links", r.links},
+                                  {"kept", r.kept},
+                                  {"new", r.new_links},
+                                  {"split_receiver", r.split_receiver},
+                                  {"split_source", r.split_source},
+                                  {"split_visibility", r.split_visibility},
+                                  {"rounds", r.rounds},
+                                  {"seconds", r.seconds}});
+            j["refinement_passes"] = std::move(passes);
+            j["times"] = run.times;
+            j["counters"] = CountersJson();
+            j["segments"] = SegmentsJson(run);
+            WriteFileAtomic(o.report, j.dump(2) + "\n");
+        }
+        if (!o.quiet) {
+            std::printf(
+                "flatland solve %s: basis %s, oracle %s, eps %g: %zu elements, %zu links, "
+                "%d iterations%s, %.3f s\n",
+                run.scene.source.c_str(), run.settings.basis.c_str(), run.settings.oracle.c_str(),
+                run.settings.eps, sys.hierarchy().size(), sys.links().size(),
+                run.result.total_iterations, run.result.converged ? "" : " (not converged)",
+                run.times["total"]);
+            std::printf("%5s %-16s %10s %12s %12s %12s\n", "index", "segment", "length", "B.r",
+                        "B.g", "B.b");
+            for (std::uint32_t i = 0; i < run.scene.surfaces.size(); ++i) {
+                const Surface& s = run.scene.surfaces[i];
+                const Rgb b = sys.solution().Average(i);
+                std::printf("%5u %-16s %10.4g %12.6g %12.6g %12.6g\n", i, s.name.c_str(), s.area,
+                            b.r, b.g, b.b);
+            }
+            if (!o.report.empty()) std::printf("wrote %s\n", o.report.c_str());
+        }
+        if (opt->stats) {
+            for (const auto& [name, value] : stats::Snapshot())
+                std::printf("%s = %lld\n", name.c_str(), static_cast<long long>(value));
+        }
+        return 0;
+    });
+}
+
 }  // namespace
 
 void RegisterFlatland(CLI::App& app, CommandRegistry& registry) {
     CLI::App* group = app.add_subcommand(
         "flatland",
-        "Flatland (two segments in the plane) coupling matrices of the seed chapter §3");
+        "Flatland: coupling matrices of two segments (seed chapter §3) and radiosity of segment "
+        "scenes");
     group->require_subcommand(1);
     RegisterMatrix(*group, registry);
     RegisterSparsity(*group, registry);
-    // Further subcommands (flatland solve, …) register here with their own Register… function.
+    RegisterSolveFlatland(*group, registry);
+    // Further subcommands register here with their own Register… function.
 }
 
 }  // namespace wavelux::tools

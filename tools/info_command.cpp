@@ -30,8 +30,13 @@ void RegisterInfo(CLI::App& app, CommandRegistry& registry) {
         }
         const SceneStats st = scene.Stats();
         std::printf("scene        %s\n", scene.source.c_str());
-        std::printf("surfaces     %zu (%zu quads, %zu triangles; %zu back copies of two-sided)\n",
-                    st.surfaces, st.quads, st.triangles, st.two_sided);
+        if (scene.flatland)
+            std::printf("surfaces     %zu flatland segments (%zu back copies of two-sided)\n",
+                        st.surfaces, st.two_sided);
+        else
+            std::printf(
+                "surfaces     %zu (%zu quads, %zu triangles; %zu back copies of two-sided)\n",
+                st.surfaces, st.quads, st.triangles, st.two_sided);
         std::printf("emitters     %zu\n", st.emitters);
         std::printf("total area   %.6g\n", st.total_area);
         std::printf("bounds       [%.6g, %.6g, %.6g] .. [%.6g, %.6g, %.6g]\n", st.bounds.lo.x,

@@ -20,6 +20,7 @@ nlohmann::json SceneStatsJson(const Scene& scene) {
     j["surfaces"] = st.surfaces;
     j["quads"] = st.quads;
     j["triangles"] = st.triangles;
+    if (scene.flatland) j["segments"] = st.segments;
     j["two_sided_back_copies"] = st.two_sided;
     j["emitters"] = st.emitters;
     j["materials"] = st.materials;

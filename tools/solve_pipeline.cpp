@@ -176,6 +176,10 @@ SolveRun RunSolvePipeline(const SolveCliOptions& opt, Interrupter* interrupter) 
     Timer load;
     Scene scene = LoadSceneVerbose(opt.scene);
     const double load_seconds = load.Seconds();
+    if (scene.flatland)
+        throw SettingsError(scene.source +
+                            " is a flatland scene (segments); solve it with `wavelux flatland "
+                            "solve`");
     const SolveSettings settings = ResolveSettings(scene, opt);
     const SceneStats st = scene.Stats();
     Log::Info("scene    {}: {} surfaces, {} emitters, loaded in {:.3f} s", scene.source,

@@ -168,15 +168,55 @@ json ParseFile(const std::string& path) {
     }
 }
 
+// Flatland scene (README "Flatland scenes"): { "flatland": true, "materials": {...},
+// "segments": [ {"from": [x, y], "to": [x, y], "material": "name", "name": "..."}, ... ],
+// "solver": {...} }. A segment from → to faces the side its direction rotated by +90° points
+// to (to the left when walking from → to).
+void ParseSegments(const JsonReader& r, const json& root, Scene& scene) {
+    const std::string& path = r.file();
+    if (!root.contains("segments")) r.Fail("", "a flatland scene needs 'segments'");
+    const json& segs = root["segments"];
+    if (!segs.is_array() || segs.empty()) r.Fail("/segments", "expected a non-empty array");
+    auto point = [&](const json& j, const std::string& p) {
+        if (!j.is_array() || j.size() != 2) r.Fail(p, "expected an array of 2 numbers [x, y]");
+        return Vec2{r.Number(j[0], p + "/0"), r.Number(j[1], p + "/1")};
+    };
+    for (std::size_t i = 0; i < segs.size(); ++i) {
+        const std::string p = "/segments/" + std::to_string(i);
+        const json& s = segs[i];
+        r.CheckKeys(s, p, {"name", "from", "to", "material"});
+        const std::string name =
+            s.contains("name") ? r.String(s["name"], p + "/name") : fmt::format("segment{}", i);
+        for (const char* k : {"from", "to", "material"})
+            if (!s.contains(k)) r.Fail(p, fmt::format("missing key '{}'", k));
+        const std::string mname = r.String(s["material"], p + "/material");
+        const std::int64_t mi = scene.FindMaterial(mname);
+        if (mi < 0) r.Fail(p + "/material", fmt::format("unknown material '{}'", mname));
+        const Vec2 a = point(s["from"], p + "/from"), b = point(s["to"], p + "/to");
+        scene.AddSegment(a, b, std::uint32_t(mi), name, {path, 0, p});
+    }
+}
+
 }  // namespace
 
 Scene LoadJsonScene(const std::string& path) {
     const json root = ParseFile(path);
     const JsonReader r(path);
-    r.CheckKeys(root, "", {"include", "materials", "assign", "surfaces", "camera", "solver"});
+    r.CheckKeys(
+        root, "",
+        {"include", "materials", "assign", "surfaces", "camera", "solver", "flatland", "segments"});
     Scene scene;
     scene.source = path;
     const fs::path dir = fs::path(path).parent_path();
+    const bool flatland = root.contains("flatland") && r.Bool(root["flatland"], "/flatland");
+    if (!flatland && root.contains("segments"))
+        r.Fail("/segments", "segments need \"flatland\": true");
+    if (flatland) {
+        for (const char* k : {"include", "assign", "surfaces", "camera"})
+            if (root.contains(k))
+                r.Fail(std::string("/") + k,
+                       fmt::format("'{}' is not allowed in a flatland scene", k));
+    }
 
     if (root.contains("include")) {
         const json& inc = root["include"];
@@ -213,6 +253,7 @@ Scene LoadJsonScene(const std::string& path) {
             scene.AddMaterial(std::move(m));
         }
     }
+    if (flatland) ParseSegments(r, root, scene);
     if (root.contains("surfaces")) {
         const json& surfs = root["surfaces"];
         if (!surfs.is_array()) r.Fail("/surfaces", "expected an array");
@@ -289,7 +330,7 @@ Scene LoadJsonScene(const std::string& path) {
         scene.solver_settings_json = root["solver"].dump();
     }
     scene.Finalize();
-    if (!scene.has_camera) scene.camera = FramingCamera(scene);
+    if (!scene.has_camera && !scene.flatland) scene.camera = FramingCamera(scene);
     return scene;
 }
 
