@@ -405,3 +405,57 @@ TEST_CASE("flatland: wavelet bases converge like h^M on segments", "[flatland]")
     CHECK(at_level2[1] < 0.5 * at_level2[0]);
     CHECK(at_level2[2] < 0.5 * at_level2[1]);
 }
+
+TEST_CASE("flatland JSON scenes: segments, materials, checked keys", "[flatland]") {
+    const test::TempDir dir;
+    const std::string good = dir.Write("room.json", R"({
+  "flatland": true,
+  "materials": {"w": {"diffuse": 0.5}, "lamp": {"emission": 2}},
+  "segments": [
+    {"name": "floor", "from": [0, 0], "to": [2, 0], "material": "w"},
+    {"from": [2, 0], "to": [2, 1], "material": "lamp"}
+  ],
+  "solver": {"basis": "m2"}
+})");
+    const Scene scene = LoadScene(good);
+    CHECK(scene.flatland);
+    REQUIRE(scene.surfaces.size() == 2);
+    CHECK(scene.surfaces[0].name == "floor");
+    CHECK(scene.surfaces[1].name == "segment1");
+    CHECK(scene.surfaces[0].area == Approx(2));
+    CHECK(scene.surfaces[0].normal.y == Approx(1));
+    CHECK(scene.surfaces[1].normal.x == Approx(-1));
+    CHECK(scene.Stats().segments == 2);
+    CHECK(scene.Stats().emitters == 1);
+
+    struct Bad {
+        const char* json;
+        const char* where;
+    };
+    const Bad cases[] = {
+        {R"({"flatland": true, "segments": [{"from": [0, 0], "to": [1, 0], "material": "x"}]})",
+         "/segments/0/material"},
+        {R"({"flatland": true, "materials": {"w": {}},
+             "segments": [{"from": [0, 0], "to": [1], "material": "w"}]})",
+         "/segments/0/to"},
+        {R"({"flatland": true, "materials": {"w": {}},
+             "segments": [{"from": [0, 0], "to": [1, 0], "material": "w", "colour": 1}]})",
+         "/segments/0/colour"},
+        {R"({"flatland": true, "materials": {"w": {}},
+             "segments": [{"from": [1, 1], "to": [1, 1], "material": "w"}]})",
+         "/segments/0"},
+        {R"({"flatland": true, "materials": {"w": {}}, "segments": [{"to": [1, 0], "material": "w"}]})",
+         "/segments/0"},
+        {R"({"materials": {"w": {}}, "segments": []})", "/segments"},
+        {R"({"flatland": true, "surfaces": []})", "/surfaces"},
+        {R"({"flatland": true, "materials": {}})", "segments"},
+        {R"({"flatland": 1})", "/flatland"},
+    };
+    int i = 0;
+    for (const Bad& b : cases) {
+        const std::string file = dir.Write("bad" + std::to_string(i++) + ".json", b.json);
+        const std::string msg = test::SceneErrorOf([&] { LoadScene(file); });
+        INFO(b.json << "\n-> " << msg);
+        CHECK(msg.find(b.where) != std::string::npos);
+    }
+}
