@@ -459,3 +459,39 @@ TEST_CASE("flatland JSON scenes: segments, materials, checked keys", "[flatland]
         CHECK(msg.find(b.where) != std::string::npos);
     }
 }
+
+TEST_CASE("flatland: two-sided segments and the other oracles", "[flatland]") {
+    // A two-sided segment gets a back copy with reversed end points (normal flipped).
+    Scene s;
+    Material paper = test::MakeMaterial("paper", 0.5f);
+    paper.two_sided = true;
+    const auto m = s.AddMaterial(paper);
+    s.AddSegment({0, 0}, {1, 0}, m, "paper", {});
+    s.Finalize();
+    REQUIRE(s.surfaces.size() == 2);
+    CHECK(s.surfaces[1].back_side);
+    CHECK(s.surfaces[1].shape.v[0].x == Approx(1));
+    CHECK(s.surfaces[1].normal.y == Approx(-1));
+    CHECK(s.surfaces[1].area == Approx(1));
+
+    // The variation and form-factor oracles refine segments as well.
+    for (const char* oracle : {"variation", "ff"}) {
+        for (const bool perpendicular : {false, true}) {
+            auto solved = std::make_unique<Solved>();
+            solved->scene = TwoSegments(perpendicular);
+            HierarchicalSettings hs;
+            hs.oracle = oracle;
+            hs.refine.eps = 1e-4;
+            hs.refine.min_area = 1e-4 * solved->scene.TotalArea();
+            hs.refine.min_visibility_area = hs.refine.min_area;
+            hs.iteration.tolerance = 1e-6;
+            solved->visibility = std::make_unique<Visibility>(solved->scene);
+            solved->system = std::make_unique<RadiositySystem>(solved->scene, MakeBasis("haar"));
+            solved->result = SolveHierarchical(*solved->system, *solved->visibility, hs, nullptr);
+            const double be = solved->system->EmittedRadiosity(1)[0];
+            const double f = solved->system->solution().Average(0)[0] / (0.5 * be);
+            INFO(oracle << (perpendicular ? " perpendicular" : " parallel") << ": F " << f);
+            CHECK(std::abs(f - (perpendicular ? kPerpendicular : kParallel)) < 1e-4);
+        }
+    }
+}
