@@ -88,6 +88,7 @@ int SubTriangle(double u, double v) {
 
 TreeBasis::TreeBasis(std::string_view family) {
     const TwoScaleFilters& f = FiltersFor(family);  // validates the name
+    filters_ = &f;
     family_ = f.family;
     m_ = f.m;
     flatlet_ = family_ == "f2";
@@ -102,14 +103,17 @@ void TreeBasis::Values(int vertex_count, double u, double v, double* out) const 
 
 void TreeBasis::ValuesFor(int vertex_count, const Shape& s, double u, double v, double* out) const {
     const int n = size();
+    if (m_ == 1) {  // haar: the constant on every shape
+        out[0] = 1;
+        return;
+    }
     std::fill(out, out + n, 0.0);
+    const TwoScaleFilters& f = *filters_;
     if (vertex_count == 2) {
-        const TwoScaleFilters& f = FiltersFor(family_);
         for (int a = 0; a < m_; ++a) out[a] = f.Scaling(a, std::clamp(u, 0.0, 1.0));
         return;
     }
     if (vertex_count == 4) {
-        const TwoScaleFilters& f = FiltersFor(family_);
         double pu[3], pv[3];
         for (int a = 0; a < m_; ++a) {
             pu[a] = f.Scaling(a, std::clamp(u, 0.0, 1.0));

@@ -33,6 +33,8 @@
 
 namespace wavelux {
 
+struct TwoScaleFilters;
+
 class TreeBasis final : public Basis {
   public:
     // family: "haar", "f2", "m2", "m3" (throws SettingsError otherwise).
@@ -87,6 +89,7 @@ class TreeBasis final : public Basis {
     void BuildShape(int vertex_count, Shape& shape);
     void ValuesFor(int vertex_count, const Shape& shape, double u, double v, double* out) const;
 
+    const TwoScaleFilters* filters_ = nullptr;
     std::string_view family_;
     int m_ = 1;
     bool flatlet_ = false;

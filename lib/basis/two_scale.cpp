@@ -52,6 +52,7 @@ TwoScaleFilters Build(std::string_view family, int m, Scalar1D phi) {
     TwoScaleFilters f;
     f.family = family;
     f.m = m;
+    f.flatlet = family == "f2";
     const int n = 2 * m;
     // Scaling functions in the fine basis (rows of [H0 H1]).
     Eigen::MatrixXd S(m, n);
@@ -132,7 +133,7 @@ double FlatletScaling(int i, double x) {
 
 double TwoScaleFilters::Scaling(int i, double x) const {
     if (x < 0 || x > 1) return 0;
-    if (family == "f2") return FlatletScaling(i, x);
+    if (flatlet) return FlatletScaling(i, x);
     return Legendre01(i, x);
 }
 

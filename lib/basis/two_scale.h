@@ -42,6 +42,7 @@ struct TwoScaleFilters {
     std::string_view family;
     int m = 1;
     bool orthogonal = true;        // wavelets orthogonal to the scaling functions
+    bool flatlet = false;          // f2: piecewise-constant scaling functions
     std::array<SmallMatrix, 2> H;  // scaling filters, M×M
     std::array<SmallMatrix, 2> G;  // wavelet filters, M×M
 
