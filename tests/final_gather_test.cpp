@@ -186,7 +186,7 @@ TEST_CASE("Cornell box: final gather agrees with the path tracer; display is wor
                 s->scene.surfaces[surf].name != "floor")
                 continue;
             for (const Surface& b : s->scene.surfaces) {
-                if (b.name.find("block") == std::string::npos || std::abs(b.normal.y) > 0.5)
+                if (b.name.str().find("block") == std::string::npos || std::abs(b.normal.y) > 0.5)
                     continue;
                 const double d = Dot(p - b.shape.v[0], b.normal);
                 const Vec3 foot = p - b.normal * d;

@@ -295,7 +295,7 @@ TEST_CASE("i with a transform nests inside enclosing xf", "[mgf]") {
     CHECK(lo.Center().z == Approx(1).margin(1e-6));
     CHECK(hi.Center().y == Approx(11).margin(1e-6));
     // Surfaces keep the included file as their origin.
-    CHECK(s.surfaces[0].origin.file.find("part.mgf") != std::string::npos);
+    CHECK(s.surfaces[0].origin.file.str().find("part.mgf") != std::string::npos);
     CHECK(s.surfaces[0].origin.line == 4);
 }
 

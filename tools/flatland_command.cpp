@@ -355,7 +355,7 @@ nlohmann::json SegmentsJson(const SolveRun& run) {
     for (std::uint32_t i = 0; i < run.scene.surfaces.size(); ++i) {
         const Surface& s = run.scene.surfaces[i];
         out.push_back({{"index", i},
-                       {"name", s.name},
+                       {"name", s.name.str()},
                        {"side", s.back_side ? "back" : "front"},
                        {"from", {s.shape.v[0].x, s.shape.v[0].y}},
                        {"to", {s.shape.v[1].x, s.shape.v[1].y}},

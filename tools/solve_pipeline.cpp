@@ -214,7 +214,7 @@ nlohmann::json SurfacesJson(const SolveRun& run) {
         const Rgb b = sys.solution().Average(i);
         const Rgb l = b * float(1.0 / std::numbers::pi);
         out.push_back({{"index", i},
-                       {"name", s.name},
+                       {"name", s.name.str()},
                        {"side", s.back_side ? "back" : "front"},
                        {"material", run.scene.materials[s.material].name},
                        {"area", s.area},

@@ -1,5 +1,7 @@
 #include "scene/scene.h"
 
+#include <ostream>
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -99,6 +101,22 @@ std::uint32_t Scene::AddMaterial(Material m) {
     return std::uint32_t(materials.size() - 1);
 }
 
+const std::string& SharedText::Empty() {
+    static const std::string empty;
+    return empty;
+}
+
+std::ostream& operator<<(std::ostream& os, const SharedText& text) {
+    return os << text.str();
+}
+
+SharedText TextPool::Intern(std::string_view text) {
+    if (text.empty()) return SharedText();
+    if (last_ && *last_ == text) return SharedText(last_);
+    last_ = &*texts_.emplace(text).first;
+    return SharedText(last_);
+}
+
 std::int64_t Scene::FindMaterial(const std::string& name) const {
     for (std::size_t i = 0; i < materials.size(); ++i)
         if (materials[i].name == name) return std::int64_t(i);
@@ -133,10 +151,10 @@ void Scene::AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material
             return;
         }
         Surface s;
-        s.name = piece_name;
+        s.name = text->Intern(piece_name);
         s.shape = shape;
         s.material = material;
-        s.origin = origin;
+        s.origin = {text->Intern(origin.file), origin.line, text->Intern(origin.json_path)};
         surfaces.push_back(std::move(s));
     };
     if (vertices.size() == 3) {
@@ -191,10 +209,10 @@ void Scene::AddSegment(const Vec2& a, const Vec2& b, std::uint32_t material,
         throw SceneError(origin, fmt::format("segment '{}' has zero length", name));
     flatland = true;
     Surface s;
-    s.name = name;
+    s.name = text->Intern(name);
     s.shape = Polygon::Segment({a.x, a.y, 0}, {b.x, b.y, 0});
     s.material = material;
-    s.origin = origin;
+    s.origin = {text->Intern(origin.file), origin.line, text->Intern(origin.json_path)};
     surfaces.push_back(std::move(s));
 }
 

@@ -8,7 +8,11 @@
 // Visibility (which extrudes segments along z) take them as they are; the renderers do not.
 
 #include <cstdint>
+#include <iosfwd>
+#include <memory>
 #include <string>
+#include <string_view>
+#include <unordered_set>
 #include <vector>
 
 #include "geometry/polygon.h"
@@ -25,14 +29,56 @@ struct Camera {
     int height = 512;
 };
 
+// Text shared by many surfaces (object names, source file names), interned in the scene's
+// TextPool: a surface holds one pointer instead of its own heap strings, so loading and
+// copying millions of surfaces allocates nothing per surface. Reads like a const string.
+class SharedText {
+  public:
+    SharedText() = default;
+    const std::string& str() const { return p_ ? *p_ : Empty(); }
+    operator const std::string&() const { return str(); }
+    const char* c_str() const { return str().c_str(); }
+    bool empty() const { return str().empty(); }
+    std::size_t size() const { return str().size(); }
+    std::size_t find(std::string_view s) const { return str().find(s); }
+    friend bool operator==(const SharedText& a, std::string_view b) { return a.str() == b; }
+    friend bool operator==(const SharedText& a, const SharedText& b) { return a.str() == b.str(); }
+
+  private:
+    friend class TextPool;
+    explicit SharedText(const std::string* p) : p_(p) {}
+    static const std::string& Empty();
+    const std::string* p_ = nullptr;
+};
+
+std::ostream& operator<<(std::ostream& os, const SharedText& text);
+
+// The interned strings of a scene; shared by copies of the scene, so their texts stay valid.
+class TextPool {
+  public:
+    SharedText Intern(std::string_view text);
+
+  private:
+    std::unordered_set<std::string> texts_;
+    const std::string* last_ = nullptr;  // consecutive surfaces usually share a name
+};
+
+// Where a surface came from (file, line, JSON path), interned.
+struct SurfaceOrigin {
+    SharedText file;
+    int line = 0;
+    SharedText json_path;
+    SourceLocation ToLocation() const { return {file.str(), line, json_path.str()}; }
+};
+
 struct Surface {
-    std::string name;  // source object/group name
+    SharedText name;  // source object/group name
     // Planar triangle or quad, counter-clockwise seen from the front; or a flatland segment.
     Polygon shape;
     std::uint32_t material = 0;
     Vec3 normal;  // unit front normal
     double area = 0;
-    SourceLocation origin;  // file and line it came from
+    SurfaceOrigin origin;  // file and line it came from
     // Two-sided surfaces appear twice: the front and a mirrored back copy. `twin` links them.
     std::int32_t twin = -1;
     bool back_side = false;
@@ -56,6 +102,8 @@ struct Scene {
     std::string solver_settings_json = "{}";
     // Flatland scene: every surface is a segment in z = 0 (AddSegment); no polygons.
     bool flatland = false;
+    // Surface names and origins live here (shared by copies of the scene).
+    std::shared_ptr<TextPool> text = std::make_shared<TextPool>();
 
     // Adds a material and returns its index; a material of the same name is replaced.
     std::uint32_t AddMaterial(Material m);
