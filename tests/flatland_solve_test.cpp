@@ -18,6 +18,7 @@
 #include "solver/solver.h"
 #include "solver/system.h"
 #include "test_util.h"
+#include "uniform_refinement.h"
 #include "util/rng.h"
 #include "visibility/visibility.h"
 
@@ -340,36 +341,10 @@ TEST_CASE("flatland: wavelet bases converge like h^M on segments", "[flatland]")
     for (const char* name : {"haar", "m2", "m3"}) {
         RadiositySystem sys(scene, MakeBasis(name));
         const Basis& basis = sys.basis();
-        const int n = basis.size();
         std::vector<NodeId> leaves{0};
         std::vector<double> log_h, log_err;
         for (int level = 1; level <= 6; ++level) {
-            std::vector<NodeId> next;
-            for (NodeId l : leaves) {
-                sys.hierarchy().Subdivide(l);
-                for (NodeId c : sys.hierarchy().Children(l)) next.push_back(c);
-            }
-            leaves.swap(next);
-            sys.SyncSolutionSize();
-            sys.ResetToEmission();
-            std::vector<Link> links;
-            std::vector<float> coupling;
-            std::vector<QuadraturePoint> pts;
-            for (NodeId l : leaves) {
-                const Polygon rp = sys.hierarchy().shape(l).ToPolygon();
-                pts.clear();
-                AppendPolygonRule(rp, basis.CouplingOrder(rp, emitter), pts);
-                std::vector<float> vis(pts.size(), 1.0f), block(std::size_t(n * n));
-                basis.Coupling(rp, rp.Normal(), emitter, emitter.Normal(), pts, vis, block);
-                Link link;
-                link.receiver = l;
-                link.source = 1;
-                link.block = std::uint32_t(coupling.size());
-                coupling.insert(coupling.end(), block.begin(), block.end());
-                links.push_back(link);
-            }
-            sys.links().Assign(std::move(links), std::move(coupling), sys.hierarchy().size());
-            GatherAll(sys);
+            test::RefineAndLinkToSource(sys, leaves, 1, emitter);
             double err2 = 0;
             Rng rng(11);
             const int samples = 4096;
@@ -388,15 +363,7 @@ TEST_CASE("flatland: wavelet bases converge like h^M on segments", "[flatland]")
             if (level == 2) at_level2[bi] = std::sqrt(err2);
         }
         // Least-squares slope over levels 2..6.
-        double mx = 0, my = 0;
-        for (std::size_t i = 1; i < log_h.size(); ++i) mx += log_h[i], my += log_err[i];
-        mx /= double(log_h.size() - 1), my /= double(log_h.size() - 1);
-        double sxy = 0, sxx = 0;
-        for (std::size_t i = 1; i < log_h.size(); ++i) {
-            sxy += (log_h[i] - mx) * (log_err[i] - my);
-            sxx += (log_h[i] - mx) * (log_h[i] - mx);
-        }
-        const double slope = sxy / sxx;
+        const double slope = test::LeastSquaresSlope(log_h, log_err, 1);
         INFO(name << ": slope " << slope << ", rms at h = 1/64 " << std::exp(log_err.back()));
         CHECK(std::abs(slope - basis.order()) < 0.3);
         WARN("flatland h^M: " << name << " slope " << slope);

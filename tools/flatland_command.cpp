@@ -445,17 +445,7 @@ void RegisterSolveFlatland(CLI::App& group, CommandRegistry& registry) {
             j["iterations"] = run.result.total_iterations;
             j["residual"] = run.result.last.residual;
             j["converged"] = run.result.converged;
-            nlohmann::json passes = nlohmann::json::array();
-            for (const RefineStats& r : run.result.refinements)
-                passes.push_back({{"links", r.links},
-                                  {"kept", r.kept},
-                                  {"new", r.new_links},
-                                  {"split_receiver", r.split_receiver},
-                                  {"split_source", r.split_source},
-                                  {"split_visibility", r.split_visibility},
-                                  {"rounds", r.rounds},
-                                  {"seconds", r.seconds}});
-            j["refinement_passes"] = std::move(passes);
+            j["refinement_passes"] = RefinementPassesJson(run.result);
             j["times"] = run.times;
             j["counters"] = CountersJson();
             j["segments"] = SegmentsJson(run);

@@ -191,6 +191,21 @@ SolveRun RunSolvePipeline(const SolveCliOptions& opt, Interrupter* interrupter) 
     return run;
 }
 
+nlohmann::json RefinementPassesJson(const HierarchicalResult& result) {
+    nlohmann::json passes = nlohmann::json::array();
+    for (const RefineStats& r : result.refinements)
+        passes.push_back({{"links", r.links},
+                          {"kept", r.kept},
+                          {"new", r.new_links},
+                          {"split_receiver", r.split_receiver},
+                          {"split_source", r.split_source},
+                          {"split_visibility", r.split_visibility},
+                          {"dropped_invisible", r.dropped_invisible},
+                          {"rounds", r.rounds},
+                          {"seconds", r.seconds}});
+    return passes;
+}
+
 nlohmann::json SettingsJson(const SolveSettings& s) {
     return {{"basis", s.basis},
             {"oracle", s.oracle},
@@ -246,19 +261,7 @@ nlohmann::json SolveReportJson(const SolveRun& run) {
     j["residual"] = run.result.last.residual;
     j["converged"] = run.result.converged;
     j["budget_reached"] = run.result.budget_reached;
-    nlohmann::json passes = nlohmann::json::array();
-    for (const RefineStats& r : run.result.refinements) {
-        passes.push_back({{"links", r.links},
-                          {"kept", r.kept},
-                          {"new", r.new_links},
-                          {"split_receiver", r.split_receiver},
-                          {"split_source", r.split_source},
-                          {"split_visibility", r.split_visibility},
-                          {"dropped_invisible", r.dropped_invisible},
-                          {"rounds", r.rounds},
-                          {"seconds", r.seconds}});
-    }
-    j["refinement_passes"] = passes;
+    j["refinement_passes"] = RefinementPassesJson(run.result);
     j["memory"] = {{"peak_rss_bytes", PeakRssBytes()},
                    {"nodes_bytes", sys.hierarchy().MemoryBytes()},
                    {"links_bytes", sys.links().MemoryBytes()}};

@@ -80,6 +80,8 @@ std::string ResolveOracleName(const std::string& oracle, const std::string& basi
 SolveRun RunSolveOnScene(Scene scene, const SolveSettings& settings, Interrupter* interrupter);
 
 nlohmann::json SettingsJson(const SolveSettings& s);
+// One entry per refinement pass (links kept/new, splits, rounds, time) for reports.
+nlohmann::json RefinementPassesJson(const HierarchicalResult& result);
 nlohmann::json SolveReportJson(const SolveRun& run);
 // Per input surface: name, material, area, area-averaged radiance and radiosity.
 nlohmann::json SurfacesJson(const SolveRun& run);
