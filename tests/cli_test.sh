@@ -53,6 +53,9 @@ mkdir -p "$T/again"
 expect_exit 0 "generate again" "$W" generate --kind city --polygons 2000 --seed 3 --out "$T/again/city.obj" --quiet
 cmp -s "$T/city.obj" "$T/again/city.obj" && ok || bad "generate is not reproducible"
 expect_exit 2 "generate bad kind" "$W" generate --kind moon --polygons 2000 --out "$T/moon.obj"
+expect_exit 2 "generate too few polygons" "$W" generate --kind city --polygons 10 --out "$T/few.obj"
+expect_exit 2 "generate non-obj output" "$W" generate --kind city --polygons 2000 --out "$T/city.ply"
+[ -e "$T/few.obj" ] || [ -e "$T/city.ply" ] && bad "rejected generate wrote a file" || ok
 
 # info on the built-in scene and on an OBJ + MTL.
 expect_exit 0 "info builtin" "$W" info
