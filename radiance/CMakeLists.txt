@@ -1,6 +1,9 @@
 file(GLOB_RECURSE WAVELUX_RADIANCE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(WAVELUX_RADIANCE_SOURCES)
   add_library(wavelux_radiance STATIC ${WAVELUX_RADIANCE_SOURCES})
+  # Headers are included as "radiance/…" from the repository root.
+  target_include_directories(wavelux_radiance PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(wavelux_radiance PUBLIC wavelux::core PRIVATE wavelux_warnings)
 else()
   add_library(wavelux_radiance INTERFACE)
 endif()
