@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "clustering/density_grid.h"
 #include "commands.h"
 #include "io/atomic_file.h"
 #include "io/exr.h"
@@ -70,7 +71,10 @@ int RunSolve(const SolveCliOptions& opt) {
     Timer total;
 
     // Check output paths before any work so a typo does not cost a whole solve.
-    for (const std::string* p : {&opt.out, &opt.report, &opt.mesh}) {
+    if (!opt.export_density.empty() &&
+        std::filesystem::path(opt.export_density).extension() != ".vdb")
+        throw SettingsError("--export-density must name a .vdb file: " + opt.export_density);
+    for (const std::string* p : {&opt.out, &opt.report, &opt.mesh, &opt.export_density}) {
         if (p->empty()) continue;
         const auto dir = std::filesystem::path(*p).parent_path();
         if (!dir.empty() && !std::filesystem::is_directory(dir))
@@ -111,6 +115,16 @@ int RunSolve(const SolveCliOptions& opt) {
     if (!opt.mesh.empty()) {
         const std::size_t faces = ExportRadianceMesh(*run.system, opt.mesh, opt.exposure);
         Log::Info("wrote {} ({} faces)", opt.mesh, faces);
+    }
+    if (!opt.export_density.empty()) {
+        if (!run.clusters)
+            throw SettingsError(
+                "--export-density needs clustering (this solve ran with "
+                "--clustering none)");
+        const DensityGrid& grid = run.clusters->density(&progress);
+        grid.WriteVdb(opt.export_density);
+        Log::Info("wrote {} ({} active voxels of {:.4g})", opt.export_density, grid.active_voxels(),
+                  grid.voxel_size());
     }
     run.times["write"] = write_timer.Seconds();
     run.times["total"] = total.Seconds();

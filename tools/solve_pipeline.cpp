@@ -57,6 +57,22 @@ void AddSolveOptions(CLI::App& sub, SolveCliOptions& opt) {
     opt.o_max_links =
         sub.add_option("--max-links", f.max_links, "Stop refining at this many links (0: no limit)")
             ->capture_default_str();
+    opt.o_memory = sub.add_option("--memory-budget", f.memory_budget_gb,
+                                  "Stop refining when links would exceed this many GB (0: no "
+                                  "limit); the solve completes with the links it has")
+                       ->capture_default_str();
+    opt.o_clustering =
+        sub.add_option("--clustering", f.clustering,
+                       "Volume clustering: none, isotropic, oriented, or auto (oriented above " +
+                           std::to_string(kAutoClusterSurfaces) + " surfaces)")
+            ->capture_default_str();
+    opt.o_cluster_vis = sub.add_option("--cluster-visibility", f.cluster_visibility,
+                                       "Visibility of cluster links: rays (exact Embree rays) or "
+                                       "volume (transmittance through the density grid; exact "
+                                       "rays for short links)")
+                            ->capture_default_str();
+    sub.add_option("--export-density", opt.export_density,
+                   "Write the clusters' extinction grid (OpenVDB, grid \"density\") to FILE.vdb");
     sub.add_option("--threads", opt.threads, "Worker threads (0: all cores)")
         ->capture_default_str();
 }
@@ -102,10 +118,17 @@ SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
             s.seed = std::uint64_t(num());
         else if (k == "max_links")
             s.max_links = std::size_t(num());
+        else if (k == "memory_budget")
+            s.memory_budget_gb = num();
+        else if (k == "clustering")
+            s.clustering = str();
+        else if (k == "cluster_visibility")
+            s.cluster_visibility = str();
         else
             fail(k,
                  "unknown solver setting (expected basis, oracle, norm, eps, min_area, solver, "
-                 "tolerance, max_iterations, visibility_rays, multigrid, seed, max_links)");
+                 "tolerance, max_iterations, visibility_rays, multigrid, seed, max_links, "
+                 "memory_budget, clustering, cluster_visibility)");
     }
     const SolveSettings& f = opt.flags;
     auto given = [](const CLI::Option* o) { return o && o->count() > 0; };
@@ -121,6 +144,16 @@ SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
     if (given(opt.o_levels)) s.multigrid_levels = f.multigrid_levels;
     if (given(opt.o_seed)) s.seed = f.seed;
     if (given(opt.o_max_links)) s.max_links = f.max_links;
+    if (given(opt.o_memory)) s.memory_budget_gb = f.memory_budget_gb;
+    if (given(opt.o_clustering)) s.clustering = f.clustering;
+    if (given(opt.o_cluster_vis)) s.cluster_visibility = f.cluster_visibility;
+    if (!(s.memory_budget_gb >= 0)) throw SettingsError("--memory-budget must be non-negative");
+    if (s.clustering != "auto" && s.clustering != "none") ParseClusterTransfer(s.clustering);
+    ParseClusterVisibility(s.cluster_visibility);
+    if (s.solver == "southwell" && s.clustering != "none" && s.clustering != "auto")
+        throw SettingsError(
+            "--solver southwell does not support clustering (use jacobi or "
+            "gauss-seidel, or --clustering none)");
     if (!(s.eps > 0)) throw SettingsError("--eps must be positive");
     if (!(s.min_area >= 0 && s.min_area < 1)) throw SettingsError("--min-area must be in [0, 1)");
     if (!(s.tolerance > 0)) throw SettingsError("--tolerance must be positive");
@@ -137,6 +170,11 @@ SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
     return s;
 }
 
+std::string ResolveClustering(const SolveSettings& s, std::size_t surfaces) {
+    if (s.clustering != "auto") return s.clustering;
+    return surfaces > kAutoClusterSurfaces && s.solver != "southwell" ? "oriented" : "none";
+}
+
 std::string ResolveOracleName(const std::string& oracle, const std::string& basis) {
     if (oracle != "auto") return oracle;
     return basis == "haar" ? "bf" : "interpolation";
@@ -149,6 +187,15 @@ SolveRun RunSolveOnScene(Scene scene, const SolveSettings& settings, Interrupter
     run.visibility = std::make_unique<Visibility>(run.scene);
     run.times["bvh"] = bvh.Seconds();
     run.system = std::make_unique<RadiositySystem>(run.scene, MakeBasis(settings.basis));
+    run.clustering = ResolveClustering(settings, run.scene.surfaces.size());
+    if (run.clustering != "none") {
+        Timer t;
+        ClusterSettings cs;
+        cs.transfer = ParseClusterTransfer(run.clustering);
+        cs.visibility = ParseClusterVisibility(settings.cluster_visibility);
+        run.clusters = &ClusterTransport::Attach(*run.system, cs, interrupter);
+        run.times["clustering"] = t.Seconds();
+    }
 
     HierarchicalSettings hs;
     hs.oracle = ResolveOracleName(settings.oracle, settings.basis);
@@ -160,6 +207,13 @@ SolveRun RunSolveOnScene(Scene scene, const SolveSettings& settings, Interrupter
     hs.refine.visibility_rays = settings.visibility_rays;
     hs.refine.seed = settings.seed;
     hs.refine.max_links = settings.max_links;
+    if (settings.memory_budget_gb > 0) {
+        // Refinement holds the previous pass's links, the new ones and the candidates: about
+        // three times the link storage at its peak.
+        const double per_link = 3.0 * double(run.system->BytesPerLink() + 12);
+        const auto cap = std::size_t(std::max(1.0, settings.memory_budget_gb * 1e9 / per_link));
+        hs.refine.max_links = hs.refine.max_links ? std::min(hs.refine.max_links, cap) : cap;
+    }
     hs.iteration.kind = ParseSolverKind(settings.solver);
     hs.iteration.tolerance = settings.tolerance;
     hs.iteration.max_iterations = settings.max_iterations;
@@ -200,6 +254,7 @@ nlohmann::json RefinementPassesJson(const HierarchicalResult& result) {
                           {"split_receiver", r.split_receiver},
                           {"split_source", r.split_source},
                           {"split_visibility", r.split_visibility},
+                          {"split_self", r.split_self},
                           {"dropped_invisible", r.dropped_invisible},
                           {"rounds", r.rounds},
                           {"seconds", r.seconds}});
@@ -218,7 +273,10 @@ nlohmann::json SettingsJson(const SolveSettings& s) {
             {"visibility_rays", s.visibility_rays},
             {"multigrid", s.multigrid_levels},
             {"seed", s.seed},
-            {"max_links", s.max_links}};
+            {"max_links", s.max_links},
+            {"memory_budget_gb", s.memory_budget_gb},
+            {"clustering", s.clustering},
+            {"cluster_visibility", s.cluster_visibility}};
 }
 
 nlohmann::json SurfacesJson(const SolveRun& run) {
@@ -257,6 +315,15 @@ nlohmann::json SolveReportJson(const SolveRun& run) {
     links["by_kind"] = kinds;
     links["bytes_per_link"] = sys.BytesPerLink();
     j["links"] = links;
+    if (run.clusters) {
+        j["clusters"] = {{"transfer", run.clustering},
+                         {"visibility", ToString(run.clusters->settings().visibility)},
+                         {"count", run.clusters->cluster_count()},
+                         {"octree_depth", run.clusters->octree().Depth()},
+                         {"bytes", run.clusters->MemoryBytes()}};
+    } else {
+        j["clusters"] = nullptr;
+    }
     j["iterations"] = run.result.total_iterations;
     j["residual"] = run.result.last.residual;
     j["converged"] = run.result.converged;

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "clustering/cluster_transport.h"
 #include "scene/scene.h"
 #include "solver/solver.h"
 #include "solver/system.h"
@@ -31,7 +32,16 @@ struct SolveSettings {
     int multigrid_levels = 3;
     std::uint64_t seed = 1;
     std::size_t max_links = 0;
+    double memory_budget_gb = 0;  // 0: no budget; otherwise caps the links (see README)
+    // none | isotropic | oriented | auto (oriented above kAutoClusterSurfaces surfaces)
+    std::string clustering = "auto";
+    std::string cluster_visibility = "rays";  // rays | volume
 };
+
+// Surface count above which `--clustering auto` clusters.
+inline constexpr std::size_t kAutoClusterSurfaces = 300;
+// The clustering a solve of `surfaces` surfaces with these settings uses ("none" or a transfer).
+std::string ResolveClustering(const SolveSettings& s, std::size_t surfaces);
 
 struct SolveCliOptions {
     std::string scene;
@@ -40,7 +50,9 @@ struct SolveCliOptions {
     CLI::Option *o_basis = nullptr, *o_oracle = nullptr, *o_norm = nullptr, *o_eps = nullptr,
                 *o_min_area = nullptr, *o_solver = nullptr, *o_tolerance = nullptr,
                 *o_max_iter = nullptr, *o_rays = nullptr, *o_levels = nullptr, *o_seed = nullptr,
-                *o_max_links = nullptr;
+                *o_max_links = nullptr, *o_memory = nullptr, *o_clustering = nullptr,
+                *o_cluster_vis = nullptr;
+    std::string export_density;  // .vdb path for the cluster density grid
     int threads = 0;
     std::string out = "wavelux.exr";
     std::string report, mesh;
@@ -69,6 +81,8 @@ struct SolveRun {
     SolveSettings settings;
     std::unique_ptr<Visibility> visibility;
     std::unique_ptr<RadiositySystem> system;
+    ClusterTransport* clusters = nullptr;  // owned by `system` when clustering is on
+    std::string clustering = "none";       // as resolved
     HierarchicalResult result;
     std::map<std::string, double> times;  // seconds per phase
 };

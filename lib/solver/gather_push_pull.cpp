@@ -75,9 +75,16 @@ PushPullResult PushPullNode(RadiositySystem& system, NodeId node, const float* d
 }  // namespace
 
 void GatherLink(const RadiositySystem& system, const Link& link, std::span<float> gathered) {
+    if (link.kind != LinkKind::Surface) {
+        const TransportExtension* ext = system.extension();
+        WAVELUX_CHECK(ext != nullptr);
+        const Link* base = system.links().links().data();
+        WAVELUX_DCHECK(&link >= base && &link < base + system.links().size());
+        ext->Gather(system, std::size_t(&link - base), gathered);
+        return;
+    }
     const Solution& sol = system.solution();
     const int m = sol.basis_size;
-    WAVELUX_DCHECK(link.kind == LinkKind::Surface);
     const std::span<const float> k = system.links().Block(link, std::size_t(m * m));
     for (int c = 0; c < 3; ++c) {
         const std::span<const float> bs = sol.Bc(link.source, c);
@@ -89,37 +96,65 @@ void GatherLink(const RadiositySystem& system, const Link& link, std::span<float
     }
 }
 
-void GatherAll(RadiositySystem& system) {
+namespace {
+// Gathers every link into the receivers `keep` selects, in parallel over receivers.
+template <typename Keep>
+void GatherReceivers(RadiositySystem& system, Keep keep) {
     Solution& sol = system.solution();
-    std::fill(sol.E.begin(), sol.E.end(), 0.0f);
     const auto& receivers = system.links().receivers();
     const int stride = sol.stride();
     tbb::parallel_for(
         tbb::blocked_range<std::size_t>(0, receivers.size(), 256), [&](const auto& r) {
             for (std::size_t i = r.begin(); i != r.end(); ++i) {
                 const NodeId node = receivers[i];
+                if (!keep(node)) continue;
                 std::span<float> e{sol.E.data() + std::size_t(node) * stride, std::size_t(stride)};
                 for (const Link& l : system.links().Into(node)) GatherLink(system, l, e);
             }
         });
+}
+}  // namespace
+
+void GatherAll(RadiositySystem& system) {
+    Solution& sol = system.solution();
+    std::fill(sol.E.begin(), sol.E.end(), 0.0f);
+    if (TransportExtension* ext = system.extension()) ext->BeginGather(system);
+    GatherReceivers(system, [](NodeId) { return true; });
     g_gathers += std::int64_t(system.links().size());
 }
 
+void GatherModuleReceivers(RadiositySystem& system) {
+    TransportExtension* ext = system.extension();
+    if (!ext) return;
+    ext->BeginGather(system);
+    const Hierarchy& h = system.hierarchy();
+    GatherReceivers(system, [&](NodeId n) { return !h.IsElement(n); });
+}
+
 PushPullResult PushPullTree(RadiositySystem& system, NodeId root, bool gather_inline) {
-    return PushPullNode(system, root, nullptr, gather_inline);
+    const TransportExtension* ext = system.extension();
+    const Hierarchy& h = system.hierarchy();
+    if (!ext || h.node(root).parent == kNoNode || !h.IsElement(root))
+        return PushPullNode(system, root, nullptr, gather_inline);
+    float down[kMaxStride];
+    ext->ReceivedIrradiance(system, h.Surface(root),
+                            {down, std::size_t(system.solution().stride())});
+    return PushPullNode(system, root, down, gather_inline);
 }
 
 std::vector<NodeId> Roots(const RadiositySystem& system) {
     std::vector<NodeId> roots;
     const Hierarchy& h = system.hierarchy();
-    for (NodeId n = 0; n < h.size(); ++n)
-        if (h.node(n).parent == kNoNode) roots.push_back(n);
+    for (NodeId n = 0; n < h.size(); ++n) {
+        const NodeId p = h.node(n).parent;
+        if (h.IsElement(n) && (p == kNoNode || !h.IsElement(p))) roots.push_back(n);
+    }
     return roots;
 }
 
 PushPullResult PushPullAll(RadiositySystem& system) {
     const std::vector<NodeId> roots = Roots(system);
-    return tbb::parallel_reduce(
+    const PushPullResult result = tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, roots.size(), 8), PushPullResult{},
         [&](const auto& r, PushPullResult best) {
             for (std::size_t i = r.begin(); i != r.end(); ++i)
@@ -130,6 +165,8 @@ PushPullResult PushPullAll(RadiositySystem& system) {
             a.Merge(b);
             return a;
         });
+    if (TransportExtension* ext = system.extension()) ext->Pull(system);
+    return result;
 }
 
 }  // namespace wavelux

@@ -24,6 +24,10 @@ void GatherLink(const RadiositySystem& system, const Link& link, std::span<float
 // E = Σ over links into each node of K·B (E is overwritten). Jacobi's gather.
 void GatherAll(RadiositySystem& system);
 
+// Gathers only the links into module (non-element) receivers, for solvers that gather the
+// element receivers inline (Gauss–Seidel). No-op without an extension.
+void GatherModuleReceivers(RadiositySystem& system);
+
 // What a push-pull pass saw at the leaves: the largest change of any radiosity channel, and
 // the largest reflected radiosity (B − B_e), the scale convergence is measured against.
 struct PushPullResult {
@@ -35,14 +39,17 @@ struct PushPullResult {
     }
 };
 
-// Push-pull over the tree rooted at `root`. When `gather_inline` is set, each node's E is first
-// recomputed from its links using the current B (Gauss–Seidel order).
+// Push-pull over the element tree rooted at input surface `root`, starting from the irradiance
+// an extension's nodes above it pass down. When `gather_inline` is set, each node's E is first
+// recomputed from its links using the current B (Gauss–Seidel order). Does not refresh the
+// extension's nodes (PushPullAll does).
 PushPullResult PushPullTree(RadiositySystem& system, NodeId root, bool gather_inline);
 
-// PushPull over all roots in parallel.
+// PushPull over all surface roots in parallel, then the extension's Pull.
 PushPullResult PushPullAll(RadiositySystem& system);
 
-// Root nodes of the hierarchy (nodes without a parent), ascending.
+// Root elements of the hierarchy (the input surfaces: elements without an element parent),
+// ascending.
 std::vector<NodeId> Roots(const RadiositySystem& system);
 
 }  // namespace wavelux

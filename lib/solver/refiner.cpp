@@ -32,7 +32,8 @@ enum class Action : std::uint8_t {
     Keep,
     KeepOccluded,
     SplitReceiver,
-    SplitSource
+    SplitSource,
+    SplitSelf
 };
 
 struct Decision {
@@ -53,7 +54,10 @@ Refiner::Refiner(RadiositySystem& system, const Visibility& visibility, const Or
 
 bool Refiner::CanExchange(const RadiositySystem& system, NodeId receiver, NodeId source) {
     const Hierarchy& h = system.hierarchy();
-    if (!h.IsElement(receiver) || !h.IsElement(source)) return true;
+    if (!h.IsElement(receiver) || !h.IsElement(source)) {
+        const TransportExtension* ext = system.extension();
+        return ext ? ext->CanExchange(system, receiver, source) : true;
+    }
     const ElementShape& r = h.shape(receiver);
     const ElementShape& s = h.shape(source);
     auto any_in_front = [](const ElementShape& plane, const ElementShape& pts) {
@@ -71,6 +75,8 @@ bool Refiner::CanExchange(const RadiositySystem& system, NodeId receiver, NodeId
 }
 
 RefineStats Refiner::LinkSurfaces(Interrupter* interrupter) {
+    if (const TransportExtension* ext = system_.extension())
+        return RefinePairs(ext->InitialPairs(system_), interrupter);
     std::vector<Candidate> pairs;
     const std::size_t k = system_.hierarchy().surface_count();
     for (NodeId r = 0; r < k; ++r)
@@ -104,6 +110,13 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
     Hierarchy& h = system_.hierarchy();
     const Basis& basis = system_.basis();
     const std::size_t block_size = std::size_t(basis.size() * basis.size());
+    const TransportExtension* ext = system_.extension();
+    const std::size_t record_size = ext ? ext->RecordSize() : 0;
+    const std::size_t slot = std::max(block_size, record_size);
+    auto is_module = [&](NodeId r, NodeId s) { return !h.IsElement(r) || !h.IsElement(s); };
+    auto size_of = [&](LinkKind kind) {
+        return kind == LinkKind::Surface ? block_size : record_size;
+    };
     const double eps = settings_.eps;
     const double partial_eps = eps * settings_.partial_visibility_scale;
 
@@ -118,7 +131,7 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
         // quads and triangles, length ≥ 2·limit for flatland segments (whose "area" is their
         // length; the limit is then a length, RefineSettings::min_area).
         auto can = [&](NodeId n) {
-            if (!h.IsElement(n)) return false;
+            if (!h.IsElement(n)) return !h.node(n).IsLeaf();  // a module node opens
             const double children = h.shape(n).count == 2 ? 2.0 : 4.0;
             return double(h.node(n).area) >= children * limit;
         };
@@ -143,13 +156,17 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
             const bool budget = settings_.max_links > 0 && links.size() >= settings_.max_links;
             if (budget) stats.budget_reached = true;
             decisions.assign(n, Decision{});
-            blocks.assign(n * block_size, 0.0f);
+            blocks.assign(n * slot, 0.0f);
             system_.SyncSolutionSize();  // the oracle reads B of nodes created last chunk
 
             tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 64), [&](const auto& range) {
                 for (std::size_t i = range.begin(); i != range.end(); ++i) {
                     const Candidate& c = candidates[start + i];
                     Decision& d = decisions[i];
+                    if (c.receiver == c.source) {
+                        d.action = Action::SplitSelf;
+                        continue;
+                    }
                     if (c.existing < 0 && !CanExchange(system_, c.receiver, c.source)) {
                         d.action = Action::DropFacing;
                         continue;
@@ -167,6 +184,7 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                             continue;
                         }
                     }
+                    const bool module = is_module(c.receiver, c.source);
                     const Polygon rp = h.shape(c.receiver).ToPolygon();
                     const Polygon sp = h.shape(c.source).ToPolygon();
                     // Visible fraction of the source from the cell of each coupling point.
@@ -174,6 +192,12 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                     thread_local std::vector<float> fractions;
                     if (c.existing >= 0) {
                         d.visibility = old_links[std::size_t(c.existing)].visibility;
+                    } else if (module) {
+                        std::uint64_t rays = 0;
+                        d.visibility = ext->EstimateVisibility(
+                            system_, visibility_, c.receiver, c.source, settings_.visibility_rays,
+                            HashSeed(settings_.seed, c.receiver, c.source), &rays);
+                        ray_count += rays;
                     } else {
                         const int order = basis.CouplingOrder(rp, sp);
                         points.clear();
@@ -192,8 +216,7 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                     }
                     if (d.visibility <= 0) {
                         const bool emitter =
-                            h.IsElement(c.source) &&
-                            system_.EmittedRadiosity(h.Surface(c.source)).Max() > 0;
+                            !module && system_.EmittedRadiosity(h.Surface(c.source)).Max() > 0;
                         d.action = settings_.keep_occluded_emitter_links && emitter
                                        ? Action::KeepOccluded
                                        : Action::Drop;
@@ -211,11 +234,15 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                     }
                     if (c.existing >= 0) {
                         d.action = Action::Keep;
+                    } else if (module) {
+                        d.action = Action::Accept;
+                        ext->Coupling(system_, c.receiver, c.source, d.visibility,
+                                      {blocks.data() + i * slot, record_size});
                     } else {
                         d.action = Action::Accept;
                         basis.Coupling(rp, Vec3(h.shape(c.receiver).normal), sp,
                                        Vec3(h.shape(c.source).normal), points, fractions,
-                                       {blocks.data() + i * block_size, block_size});
+                                       {blocks.data() + i * slot, block_size});
                     }
                 }
                 progress.Advance(range.size());
@@ -253,15 +280,16 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                         l.source = c.source;
                         l.visibility = d.visibility;
                         l.error = d.error;
-                        l.kind = LinkKind::Surface;
+                        l.kind =
+                            is_module(c.receiver, c.source) ? ext->link_kind() : LinkKind::Surface;
                         l.block = std::uint32_t(coupling.size());
                         const float* src =
                             d.action == Action::Keep
                                 ? old_coupling.data() + old_links[std::size_t(c.existing)].block
-                                : blocks.data() + i * block_size;
+                                : blocks.data() + i * slot;
                         if (d.action == Action::Keep)
                             l.kind = old_links[std::size_t(c.existing)].kind;
-                        coupling.insert(coupling.end(), src, src + block_size);
+                        coupling.insert(coupling.end(), src, src + size_of(l.kind));
                         links.push_back(l);
                         (d.action == Action::Keep ? stats.kept : stats.new_links)++;
                         break;
@@ -270,12 +298,25 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                     case Action::SplitSource: {
                         const bool rec = d.action == Action::SplitReceiver;
                         const NodeId split = rec ? c.receiver : c.source;
-                        h.Subdivide(split);
+                        if (h.IsElement(split)) h.Subdivide(split);
                         for (NodeId child : h.Children(split))
                             next.push_back(rec ? Candidate{child, c.source, -1}
                                                : Candidate{c.receiver, child, -1});
                         (rec ? stats.split_receiver : stats.split_source)++;
                         if (d.for_visibility) ++stats.split_visibility;
+                        break;
+                    }
+                    case Action::SplitSelf: {
+                        // Every ordered pair of distinct children, plus each child's own
+                        // self-link when it has children of its own (a planar element does
+                        // not see itself).
+                        const auto kids = h.Children(c.receiver);
+                        for (NodeId a : kids) {
+                            for (NodeId b : kids)
+                                if (a != b) next.push_back({a, b, -1});
+                            if (!h.IsElement(a)) next.push_back({a, a, -1});
+                        }
+                        ++stats.split_self;
                         break;
                     }
                 }

@@ -45,8 +45,8 @@ struct RefineSettings {
 
 struct RefineStats {
     std::uint64_t candidates = 0, links = 0, kept = 0, new_links = 0, split_receiver = 0,
-                  split_source = 0, split_visibility = 0, dropped_invisible = 0, kept_occluded = 0,
-                  dropped_facing = 0, rays = 0;
+                  split_source = 0, split_self = 0, split_visibility = 0, dropped_invisible = 0,
+                  kept_occluded = 0, dropped_facing = 0, rays = 0;
     int rounds = 0;
     bool budget_reached = false;
     double seconds = 0;
@@ -58,7 +58,8 @@ class Refiner {
             RefineSettings settings);
 
     // Initial linking: ProjectKernel over every ordered pair of input surfaces that can
-    // exchange light (back-to-back and coplanar pairs are skipped). Replaces all links.
+    // exchange light (back-to-back and coplanar pairs are skipped), or over the extension's
+    // starting pairs (the root cluster's self-link) when one is attached. Replaces all links.
     RefineStats LinkSurfaces(Interrupter* interrupter);
     // Re-examines every existing link with the current solution and settings.
     RefineStats Rerefine(Interrupter* interrupter);
@@ -69,7 +70,8 @@ class Refiner {
     const RefineSettings& settings() const { return settings_; }
 
     // True when the two elements can exchange light: part of each lies strictly in front of
-    // the other's plane (so back-to-back and coplanar pairs are excluded).
+    // the other's plane (so back-to-back and coplanar pairs are excluded). Pairs with a module
+    // node are the extension's call.
     static bool CanExchange(const RadiositySystem& system, NodeId receiver, NodeId source);
 
   private:

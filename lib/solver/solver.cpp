@@ -167,6 +167,10 @@ IterationResult Iterate(RadiositySystem& system, const IterationSettings& settin
     ProgressTask progress(interrupter, "Solve",
                           std::uint64_t(std::max(1, settings.max_iterations)));
     IterationResult result;
+    if (settings.kind == SolverKind::Southwell && system.extension())
+        throw SettingsError("the southwell solver does not support " +
+                            std::string(system.extension()->name()) +
+                            " (use jacobi or gauss-seidel)");
     if (settings.kind == SolverKind::Southwell) {
         result = Southwell(system, settings, progress);
     } else {
@@ -177,7 +181,10 @@ IterationResult Iterate(RadiositySystem& system, const IterationSettings& settin
                 GatherAll(system);
                 pp = PushPullAll(system);
             } else {
+                // Module receivers (clusters) are gathered Jacobi-style once per sweep.
+                GatherModuleReceivers(system);
                 for (NodeId r : roots) pp.Merge(PushPullTree(system, r, true));
+                if (TransportExtension* ext = system.extension()) ext->Pull(system);
             }
             ++g_iterations;
             result.iterations = it + 1;
@@ -201,7 +208,9 @@ HierarchicalResult SolveHierarchical(RadiositySystem& system, const Visibility& 
         throw SettingsError("visibility rays must be in 0..256");
     if (settings.iteration.max_iterations < 1) throw SettingsError("max iterations must be ≥ 1");
     if (!(settings.iteration.tolerance > 0)) throw SettingsError("tolerance must be positive");
-    const std::unique_ptr<Oracle> oracle = MakeOracle(settings.oracle, settings.norm);
+    std::unique_ptr<Oracle> oracle = MakeOracle(settings.oracle, settings.norm);
+    if (const TransportExtension* ext = system.extension())
+        oracle = ext->WrapOracle(std::move(oracle), settings.norm);
     HierarchicalResult out;
     const int levels = std::max(1, settings.multigrid_levels);
     for (int level = 0; level < levels; ++level) {

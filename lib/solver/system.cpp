@@ -23,6 +23,15 @@ RadiositySystem::RadiositySystem(const Scene& scene, std::unique_ptr<Basis> basi
     ResetToEmission();
 }
 
+RadiositySystem::~RadiositySystem() = default;
+
+void RadiositySystem::AttachExtension(std::unique_ptr<TransportExtension> extension) {
+    extension_ = std::move(extension);
+    links_.Assign({}, {}, hierarchy_.size());
+    SyncSolutionSize();
+    if (extension_) extension_->Pull(*this);
+}
+
 void RadiositySystem::ResetToEmission() {
     solution_.B.assign(hierarchy_.size() * std::size_t(solution_.stride()), 0.0f);
     solution_.E.assign(hierarchy_.size() * std::size_t(solution_.stride()), 0.0f);
@@ -31,6 +40,7 @@ void RadiositySystem::ResetToEmission() {
         const Rgb& e = emitted_[hierarchy_.Surface(n)];
         for (int c = 0; c < 3; ++c) solution_.Bc(n, c)[0] = e[c];
     }
+    if (extension_) extension_->Pull(*this);
 }
 
 void RadiositySystem::SyncSolutionSize() {
@@ -40,7 +50,10 @@ void RadiositySystem::SyncSolutionSize() {
     // Children are created after their parents, so one pass in id order suffices.
     for (NodeId n = NodeId(old_nodes); n < hierarchy_.size(); ++n) {
         const Node& node = hierarchy_.node(n);
-        if (node.kind != NodeKind::Element || node.parent == kNoNode) continue;
+        // Surface roots below module nodes (clusters) keep their own coefficients.
+        if (node.kind != NodeKind::Element || node.parent == kNoNode ||
+            !hierarchy_.IsElement(node.parent))
+            continue;
         const auto siblings = hierarchy_.Children(node.parent);
         const int child = int(std::find(siblings.begin(), siblings.end(), n) - siblings.begin());
         const int count = hierarchy_.shape(n).count;

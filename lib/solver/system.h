@@ -10,6 +10,7 @@
 #include "basis/basis.h"
 #include "hierarchy/hierarchy.h"
 #include "link/link.h"
+#include "solver/transport_extension.h"
 #include "util/rgb.h"
 
 namespace wavelux {
@@ -53,6 +54,7 @@ struct Solution {
 class RadiositySystem {
   public:
     RadiositySystem(const Scene& scene, std::unique_ptr<Basis> basis);
+    ~RadiositySystem();
 
     const Scene& scene() const { return *scene_; }
     Hierarchy& hierarchy() { return hierarchy_; }
@@ -81,12 +83,19 @@ class RadiositySystem {
     // Link memory per link in bytes for the current basis (Link plus its coupling block).
     std::size_t BytesPerLink() const;
 
+    // The module extension (clustering, radiance) handling non-element nodes and links, or
+    // null. Attaching one replaces any previous one and drops all links.
+    void AttachExtension(std::unique_ptr<TransportExtension> extension);
+    TransportExtension* extension() { return extension_.get(); }
+    const TransportExtension* extension() const { return extension_.get(); }
+
   private:
     const Scene* scene_;
     std::unique_ptr<Basis> basis_;
     Hierarchy hierarchy_;
     LinkStore links_;
     Solution solution_;
+    std::unique_ptr<TransportExtension> extension_;
     std::vector<Rgb> rho_, emitted_;
     float max_emitted_ = 0;
     double emitted_power_ = 0, total_area_ = 0;

@@ -1,0 +1,65 @@
+#include "clustering/cluster_oracle.h"
+
+#include <algorithm>
+#include <numbers>
+
+#include "clustering/cluster_transport.h"
+#include "solver/system.h"
+
+namespace wavelux {
+
+double BoxDistanceSquared(const Bounds3& a, const Bounds3& b) {
+    double d2 = 0;
+    for (int i = 0; i < 3; ++i) {
+        const double gap = std::max({0.0, a.lo[i] - b.hi[i], b.lo[i] - a.hi[i]});
+        d2 += gap * gap;
+    }
+    return d2;
+}
+
+ClusterOracle::ClusterOracle(const ClusterTransport& transport,
+                             std::unique_ptr<Oracle> element_oracle, ErrorNorm norm)
+    : transport_(transport),
+      element_(std::move(element_oracle)),
+      norm_(norm),
+      name_("cluster+" + std::string(element_->name())) {}
+
+OracleEstimate ClusterOracle::Estimate(const RadiositySystem& system, NodeId receiver,
+                                       NodeId source) const {
+    const Hierarchy& h = system.hierarchy();
+    const bool re = h.IsElement(receiver), se = h.IsElement(source);
+    if (re && se) return element_->Estimate(system, receiver, source);
+    OracleEstimate e;
+    const double ar = h.node(receiver).area, as = h.node(source).area;
+    if (!re && !se)
+        e.preferred = ar >= as ? SplitEnd::Receiver : SplitEnd::Source;
+    else if (re)
+        e.preferred = ar > as ? SplitEnd::Receiver : SplitEnd::Source;
+    else
+        e.preferred = as > ar ? SplitEnd::Source : SplitEnd::Receiver;
+    const double rho = transport_.ReflectanceBound(system, receiver);
+    const double intensity = transport_.PowerBound(system, source) / std::numbers::pi;
+    if (!(rho > 0) || !(intensity > 0)) return e;  // nothing to carry: error 0
+    const double d2 = BoxDistanceSquared(transport_.NodeBounds(system, receiver),
+                                         transport_.NodeBounds(system, source));
+    if (!(d2 > 0)) {
+        e.error = 1e30;  // touching ends: always refine
+        return e;
+    }
+    e.error = NormalizeError(system, receiver, rho * intensity / d2, norm_);
+    return e;
+}
+
+double ClusterOracle::PartiallyVisibleError(const RadiositySystem& system, NodeId receiver,
+                                            NodeId source, const OracleEstimate& estimate) const {
+    const Hierarchy& h = system.hierarchy();
+    if (h.IsElement(receiver) && h.IsElement(source))
+        return element_->PartiallyVisibleError(system, receiver, source, estimate);
+    // A partly occluded cluster link spreads one visible fraction over surfaces that are
+    // occluded to different degrees; with exact-ray visibility it refines like an element
+    // link. The volume model instead accepts the transmittance as the cluster's transfer.
+    if (transport_.settings().visibility == ClusterVisibility::Volume) return 0;
+    return estimate.error;
+}
+
+}  // namespace wavelux

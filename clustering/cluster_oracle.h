@@ -1,0 +1,51 @@
+#pragma once
+// ClusterOracle: the refinement oracle of a clustered solve. Element ← element links go to the
+// wrapped element oracle (BF, interpolation, …); a link with a cluster at either end is judged
+// by a Smits-style bound on the irradiance it carries (ALGORITHMS.md §4):
+//
+//   E ≤ ⌈I_s⌉ / d²_min,  ⌈I_s⌉ = Σ_s A_s B_s / π   (every cosine bounded by 1)
+//
+// with d_min the distance between the two ends' bounding boxes, turned into a radiosity error
+// ρ_max(receiver) · E and normalized like the element oracle's (ErrorNorm; the power norm
+// multiplies by the receiver's area, giving the β bound ΣA_R ⌈1/r²⌉ Σ B_s A_s / π). The
+// approximation error of a cluster transfer is at most the transfer itself, so a link whose
+// bound is below ε is safe to keep; overlapping or touching boxes (d_min = 0) always refine.
+//
+// Which end opens: between two clusters the one with more surface area; between an element
+// and a cluster the cluster, unless the element is the larger (then the element splits while
+// it can). A partly occluded cluster link refines like an element link with exact-ray
+// visibility (one visible fraction spread over surfaces occluded to different degrees is the
+// largest per-surface error of the transfer); with volume visibility the transmittance is
+// part of the cluster transfer and does not force refinement.
+
+#include <memory>
+#include <string>
+
+#include "geometry/vec.h"
+#include "oracle/oracle.h"
+
+namespace wavelux {
+
+class ClusterTransport;
+
+class ClusterOracle final : public Oracle {
+  public:
+    ClusterOracle(const ClusterTransport& transport, std::unique_ptr<Oracle> element_oracle,
+                  ErrorNorm norm);
+    std::string_view name() const override { return name_; }
+    OracleEstimate Estimate(const RadiositySystem& system, NodeId receiver,
+                            NodeId source) const override;
+    double PartiallyVisibleError(const RadiositySystem& system, NodeId receiver, NodeId source,
+                                 const OracleEstimate& estimate) const override;
+
+  private:
+    const ClusterTransport& transport_;
+    std::unique_ptr<Oracle> element_;
+    ErrorNorm norm_;
+    std::string name_;
+};
+
+// Squared distance between two boxes (0 when they overlap or touch).
+double BoxDistanceSquared(const Bounds3& a, const Bounds3& b);
+
+}  // namespace wavelux

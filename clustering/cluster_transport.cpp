@@ -1,0 +1,455 @@
+#include "clustering/cluster_transport.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "clustering/cluster_oracle.h"
+#include "clustering/density_grid.h"
+#include "scene/scene.h"
+#include "solver/system.h"
+#include "util/check.h"
+#include "util/error.h"
+#include "util/interrupter.h"
+#include "util/log.h"
+#include "util/rng.h"
+#include "visibility/visibility.h"
+
+namespace wavelux {
+namespace {
+
+constexpr std::size_t kMaxChildren = 0xFFFF;  // Node::child_count
+constexpr std::size_t kBundle = 4096;         // direct surfaces per bundle when too many
+constexpr double kInvPi = 1.0 / std::numbers::pi;
+constexpr int kCouplingPairs = 256;  // point pairs behind a cluster link's distance term
+
+Bounds3 ShapeBounds(const ElementShape& s) {
+    Bounds3 b;
+    for (int i = 0; i < s.count; ++i) b.Extend(Vec3(s.v[i]));
+    return b;
+}
+
+}  // namespace
+
+ClusterTransfer ParseClusterTransfer(std::string_view name) {
+    if (name == "oriented") return ClusterTransfer::Oriented;
+    if (name == "isotropic") return ClusterTransfer::Isotropic;
+    throw SettingsError("unknown cluster transfer '" + std::string(name) +
+                        "' (available: isotropic, oriented)");
+}
+
+ClusterVisibility ParseClusterVisibility(std::string_view name) {
+    if (name == "rays") return ClusterVisibility::Rays;
+    if (name == "volume") return ClusterVisibility::Volume;
+    throw SettingsError("unknown cluster visibility '" + std::string(name) +
+                        "' (available: rays, volume)");
+}
+
+const char* ToString(ClusterTransfer transfer) {
+    return transfer == ClusterTransfer::Oriented ? "oriented" : "isotropic";
+}
+
+const char* ToString(ClusterVisibility visibility) {
+    return visibility == ClusterVisibility::Rays ? "rays" : "volume";
+}
+
+ClusterTransport::ClusterTransport(const RadiositySystem& system, const ClusterSettings& settings,
+                                   ClusterOctree octree)
+    : scene_(&system.scene()), settings_(settings), octree_(std::move(octree)) {}
+
+ClusterTransport::~ClusterTransport() = default;
+
+ClusterTransport& ClusterTransport::Attach(RadiositySystem& system, const ClusterSettings& settings,
+                                           Interrupter* interrupter) {
+    const Scene& scene = system.scene();
+    if (scene.flatland) throw SettingsError("clustering is not available for flatland scenes");
+    if (!(settings.exact_below_voxels >= 0) || !(settings.voxel_size >= 0))
+        throw SettingsError("cluster voxel settings must be non-negative");
+    Hierarchy& h = system.hierarchy();
+    if (h.size() != h.surface_count())
+        throw SettingsError("clusters must be attached before any element is subdivided");
+    ClusterOctree octree = ClusterOctree::Build(scene, settings.octree, interrupter);
+    std::unique_ptr<ClusterTransport> t(new ClusterTransport(system, settings, std::move(octree)));
+    ClusterTransport& ct = *t;
+
+    // Depth-first surface order and per-position data.
+    const std::size_t k = scene.surfaces.size();
+    ct.order_ = ct.octree_.surfaces();
+    WAVELUX_CHECK(ct.order_.size() == k);
+    ct.position_.assign(k, 0);
+    ct.normal_.resize(k);
+    ct.area_.resize(k);
+    ct.area_prefix_.assign(k + 1, 0.0);
+    ct.power_.assign(k, Rgb{});
+    for (std::uint32_t j = 0; j < k; ++j) {
+        const std::uint32_t s = ct.order_[j];
+        ct.position_[s] = j;
+        ct.normal_[j] = Vec3f(scene.surfaces[s].normal);
+        ct.area_[j] = float(scene.surfaces[s].area);
+        ct.area_prefix_[j + 1] = ct.area_prefix_[j] + scene.surfaces[s].area;
+    }
+
+    // Cluster nodes in post-order (children before parents, so Pull can run in id order).
+    ct.first_cluster_ = NodeId(h.size());
+    auto add_range = [&](std::uint32_t first, std::uint32_t count, std::span<const NodeId> children,
+                         int depth) {
+        ClusterNodeInfo info;
+        info.first = first;
+        info.count = count;
+        Vec3 weighted;
+        for (std::uint32_t j = first; j < first + count; ++j) {
+            const Surface& s = scene.surfaces[ct.order_[j]];
+            info.bounds.Extend(s.shape.Bounds());
+            info.area += s.area;
+            weighted += s.shape.Centroid() * s.area;
+            info.rho_max = std::max(info.rho_max, system.Reflectance(ct.order_[j]).Max());
+        }
+        info.centroid = info.area > 0 ? weighted / info.area : info.bounds.Center();
+        Node n;
+        n.kind = NodeKind::Cluster;
+        n.payload = std::uint32_t(ct.info_.size());
+        n.area = float(info.area);
+        n.level = std::uint8_t(std::min(depth, 255));
+        info.node = h.AddNode(n, ElementShape{}, children);
+        ct.info_.push_back(info);
+        return info.node;
+    };
+    auto add_cluster = [&](auto& self, std::uint32_t ci) -> NodeId {
+        const ClusterRecord& rec = ct.octree_.cluster(ci);
+        std::vector<NodeId> kids;
+        for (std::uint32_t child : ct.octree_.ChildClusters(ci)) kids.push_back(self(self, child));
+        const auto direct = ct.octree_.DirectSurfaces(ci);
+        if (kids.size() + direct.size() <= kMaxChildren) {
+            kids.insert(kids.end(), direct.begin(), direct.end());
+        } else {
+            // Too many direct surfaces for one node: group consecutive ones into bundles.
+            for (std::size_t start = 0; start < direct.size(); start += kBundle) {
+                const std::size_t n = std::min(kBundle, direct.size() - start);
+                const std::vector<NodeId> members(direct.begin() + std::ptrdiff_t(start),
+                                                  direct.begin() + std::ptrdiff_t(start + n));
+                kids.push_back(add_range(rec.first_direct + std::uint32_t(start), std::uint32_t(n),
+                                         members, rec.depth + 1));
+            }
+            if (kids.size() > kMaxChildren)
+                throw SettingsError("too many surfaces in one cluster (" +
+                                    std::to_string(direct.size()) + ")");
+        }
+        return add_range(rec.first_surface, rec.surface_count, kids, rec.depth);
+    };
+    ct.root_ = add_cluster(add_cluster, ClusterOctree::root());
+    if (settings.visibility == ClusterVisibility::Volume) ct.density(interrupter);
+    Log::Info("clusters {} ({} transfer, {} visibility), octree depth {}", ct.info_.size(),
+              ToString(settings.transfer), ToString(settings.visibility), ct.octree_.Depth());
+    system.AttachExtension(std::move(t));
+    return ct;
+}
+
+const ClusterNodeInfo& ClusterTransport::info(NodeId cluster_node) const {
+    return info_[cluster_node - first_cluster_];
+}
+
+const DensityGrid& ClusterTransport::density(Interrupter* interrupter) const {
+    if (!grid_) {
+        double voxel = settings_.voxel_size;
+        if (!(voxel > 0)) {
+            const Bounds3& b = info(root_).bounds;
+            voxel = std::max(1e-6, Length(b.Diagonal()) / 256.0);
+        }
+        grid_ = std::make_unique<DensityGrid>(DensityGrid::Build(*scene_, voxel, interrupter));
+    }
+    return *grid_;
+}
+
+Bounds3 ClusterTransport::NodeBounds(const RadiositySystem& system, NodeId n) const {
+    const Hierarchy& h = system.hierarchy();
+    return h.IsElement(n) ? ShapeBounds(h.shape(n)) : info(n).bounds;
+}
+
+Vec3 ClusterTransport::NodeCentre(const RadiositySystem& system, NodeId n) const {
+    const Hierarchy& h = system.hierarchy();
+    return h.IsElement(n) ? h.shape(n).ToPolygon().Centroid() : info(n).centroid;
+}
+
+double ClusterTransport::PowerBound(const RadiositySystem& system, NodeId n) const {
+    const Hierarchy& h = system.hierarchy();
+    const Rgb b = system.solution().Average(n);
+    return double(h.node(n).area) * double(std::max(0.0f, b.Max()));
+}
+
+float ClusterTransport::ReflectanceBound(const RadiositySystem& system, NodeId n) const {
+    const Hierarchy& h = system.hierarchy();
+    return h.IsElement(n) ? system.Reflectance(h.Surface(n)).Max() : info(n).rho_max;
+}
+
+std::uint32_t ClusterTransport::SurfacesBelow(const RadiositySystem& system, NodeId n) const {
+    return system.hierarchy().IsElement(n) ? 1u : info(n).count;
+}
+
+std::vector<std::pair<NodeId, NodeId>> ClusterTransport::InitialPairs(
+    const RadiositySystem&) const {
+    return {{root_, root_}};
+}
+
+std::unique_ptr<Oracle> ClusterTransport::WrapOracle(std::unique_ptr<Oracle> element_oracle,
+                                                     ErrorNorm norm) const {
+    return std::make_unique<ClusterOracle>(*this, std::move(element_oracle), norm);
+}
+
+bool ClusterTransport::CanExchange(const RadiositySystem& system, NodeId receiver,
+                                   NodeId source) const {
+    const Hierarchy& h = system.hierarchy();
+    // Some corner of the other end's bounds must lie in front of an element end's plane.
+    auto in_front = [&](NodeId element, NodeId other) {
+        const ElementShape& e = h.shape(element);
+        const Vec3 n(e.normal), o(e.v[0]);
+        const Bounds3 b = NodeBounds(system, other);
+        const double tol = 1e-6 * std::max(1e-30, Length(b.Diagonal()));
+        for (int c = 0; c < 8; ++c) {
+            const Vec3 p{(c & 1) ? b.hi.x : b.lo.x, (c & 2) ? b.hi.y : b.lo.y,
+                         (c & 4) ? b.hi.z : b.lo.z};
+            if (Dot(p - o, n) > tol) return true;
+        }
+        return false;
+    };
+    if (h.IsElement(receiver) && !in_front(receiver, source)) return false;
+    if (h.IsElement(source) && !in_front(source, receiver)) return false;
+    return true;
+}
+
+void ClusterTransport::SamplePoint(const RadiositySystem& system, NodeId n, double u1, double u2,
+                                   double u3, Vec3& p, Vec3& normal, double* area) const {
+    const Hierarchy& h = system.hierarchy();
+    if (h.IsElement(n)) {
+        const ElementShape& e = h.shape(n);
+        p = e.ToPolygon().Sample(u1, std::min(u2, 0.999999));
+        normal = Vec3(e.normal);
+        if (area) *area = h.node(n).area;
+        return;
+    }
+    const ClusterNodeInfo& c = info(n);
+    const double lo = area_prefix_[c.first], hi = area_prefix_[c.first + c.count];
+    const double target = lo + u3 * (hi - lo);
+    const auto begin = area_prefix_.begin() + std::ptrdiff_t(c.first) + 1;
+    const auto end = area_prefix_.begin() + std::ptrdiff_t(c.first + c.count) + 1;
+    std::size_t j = std::size_t(std::upper_bound(begin, end, target) - area_prefix_.begin()) - 1;
+    j = std::min<std::size_t>(std::max<std::size_t>(j, c.first), c.first + c.count - 1);
+    const Surface& s = scene_->surfaces[order_[j]];
+    p = s.shape.Sample(u1, std::min(u2, 0.999999));
+    normal = s.normal;
+    if (area) *area = s.area;
+}
+
+float ClusterTransport::EstimateVisibility(const RadiositySystem& system,
+                                           const Visibility& visibility, NodeId receiver,
+                                           NodeId source, int ray_budget, std::uint64_t seed,
+                                           std::uint64_t* rays) const {
+    if (ray_budget <= 0) return 1.0f;
+    constexpr int kMax = 64;
+    const int budget = std::min(ray_budget, kMax);
+    Rng rng(seed);
+    Segment segs[kMax];
+    double weight[kMax];  // the pair's kernel cos_x cos_y / r̃²: visibility is kernel-weighted
+    int n = 0;
+    for (int attempt = 0; attempt < 4 * budget && n < budget; ++attempt) {
+        Vec3 y, ny, x, nx;
+        double a = 0;
+        SamplePoint(system, receiver, rng.Uniform(), rng.Uniform(), rng.Uniform(), y, ny);
+        SamplePoint(system, source, rng.Uniform(), rng.Uniform(), rng.Uniform(), x, nx, &a);
+        const Vec3 d = x - y;
+        const double cy = Dot(ny, d), cx = -Dot(nx, d);
+        if (cy <= 0 || cx <= 0) continue;  // the two points do not face
+        const double r2 = LengthSquared(d);
+        weight[n] = cx * cy / (r2 * std::max(r2, a / (std::numbers::pi * budget)));
+        segs[n++] = {Vec3f(y), Vec3f(x)};
+    }
+    // No facing pair found: the cosine-weighted transfer is tiny; do not cut it off.
+    if (n == 0) return 1.0f;
+    const bool volume = settings_.visibility == ClusterVisibility::Volume && grid_ &&
+                        Length(NodeCentre(system, receiver) - NodeCentre(system, source)) >
+                            settings_.exact_below_voxels * grid_->voxel_size();
+    if (volume) {
+        // Transmittance between the ends, skipping one voxel at each end (the surfaces the
+        // points lie on are deposited there).
+        const double skip = grid_->voxel_size();
+        double sum = 0, wsum = 0;
+        for (int i = 0; i < n; ++i) {
+            const Vec3 a(segs[i].a), b(segs[i].b);
+            const double len = Length(b - a);
+            double t = 1;
+            if (len > 2 * skip) {
+                const Vec3 dir = (b - a) / len;
+                t = grid_->Transmittance(a + dir * skip, b - dir * skip);
+            }
+            sum += weight[i] * t;
+            wsum += weight[i];
+        }
+        return wsum > 0 ? float(sum / wsum) : 1.0f;
+    }
+    std::uint8_t visible[kMax];
+    visibility.VisibleBatch({segs, std::size_t(n)}, {visible, std::size_t(n)});
+    *rays += std::uint64_t(n);
+    double sum = 0, wsum = 0;
+    for (int i = 0; i < n; ++i) {
+        sum += weight[i] * visible[i];
+        wsum += weight[i];
+    }
+    return wsum > 0 ? float(sum / wsum) : 1.0f;
+}
+
+void ClusterTransport::Coupling(const RadiositySystem& system, NodeId receiver, NodeId source,
+                                float visibility, std::span<float> record) const {
+    const Vec3 d = NodeCentre(system, receiver) - NodeCentre(system, source);
+    const double l2 = std::max(LengthSquared(d), 1e-30);
+    const Vec3 u = d / std::sqrt(l2);
+    record[0] = float(u.x);
+    record[1] = float(u.y);
+    record[2] = float(u.z);
+    // The geometric term G. Gather evaluates the transfer with the cosines of the centre
+    // direction d (per surface f = max(0, ±n·d), or 1/4 for an isotropic cluster); G makes its
+    // total over the two ends right: over area-uniform point pairs (x on the source, y on the
+    // receiver),
+    //   G = mean[g_x g_y / r̃²] / mean[f_x f_y],   r̃² = max(r², a/(πN)),
+    // with g the pair's own cosine (1/4 again at an isotropic end, which keeps the volume
+    // model; for two isotropic ends G is the mean of 1/r̃²),
+    // so Σ_ij A_i A_j f_i f_j G equals the ends' unoccluded form-factor integral in
+    // expectation (a ratio estimator). a is the sampled source surface's area and N the
+    // number of pairs: the floor is the distance at which a disc of one sample's share of
+    // that area would fill the hemisphere, so one near pair cannot dominate the estimate.
+    const Hierarchy& h = system.hierarchy();
+    const bool iso = settings_.transfer == ClusterTransfer::Isotropic;
+    const bool iso_r = iso && !h.IsElement(receiver), iso_s = iso && !h.IsElement(source);
+    // Stratified pairs: each end's surface choice and in-surface position are jittered
+    // strata, the source's in a random permutation of the receiver's.
+    Rng rng(HashSeed(0x636c7573ULL, receiver, source));
+    constexpr int kGrid = 16;
+    static_assert(kGrid * kGrid == kCouplingPairs);
+    int perm[kCouplingPairs];
+    for (int k = 0; k < kCouplingPairs; ++k) perm[k] = k;
+    for (int k = kCouplingPairs - 1; k > 0; --k)
+        std::swap(perm[k], perm[int(rng.Next() % std::uint32_t(k + 1))]);
+    auto stratum = [&](int k, double& u1, double& u2, double& u3) {
+        u1 = (k % kGrid + rng.Uniform()) / kGrid;
+        u2 = (k / kGrid + rng.Uniform()) / kGrid;
+        u3 = (((k * 7) % kCouplingPairs) + rng.Uniform()) / kCouplingPairs;
+    };
+    double num = 0, den = 0;
+    for (int k = 0; k < kCouplingPairs; ++k) {
+        Vec3 y, ny, x, nx;
+        double a = 0, u1, u2, u3;
+        stratum(k, u1, u2, u3);
+        SamplePoint(system, receiver, u1, u2, u3, y, ny);
+        stratum(perm[k], u1, u2, u3);
+        SamplePoint(system, source, u1, u2, u3, x, nx, &a);
+        const Vec3 xy = x - y;
+        const double r2 = LengthSquared(xy);
+        if (r2 > 0) {
+            // An isotropic end keeps the volume model's 1/4 (projected area ΣA/4).
+            const double r = std::sqrt(r2);
+            const double cy = iso_r ? 0.25 : std::max(0.0, Dot(ny, xy) / r);
+            const double cx = iso_s ? 0.25 : std::max(0.0, -Dot(nx, xy) / r);
+            num += cx * cy / std::max(r2, a / (std::numbers::pi * kCouplingPairs));
+        }
+        const double fy = iso_r ? 0.25 : std::max(0.0, -Dot(ny, u));
+        const double fx = iso_s ? 0.25 : std::max(0.0, Dot(nx, u));
+        den += fx * fy;
+    }
+    record[3] = den > 0 ? float(double(visibility) * num / den) : 0.0f;
+}
+
+Rgb ClusterTransport::Intensity(const RadiositySystem& system, NodeId source,
+                                const Vec3f& d) const {
+    const Hierarchy& h = system.hierarchy();
+    const Solution& sol = system.solution();
+    if (h.IsElement(source)) {
+        const float c = std::max(0.0f, Dot(h.shape(source).normal, d));
+        return sol.Average(source) * float(double(h.node(source).area) * c * kInvPi);
+    }
+    if (settings_.transfer == ClusterTransfer::Isotropic)
+        return sol.Average(source) * float(double(h.node(source).area) * 0.25 * kInvPi);
+    const ClusterNodeInfo& c = info(source);
+    float r = 0, g = 0, b = 0;
+    for (std::uint32_t j = c.first; j < c.first + c.count; ++j) {
+        const float w = Dot(normal_[j], d);
+        if (w <= 0) continue;
+        r += w * power_[j][0];
+        g += w * power_[j][1];
+        b += w * power_[j][2];
+    }
+    return Rgb{r, g, b} * float(kInvPi);
+}
+
+void ClusterTransport::BeginGather(const RadiositySystem& system) {
+    received_.assign(3 * system.links().size(), 0.0f);
+}
+
+void ClusterTransport::Gather(const RadiositySystem& system, std::size_t link_index,
+                              std::span<float> gathered) const {
+    const Link& l = system.links().links()[link_index];
+    const std::span<const float> rec = system.links().Block(l, 4);
+    const Vec3f d{rec[0], rec[1], rec[2]};
+    const Rgb flux = Intensity(system, l.source, d) * rec[3];
+    const Hierarchy& h = system.hierarchy();
+    if (h.IsElement(l.receiver)) {
+        const float c = std::max(0.0f, -Dot(h.shape(l.receiver).normal, d));
+        const int m = system.solution().basis_size;
+        for (int ch = 0; ch < 3; ++ch) gathered[std::size_t(ch * m)] += flux[ch] * c;
+        return;
+    }
+    if (3 * link_index + 2 < received_.size())
+        for (int ch = 0; ch < 3; ++ch) received_[3 * link_index + std::size_t(ch)] = flux[ch];
+}
+
+void ClusterTransport::ReceivedIrradiance(const RadiositySystem& system, std::uint32_t surface,
+                                          std::span<float> down) const {
+    std::fill(down.begin(), down.end(), 0.0f);
+    const Hierarchy& h = system.hierarchy();
+    const LinkStore& links = system.links();
+    if (received_.size() != 3 * links.size()) return;  // not gathered since the last refine
+    const Link* base = links.links().data();
+    const Vec3f n = normal_[position_[surface]];
+    const bool oriented = settings_.transfer == ClusterTransfer::Oriented;
+    double e[3] = {0, 0, 0};
+    for (NodeId p = h.node(surface).parent; p != kNoNode; p = h.node(p).parent) {
+        for (const Link& l : links.Into(p)) {
+            const std::size_t i = std::size_t(&l - base);
+            float w = 0.25f;
+            if (oriented) {
+                const std::span<const float> rec = links.Block(l, 4);
+                w = std::max(0.0f, -(n.x * rec[0] + n.y * rec[1] + n.z * rec[2]));
+            }
+            for (int c = 0; c < 3; ++c) e[c] += double(w) * received_[3 * i + std::size_t(c)];
+        }
+    }
+    const int m = system.solution().basis_size;
+    for (int c = 0; c < 3; ++c) down[std::size_t(c * m)] = float(e[c]);
+}
+
+void ClusterTransport::Pull(RadiositySystem& system) {
+    Solution& sol = system.solution();
+    const std::size_t k = order_.size();
+    // Prefix sums of A·B over the depth-first order: each cluster is one range.
+    std::vector<double> prefix(3 * (k + 1), 0.0);
+    for (std::size_t j = 0; j < k; ++j) {
+        power_[j] = sol.Average(order_[j]) * area_[j];
+        for (int c = 0; c < 3; ++c) prefix[3 * (j + 1) + c] = prefix[3 * j + c] + power_[j][c];
+    }
+    for (const ClusterNodeInfo& c : info_) {
+        for (int ch = 0; ch < 3; ++ch) {
+            const double p = prefix[3 * (c.first + c.count) + std::size_t(ch)] -
+                             prefix[3 * c.first + std::size_t(ch)];
+            const std::span<float> b = sol.Bc(c.node, ch);
+            std::fill(b.begin(), b.end(), 0.0f);
+            b[0] = c.area > 0 ? float(p / c.area) : 0.0f;
+        }
+    }
+}
+
+std::size_t ClusterTransport::MemoryBytes() const {
+    return info_.capacity() * sizeof(ClusterNodeInfo) +
+           (order_.capacity() + position_.capacity()) * sizeof(std::uint32_t) +
+           normal_.capacity() * sizeof(Vec3f) + area_.capacity() * sizeof(float) +
+           area_prefix_.capacity() * sizeof(double) + power_.capacity() * sizeof(Rgb) +
+           received_.capacity() * sizeof(float);
+}
+
+}  // namespace wavelux

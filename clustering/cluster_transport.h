@@ -1,0 +1,151 @@
+#pragma once
+// ClusterTransport: octree volume clusters as NodeKind::Cluster nodes of a solve's hierarchy,
+// and the light transfer of links with a cluster at either end (ALGORITHMS.md §4; Sillion
+// 1995, Smits et al. 1994). It is the TransportExtension the core refiner and solver call for
+// those links.
+//
+// Attach() builds the ClusterOctree over the input surfaces and adds one cluster node per
+// octree cluster above the surface roots (children: child clusters and direct surfaces), then
+// the initial linking is the root's self-link alone: it splits into every pair of children and
+// each child cluster's self-link, so the O(k²) pairs of input surfaces are never enumerated.
+//
+// Transfer of a cluster link r ← s, from the area-weighted centres (c_r, c_s), d the unit
+// direction from c_s to c_r, at distance ℓ, and visibility V:
+//
+//   source intensity toward d (per channel, W/sr per unit area of radiosity):
+//     element      I = B_s A_s max(0, n_s·d) / π
+//     oriented     I = Σ_j A_j B_j max(0, n_j·d) / π       over the cluster's surfaces j
+//     isotropic    I = Σ_j A_j B_j / (4π)                   (projected area ΣA/4)
+//   irradiance delivered (gathered E, radiosity units, before reflection):
+//     element      E_r += I V max(0, −n_r·d) / ℓ̃²
+//     oriented     each contained surface i: E_i += I V max(0, −n_i·d) / ℓ̃²
+//     isotropic    each contained surface i: E_i += I V / (4 ℓ̃²)
+//   with ℓ̃² = ℓ² + A_s/π, the disc form factor's regularization (a close link can never promise
+//   more than the source's hemisphere: F_disc = A/(πℓ² + A) ≤ 1).
+//
+// Cluster receivers pass their irradiance down to the contained input surfaces
+// (ReceivedIrradiance walks each surface's ancestor clusters); after push-pull a cluster's
+// radiosity is the area-weighted mean of its surfaces' (Pull). The cosines are exact per
+// surface; the approximation is the single direction and distance per link, which the
+// cluster oracle (ClusterOracle) keeps small by refining until the transfer is negligible.
+//
+// Visibility: the fraction of unblocked segments between sampled points of the two ends whose
+// surfaces face each other (exact Embree rays), or, with ClusterVisibility::Volume and for
+// links longer than `exact_below_voxels` voxels, the mean transmittance exp(−∫κ) through the
+// DensityGrid along the same segments.
+
+#include <memory>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "clustering/cluster_octree.h"
+#include "geometry/vec.h"
+#include "solver/transport_extension.h"
+#include "util/rgb.h"
+
+namespace wavelux {
+
+class RadiositySystem;
+class Interrupter;
+class DensityGrid;
+
+enum class ClusterTransfer : std::uint8_t { Isotropic, Oriented };
+enum class ClusterVisibility : std::uint8_t { Rays, Volume };
+ClusterTransfer ParseClusterTransfer(std::string_view name);      // throws SettingsError
+ClusterVisibility ParseClusterVisibility(std::string_view name);  // "rays" | "volume"
+const char* ToString(ClusterTransfer transfer);
+const char* ToString(ClusterVisibility visibility);
+
+struct ClusterSettings {
+    ClusterTransfer transfer = ClusterTransfer::Oriented;
+    ClusterVisibility visibility = ClusterVisibility::Rays;
+    ClusterOctreeSettings octree;
+    double voxel_size = 0;  // density grid voxel; 0: scene bounding diagonal / 256
+    // With volume visibility, links shorter than this many voxels still use exact rays.
+    double exact_below_voxels = 8;
+};
+
+// Per cluster node: what the transfer and the oracle need.
+struct ClusterNodeInfo {
+    Bounds3 bounds;
+    Vec3 centroid;  // area-weighted centroid of the contained surfaces
+    double area = 0;
+    float rho_max = 0;                   // largest reflectance channel of any contained surface
+    std::uint32_t first = 0, count = 0;  // contained surfaces: range of the depth-first order
+    NodeId node = kNoNode;
+};
+
+class ClusterTransport final : public TransportExtension {
+  public:
+    // Builds the clusters over `system`'s surfaces, adds the cluster nodes to its hierarchy
+    // and attaches itself (dropping any links). Returns the attached transport.
+    static ClusterTransport& Attach(RadiositySystem& system, const ClusterSettings& settings,
+                                    Interrupter* interrupter);
+    ~ClusterTransport() override;
+
+    const ClusterSettings& settings() const { return settings_; }
+    const ClusterOctree& octree() const { return octree_; }
+    std::size_t cluster_count() const { return info_.size(); }
+    NodeId root() const { return root_; }
+    const ClusterNodeInfo& info(NodeId cluster_node) const;
+    // The density grid (built on first use for volume visibility or export).
+    const DensityGrid& density(Interrupter* interrupter = nullptr) const;
+
+    // Bounds and transfer centre of any node (element or cluster).
+    Bounds3 NodeBounds(const RadiositySystem& system, NodeId n) const;
+    Vec3 NodeCentre(const RadiositySystem& system, NodeId n) const;
+    // Largest channel of the node's emitted-direction-independent power bound Σ A B (for an
+    // element: A·B of its average radiosity).
+    double PowerBound(const RadiositySystem& system, NodeId n) const;
+    float ReflectanceBound(const RadiositySystem& system, NodeId n) const;
+    // Input surfaces below a node (an element: its own surface), as depth-first positions.
+    std::uint32_t SurfacesBelow(const RadiositySystem& system, NodeId n) const;
+
+    // TransportExtension
+    std::string_view name() const override { return "clustering"; }
+    LinkKind link_kind() const override { return LinkKind::Cluster; }
+    std::vector<std::pair<NodeId, NodeId>> InitialPairs(
+        const RadiositySystem& system) const override;
+    std::unique_ptr<Oracle> WrapOracle(std::unique_ptr<Oracle> element_oracle,
+                                       ErrorNorm norm) const override;
+    bool CanExchange(const RadiositySystem& system, NodeId receiver, NodeId source) const override;
+    float EstimateVisibility(const RadiositySystem& system, const Visibility& visibility,
+                             NodeId receiver, NodeId source, int ray_budget, std::uint64_t seed,
+                             std::uint64_t* rays) const override;
+    std::size_t RecordSize() const override { return 4; }
+    void Coupling(const RadiositySystem& system, NodeId receiver, NodeId source, float visibility,
+                  std::span<float> record) const override;
+    void BeginGather(const RadiositySystem& system) override;
+    void Gather(const RadiositySystem& system, std::size_t link_index,
+                std::span<float> gathered) const override;
+    void ReceivedIrradiance(const RadiositySystem& system, std::uint32_t surface,
+                            std::span<float> down) const override;
+    void Pull(RadiositySystem& system) override;
+    std::size_t MemoryBytes() const override;
+
+  private:
+    ClusterTransport(const RadiositySystem& system, const ClusterSettings& settings,
+                     ClusterOctree octree);
+    // Intensity (W/sr per channel) a node sends toward unit direction d.
+    Rgb Intensity(const RadiositySystem& system, NodeId source, const Vec3f& d) const;
+    // A point on the node's surfaces (area-uniform) and its normal.
+    void SamplePoint(const RadiositySystem& system, NodeId n, double u1, double u2, double u3,
+                     Vec3& p, Vec3& normal, double* area = nullptr) const;
+
+    const Scene* scene_;
+    ClusterSettings settings_;
+    ClusterOctree octree_;
+    NodeId first_cluster_ = 0, root_ = kNoNode;
+    std::vector<ClusterNodeInfo> info_;    // per cluster node, indexed node − first_cluster_
+    std::vector<std::uint32_t> order_;     // depth-first position → surface
+    std::vector<std::uint32_t> position_;  // surface → depth-first position
+    std::vector<Vec3f> normal_;            // per position
+    std::vector<float> area_;              // per position
+    std::vector<double> area_prefix_;      // per position + 1
+    std::vector<Rgb> power_;               // A·B per position, refreshed by Pull
+    mutable std::vector<float> received_;  // 3 per link into a cluster: I·V/ℓ² per channel
+    mutable std::unique_ptr<DensityGrid> grid_;
+};
+
+}  // namespace wavelux

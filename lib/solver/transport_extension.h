@@ -1,0 +1,83 @@
+#pragma once
+// TransportExtension: how a module (clustering/, later radiance/) plugs its node and link kinds
+// into the core Refiner, Gather and PushPull without copying them.
+//
+// The core handles element ← element links through the basis coupling block. A link with a
+// module node at either end (NodeKind::Cluster, …) is a module link: the refiner asks the
+// extension whether the pair can exchange light, for its visibility and for its transfer
+// record; Gather asks it to evaluate the transfer; PushPull asks it for the irradiance the
+// module's receivers pass down to each input surface and lets it refresh its nodes' radiosity
+// afterwards. A module node is always splittable (into its existing children), and a
+// self-link (a node linked to itself) splits into every ordered pair of distinct children plus
+// each non-element child's self-link, so every pair of input surfaces below it is covered
+// exactly once.
+//
+// Attach one with RadiositySystem::AttachExtension().
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "hierarchy/node.h"
+#include "link/link.h"
+#include "oracle/oracle.h"
+
+namespace wavelux {
+
+class RadiositySystem;
+class Visibility;
+
+class TransportExtension {
+  public:
+    virtual ~TransportExtension() = default;
+    virtual std::string_view name() const = 0;
+    // The kind the refiner gives this module's links.
+    virtual LinkKind link_kind() const = 0;
+
+    // --- refinement -------------------------------------------------------------------------
+    // Starting pairs of the initial linking (replacing all pairs of input surfaces), e.g. the
+    // root cluster's self-link.
+    virtual std::vector<std::pair<NodeId, NodeId>> InitialPairs(
+        const RadiositySystem& system) const = 0;
+    // Wraps the element oracle into one that also judges module links, normalizing their
+    // errors with `norm` as the element oracle does.
+    virtual std::unique_ptr<Oracle> WrapOracle(std::unique_ptr<Oracle> element_oracle,
+                                               ErrorNorm norm) const = 0;
+    // Cheap culling of a module link: false when no light can pass (e.g. a cluster entirely
+    // behind a receiver element's plane). Must be thread-safe.
+    virtual bool CanExchange(const RadiositySystem& system, NodeId receiver,
+                             NodeId source) const = 0;
+    // Estimated unoccluded fraction of a module link; adds the rays it cast to `rays`.
+    // Must be thread-safe.
+    virtual float EstimateVisibility(const RadiositySystem& system, const Visibility& visibility,
+                                     NodeId receiver, NodeId source, int ray_budget,
+                                     std::uint64_t seed, std::uint64_t* rays) const = 0;
+    // Floats of a module link's transfer record in the coupling pool.
+    virtual std::size_t RecordSize() const = 0;
+    // Fills a module link's transfer record. Must be thread-safe.
+    virtual void Coupling(const RadiositySystem& system, NodeId receiver, NodeId source,
+                          float visibility, std::span<float> record) const = 0;
+
+    // --- solve ------------------------------------------------------------------------------
+    // Called once before each Gather over all links (the link set may have changed).
+    virtual void BeginGather(const RadiositySystem& system) = 0;
+    // Transfer across module link `links()[link_index]`. Element receivers: adds to
+    // `gathered` (the receiver's E coefficients). Module receivers: the extension keeps what
+    // it needs for ReceivedIrradiance. Thread-safe for distinct receivers.
+    virtual void Gather(const RadiositySystem& system, std::size_t link_index,
+                        std::span<float> gathered) const = 0;
+    // Irradiance coefficients the module nodes above input surface `surface` pass down to it
+    // (the surface root's `down` in PushPull), written (not added) into `down`.
+    virtual void ReceivedIrradiance(const RadiositySystem& system, std::uint32_t surface,
+                                    std::span<float> down) const = 0;
+    // After the surface trees' push-pull: refreshes the module nodes' radiosity.
+    virtual void Pull(RadiositySystem& system) = 0;
+
+    // --- accounting -------------------------------------------------------------------------
+    virtual std::size_t MemoryBytes() const = 0;
+};
+
+}  // namespace wavelux

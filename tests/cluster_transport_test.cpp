@@ -1,0 +1,345 @@
+// Tests of clustered transport (clustering/cluster_transport, cluster_oracle) through the core
+// refiner and solver: the furnace with clusters, self-link coverage of every pair of surfaces,
+// the oriented and isotropic transfer against the projected area of a cube, and agreement of
+// clustered and unclustered solutions.
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numbers>
+
+#include "basis/basis.h"
+#include "clustering/cluster_oracle.h"
+#include "clustering/cluster_transport.h"
+#include "scene/scene.h"
+#include "solver/gather_push_pull.h"
+#include "solver/refiner.h"
+#include "solver/solver.h"
+#include "solver/system.h"
+#include "test_util.h"
+#include "util/error.h"
+#include "util/rng.h"
+#include "visibility/visibility.h"
+
+using namespace wavelux;
+
+namespace {
+
+// A wall of n × n quads spanning the rectangle o + s·u + t·v (s, t ∈ [0, 1]), facing u × v.
+void AddGridWall(Scene& scene, const Vec3& o, const Vec3& u, const Vec3& v, int n,
+                 std::uint32_t material, const std::string& name) {
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            const Vec3 a = o + u * (double(i) / n) + v * (double(j) / n);
+            const Vec3 du = u / double(n), dv = v / double(n);
+            scene.AddPolygon({a, a + du, a + du + dv, a + dv}, material,
+                             name + std::to_string(i * n + j), {"test", 0, {}});
+        }
+}
+
+// A closed room [0, 4]³ of inward-facing walls, each an n × n grid, with `blocks` solid boxes
+// of random size inside. Returns the scene unfinalized.
+Scene Room(int n, int blocks, std::uint32_t wall_material, std::uint32_t block_material, Scene s,
+           std::uint64_t seed) {
+    const double L = 4;
+    const Vec3 X{L, 0, 0}, Y{0, L, 0}, Z{0, 0, L};
+    AddGridWall(s, {0, 0, 0}, Y, Z, n, wall_material, "x0_");  // faces +x
+    AddGridWall(s, {L, 0, 0}, Z, Y, n, wall_material, "x1_");  // faces −x
+    AddGridWall(s, {0, 0, 0}, Z, X, n, wall_material, "y0_");  // faces +y
+    AddGridWall(s, {0, L, 0}, X, Z, n, wall_material, "y1_");  // faces −y
+    AddGridWall(s, {0, 0, 0}, X, Y, n, wall_material, "z0_");  // faces +z
+    AddGridWall(s, {0, 0, L}, Y, X, n, wall_material, "z1_");  // faces −z
+    Rng rng(seed);
+    for (int b = 0; b < blocks; ++b) {
+        const Vec3 size{0.2 + 0.4 * rng.Uniform(), 0.2 + 0.4 * rng.Uniform(),
+                        0.2 + 0.4 * rng.Uniform()};
+        const Vec3 lo{0.3 + (L - 0.6 - size.x) * rng.Uniform(),
+                      0.0 + (L - 0.3 - size.y) * rng.Uniform(),
+                      0.3 + (L - 0.6 - size.z) * rng.Uniform()};
+        test::AddBlock(s, lo + Vec3{0, 0.05, 0}, lo + Vec3{0, 0.05, 0} + size, block_material,
+                       "block" + std::to_string(b) + "_");
+    }
+    return s;
+}
+
+HierarchicalSettings Settings(double eps, const Scene& scene, ErrorNorm norm) {
+    HierarchicalSettings hs;
+    hs.norm = norm;
+    hs.refine.eps = eps;
+    hs.refine.min_area = 1e-4 * scene.TotalArea();
+    hs.refine.min_visibility_area = hs.refine.min_area;
+    hs.refine.visibility_rays = 16;
+    hs.iteration.tolerance = 1e-6;
+    hs.iteration.max_iterations = 500;
+    return hs;
+}
+
+struct ClusteredSolve {
+    std::unique_ptr<Visibility> visibility;
+    std::unique_ptr<RadiositySystem> system;
+    ClusterTransport* clusters = nullptr;
+    HierarchicalResult result;
+};
+
+std::unique_ptr<ClusteredSolve> SolveScene(const Scene& scene, const HierarchicalSettings& hs,
+                                           const char* clustering) {
+    auto s = std::make_unique<ClusteredSolve>();
+    s->visibility = std::make_unique<Visibility>(scene);
+    s->system = std::make_unique<RadiositySystem>(scene, MakeBasis("haar"));
+    if (std::string(clustering) != "none") {
+        ClusterSettings cs;
+        cs.transfer = ParseClusterTransfer(clustering);
+        s->clusters = &ClusterTransport::Attach(*s->system, cs, nullptr);
+    }
+    s->result = SolveHierarchical(*s->system, *s->visibility, hs, nullptr);
+    return s;
+}
+
+double Radiance(const RadiositySystem& sys, std::uint32_t surface) {
+    return sys.solution().Average(surface).Average() / std::numbers::pi;
+}
+
+// An oracle that accepts every pair as it comes (error 0).
+class AcceptAll final : public Oracle {
+  public:
+    std::string_view name() const override { return "accept-all"; }
+    OracleEstimate Estimate(const RadiositySystem&, NodeId, NodeId) const override { return {}; }
+};
+
+}  // namespace
+
+TEST_CASE("clusters: the root self-link covers every ordered pair of surfaces once",
+          "[clustering]") {
+    // 300 small squares on a sphere, all facing its centre: every ordered pair faces and sees
+    // the other (a convex arrangement), so no pair is culled. With an oracle that accepts any
+    // link, the root self-link's subdivision must produce links whose (receiver surfaces ×
+    // source surfaces) products tile the set of ordered pairs i ≠ j exactly once.
+    Scene scene;
+    const auto mat = scene.AddMaterial(test::MakeMaterial("grey", 0.5f));
+    Rng rng(11);
+    const int count = 300;
+    for (int i = 0; i < count; ++i) {
+        const double z = 2 * rng.Uniform() - 1, phi = 2 * std::numbers::pi * rng.Uniform();
+        const double r = std::sqrt(std::max(0.0, 1 - z * z));
+        const Vec3 n{r * std::cos(phi), r * std::sin(phi), z};  // outward; the square faces −n
+        Vec3 t, b;
+        OrthonormalBasis(-n, t, b);
+        const Vec3 c = n * 5.0;
+        const double h = 0.05;
+        scene.AddPolygon(
+            {c - t * h - b * h, c + t * h - b * h, c + t * h + b * h, c - t * h + b * h}, mat, "s",
+            {"test", 0, {}});
+    }
+    scene.Finalize();
+    Visibility vis(scene);
+    RadiositySystem sys(scene, MakeBasis("haar"));
+    ClusterTransport& ct = ClusterTransport::Attach(sys, {}, nullptr);
+    REQUIRE(ct.cluster_count() > 10);
+    const auto pairs = ct.InitialPairs(sys);
+    REQUIRE(pairs.size() == 1);
+    CHECK(pairs[0].first == ct.root());
+    CHECK(pairs[0].second == ct.root());
+
+    const std::unique_ptr<Oracle> oracle =
+        ct.WrapOracle(std::make_unique<AcceptAll>(), ErrorNorm::Power);
+    RefineSettings rs;
+    rs.eps = 1;
+    rs.visibility_rays = 4;
+    Refiner refiner(sys, vis, *oracle, rs);
+    const RefineStats st = refiner.LinkSurfaces(nullptr);
+    INFO("links " << st.links << ", self splits " << st.split_self);
+    CHECK(st.dropped_facing == 0);
+    CHECK(st.dropped_invisible == 0);
+    CHECK(sys.links().CountKind(LinkKind::Cluster) > 0);
+    // Far fewer links than the k(k−1) pairs they stand for.
+    CHECK(sys.links().size() < std::size_t(count) * (count - 1) / 4);
+
+    const Hierarchy& h = sys.hierarchy();
+    auto surfaces_below = [&](NodeId n) {
+        std::vector<std::uint32_t> out;
+        std::vector<NodeId> stack{n};
+        while (!stack.empty()) {
+            const NodeId m = stack.back();
+            stack.pop_back();
+            if (h.IsElement(m)) {
+                out.push_back(h.Surface(m));
+                continue;
+            }
+            for (NodeId c : h.Children(m)) stack.push_back(c);
+        }
+        return out;
+    };
+    std::vector<int> covered(std::size_t(count) * count, 0);
+    for (const Link& l : sys.links().links())
+        for (std::uint32_t i : surfaces_below(l.receiver))
+            for (std::uint32_t j : surfaces_below(l.source)) ++covered[std::size_t(i) * count + j];
+    int wrong = 0;
+    for (int i = 0; i < count; ++i)
+        for (int j = 0; j < count; ++j) wrong += covered[std::size_t(i) * count + j] != (i != j);
+    CHECK(wrong == 0);
+}
+
+TEST_CASE("clusters: oriented and isotropic transfer from a cube match its projected area",
+          "[clustering]") {
+    // A small emitting cube (side a, radiance L on every face) far from a receiver square
+    // that faces it. Oriented: the cube's intensity toward direction u is L times its
+    // projected area a² (|u_x| + |u_y| + |u_z|), exact for a convex body. Isotropic: L times
+    // the mean projected area ΣA/4 = 1.5 a² (Cauchy's formula). The irradiance at distance D
+    // is I / D² (cosine 1 at the receiver); the disc regularization ℓ² + ΣA/π changes it by
+    // 6a²/(πD²) ≈ 2e-6 here, far below the 1e-4 tolerance.
+    const double a = 0.1, D = 40, le = 1.0;
+    const Vec3 u = Normalize(Vec3{1, 2, 3});
+    for (const char* transfer : {"oriented", "isotropic"}) {
+        Scene scene;
+        const auto em = scene.AddMaterial(test::MakeMaterial("light", 0.0f, float(le)));
+        const auto rec = scene.AddMaterial(test::MakeMaterial("grey", 0.5f));
+        test::AddBlock(scene, {0, 0, 0}, {a, a, a}, em, "cube");
+        // A tiny receiver at centre + D u facing back toward the cube.
+        const Vec3 c = Vec3{a / 2, a / 2, a / 2} + u * D;
+        Vec3 t, b;
+        OrthonormalBasis(-u, t, b);
+        const double h = 1e-3;
+        scene.AddPolygon(
+            {c - t * h - b * h, c + t * h - b * h, c + t * h + b * h, c - t * h + b * h}, rec,
+            "receiver", {"test", 0, {}});
+        scene.Finalize();
+        RadiositySystem sys(scene, MakeBasis("haar"));
+        ClusterSettings cs;
+        cs.transfer = ParseClusterTransfer(transfer);
+        ClusterTransport& ct = ClusterTransport::Attach(sys, cs, nullptr);
+        // The smallest cluster holding all six cube faces.
+        NodeId cube = sys.hierarchy().node(0).parent;
+        while (ct.info(cube).count < 6) cube = sys.hierarchy().node(cube).parent;
+        REQUIRE(ct.info(cube).count == 6);
+        const NodeId receiver = 6;
+        std::vector<float> record(ct.RecordSize());
+        ct.Coupling(sys, receiver, cube, 1.0f, record);
+        Link l;
+        l.receiver = receiver;
+        l.source = cube;
+        l.kind = LinkKind::Cluster;
+        sys.links().Assign({l}, record, sys.hierarchy().size());
+        GatherAll(sys);
+        const double e = sys.solution().Ec(receiver, 0)[0];
+        const double projected = std::string(transfer) == "oriented"
+                                     ? a * a * (std::abs(u.x) + std::abs(u.y) + std::abs(u.z))
+                                     : 1.5 * a * a;
+        // Irradiance in radiosity units: E = L · A_proj / D² (B = πL, I = B A_proj / π).
+        const double expected = le * projected / (D * D);
+        INFO(transfer);
+        CHECK(e == Approx(expected).epsilon(1e-4));
+    }
+}
+
+TEST_CASE("clusters: furnace L = L_e / (1 − ρ) on every surface, both transfers", "[clustering]") {
+    // A closed room of 216 wall patches, every surface emitting L_e and reflecting ρ: each
+    // point's hemisphere sees only surfaces of radiosity B, so B = B_e / (1 − ρ) everywhere.
+    // At this coarse ε (power norm) about a sixth of the links are cluster links carrying the
+    // far-wall exchanges; they must deliver each receiver's share of the hemisphere exactly
+    // once (the self-link tiling) with the right magnitude, as a 1% error in a surface's total
+    // form factor shows as ρ/(1 − ρ) = 1 × that in its radiance. The convex room has no
+    // occluders, so this checks the transfer itself (visibility is checked by agreement with
+    // the unclustered solve below). Isotropic clusters are not energy-conserving for flat
+    // contents, which this scene shows as well.
+    const float rho = 0.5f, le = 1.0f;
+    const double expected = le / (1.0 - rho);
+    Scene base;
+    const auto mat = base.AddMaterial(test::MakeMaterial("wall", rho, le));
+    Scene scene = Room(6, 0, mat, mat, std::move(base), 5);
+    scene.Finalize();
+    REQUIRE(scene.surfaces.size() == 216);
+    for (const char* transfer : {"oriented", "isotropic"}) {
+        auto s = SolveScene(scene, Settings(0.1, scene, ErrorNorm::Power), transfer);
+        const std::size_t cluster_links = s->system->links().CountKind(LinkKind::Cluster);
+        INFO(transfer << ": " << s->system->links().size() << " links, " << cluster_links
+                      << " cluster links");
+        CHECK(s->result.converged);
+        CHECK(cluster_links * 10 > s->system->links().size());
+        double worst = 0, mean = 0;
+        for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
+            const double d = Radiance(*s->system, i) / expected - 1;
+            worst = std::max(worst, std::abs(d));
+            mean += d / double(scene.surfaces.size());
+        }
+        WARN("furnace with " << transfer << " clusters: " << s->system->links().size() << " links ("
+                             << cluster_links << " cluster), worst surface " << worst << ", mean "
+                             << mean);
+        if (std::string(transfer) == "oriented") {
+            CHECK(worst < 0.01);
+        } else {
+            // Sillion's isotropic volume sends ΣA/4 of projected area in every direction; a
+            // cluster of wall patches really sends its light only into the room, so about
+            // half of what its links carry is missing: the model, not a tiling error, and
+            // the reason oriented clusters are the default.
+            CHECK(mean < -0.1);
+        }
+    }
+}
+
+TEST_CASE("clusters: clustered and unclustered solutions agree per surface at a fine eps",
+          "[clustering]") {
+    // A room of 150 grey wall patches lit by its centre ceiling patch, with 8 coloured blocks
+    // (occluders: shadows, contacts). The cluster approximation (one direction per link, one
+    // visible fraction spread over its surfaces) is only accepted where the oracle bounds its
+    // transfer below ε, so at a fine ε every surface's radiance must match the unclustered
+    // solve (same element oracle, same ε) within 2% with oriented clusters. Isotropic clusters
+    // give light to block faces turned away from the source (that is the model), so they are
+    // reported, not held to 2%.
+    Scene base;
+    const auto wall = base.AddMaterial(test::MakeMaterial("wall", 0.6f));
+    const auto block = base.AddMaterial(test::MakeMaterial("block", 0.4f));
+    Scene scene = Room(5, 8, wall, block, std::move(base), 9);
+    const auto light = scene.AddMaterial(test::MakeMaterial("light", 0.0f, 10.0f));
+    for (Surface& surface : scene.surfaces)
+        if (surface.name.str() == "y1_12") surface.material = light;
+    scene.Finalize();
+    REQUIRE(scene.surfaces.size() == 198);
+    const HierarchicalSettings hs = Settings(3e-5, scene, ErrorNorm::Radiance);
+    auto reference = SolveScene(scene, hs, "none");
+    for (const char* transfer : {"oriented", "isotropic"}) {
+        auto s = SolveScene(scene, hs, transfer);
+        double worst = 0;
+        std::uint32_t worst_surface = 0;
+        for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
+            const double ref = Radiance(*reference->system, i);
+            if (ref <= 0) continue;
+            const double d = std::abs(Radiance(*s->system, i) / ref - 1);
+            if (d > worst) worst = d, worst_surface = i;
+        }
+        WARN(transfer << " clusters: " << s->system->links().size() << " links ("
+                      << s->system->links().CountKind(LinkKind::Cluster) << " cluster) vs "
+                      << reference->system->links().size() << " unclustered; worst surface "
+                      << worst << " (" << scene.surfaces[worst_surface].name.str() << ")");
+        CHECK(s->system->links().CountKind(LinkKind::Cluster) > 0);
+        if (std::string(transfer) == "oriented") CHECK(worst < 0.02);
+    }
+}
+
+TEST_CASE("clusters: bad requests are refused with a clear error", "[clustering]") {
+    Scene scene;
+    const auto mat = scene.AddMaterial(test::MakeMaterial("grey", 0.5f));
+    test::AddBlock(scene, {0, 0, 0}, {1, 1, 1}, mat);
+    scene.Finalize();
+    RadiositySystem sys(scene, MakeBasis("haar"));
+    sys.hierarchy().Subdivide(0);
+    CHECK_THROWS_AS(ClusterTransport::Attach(sys, {}, nullptr), SettingsError);
+    CHECK_THROWS_AS(ParseClusterTransfer("anisotropic"), SettingsError);
+    CHECK_THROWS_AS(ParseClusterVisibility("fog"), SettingsError);
+
+    RadiositySystem fresh(scene, MakeBasis("haar"));
+    ClusterTransport::Attach(fresh, {}, nullptr);
+    Visibility vis(scene);
+    HierarchicalSettings hs = Settings(1e-2, scene, ErrorNorm::Power);
+    hs.iteration.kind = SolverKind::Southwell;
+    CHECK_THROWS_AS(SolveHierarchical(fresh, vis, hs, nullptr), SettingsError);
+}
+
+TEST_CASE("clusters: box distance", "[clustering]") {
+    Bounds3 a, b;
+    a.Extend(Vec3{0, 0, 0});
+    a.Extend(Vec3{1, 1, 1});
+    b.Extend(Vec3{4, 5, 1});
+    b.Extend(Vec3{5, 6, 2});
+    CHECK(BoxDistanceSquared(a, b) == Approx(9 + 16));
+    CHECK(BoxDistanceSquared(a, a) == 0);
+}
