@@ -7,6 +7,9 @@
 #include "solver/system.h"
 
 namespace wavelux {
+namespace {
+constexpr double kSpreadAngle = 0.25;  // radians: the angular size at which the bound doubles
+}  // namespace
 
 double BoxDistanceSquared(const Bounds3& a, const Bounds3& b) {
     double d2 = 0;
@@ -46,7 +49,16 @@ OracleEstimate ClusterOracle::Estimate(const RadiositySystem& system, NodeId rec
         e.error = 1e30;  // touching ends: always refine
         return e;
     }
-    e.error = NormalizeError(system, receiver, rho * intensity / d2, norm_);
+    // The transfer is evaluated along one direction: scale the bound up by how wide the pair
+    // is seen from each other, α = (diagonal_r + diagonal_s) / centre distance, so links
+    // whose direction is ill-defined (a large source over a cluster, neighbours) refine even
+    // when they carry little light.
+    const double size = Length(transport_.NodeBounds(system, receiver).Diagonal()) +
+                        Length(transport_.NodeBounds(system, source).Diagonal());
+    const double dc2 = LengthSquared(transport_.NodeCentre(system, receiver) -
+                                     transport_.NodeCentre(system, source));
+    const double spread = size * size / std::max(dc2, 1e-300) / (kSpreadAngle * kSpreadAngle);
+    e.error = NormalizeError(system, receiver, rho * intensity / d2 * (1 + spread), norm_);
     return e;
 }
 

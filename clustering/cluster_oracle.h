@@ -6,8 +6,11 @@
 //   E ≤ ⌈I_s⌉ / d²_min,  ⌈I_s⌉ = Σ_s A_s B_s / π   (every cosine bounded by 1)
 //
 // with d_min the distance between the two ends' bounding boxes, turned into a radiosity error
-// ρ_max(receiver) · E and normalized like the element oracle's (ErrorNorm; the power norm
-// multiplies by the receiver's area, giving the β bound ΣA_R ⌈1/r²⌉ Σ B_s A_s / π). The
+// ρ_max(receiver) · E · (1 + (α/α₀)²) and normalized like the element oracle's (ErrorNorm;
+// the power norm multiplies by the receiver's area, giving the β bound
+// ΣA_R ⌈1/r²⌉ Σ B_s A_s / π). α = (diagonal_r + diagonal_s) / centre distance is how wide the
+// pair looks from each other and α₀ = 0.25 rad: the transfer is evaluated along one
+// direction, which a wide pair (a large sky over a cluster of facades) does not have. The
 // approximation error of a cluster transfer is at most the transfer itself, so a link whose
 // bound is below ε is safe to keep; overlapping or touching boxes (d_min = 0) always refine.
 //

@@ -21,7 +21,13 @@ namespace {
 constexpr std::size_t kMaxChildren = 0xFFFF;  // Node::child_count
 constexpr std::size_t kBundle = 4096;         // direct surfaces per bundle when too many
 constexpr double kInvPi = 1.0 / std::numbers::pi;
-constexpr int kCouplingPairs = 256;  // point pairs behind a cluster link's distance term
+constexpr int kCouplingPairs = 256;
+constexpr std::size_t kRecordSize =
+    10;  // d (3), G (1), ambient cube (6)  // point pairs behind a cluster link's distance term
+
+double Sq(double v) {
+    return v * v;
+}
 
 Bounds3 ShapeBounds(const ElementShape& s) {
     Bounds3 b;
@@ -301,6 +307,7 @@ void ClusterTransport::Coupling(const RadiositySystem& system, NodeId receiver, 
     const Vec3 d = NodeCentre(system, receiver) - NodeCentre(system, source);
     const double l2 = std::max(LengthSquared(d), 1e-30);
     const Vec3 u = d / std::sqrt(l2);
+    std::fill(record.begin(), record.end(), 0.0f);
     record[0] = float(u.x);
     record[1] = float(u.y);
     record[2] = float(u.z);
@@ -332,7 +339,14 @@ void ClusterTransport::Coupling(const RadiositySystem& system, NodeId receiver, 
         u2 = (k / kGrid + rng.Uniform()) / kGrid;
         u3 = (((k * 7) % kCouplingPairs) + rng.Uniform()) / kCouplingPairs;
     };
-    double num = 0, den = 0;
+    // An oriented cluster receiver spreads a link's light over its surfaces by their normals
+    // through an ambient cube: H_a for the six axis normals a = ±x, ±y, ±z, the irradiance a
+    // surface facing a at the sampled receiver points would get (so a floor under facades at
+    // the horizon still sees them, which the single centre direction would not), rescaled so
+    // the cube evaluated at the sampled surfaces' own normals reproduces their actual total.
+    const bool cube = !h.IsElement(receiver) && !iso_r;
+    double num = 0, den = 0, fx_sum = 0;
+    double cube_sum[6] = {0, 0, 0, 0, 0, 0}, normal_sq[6] = {0, 0, 0, 0, 0, 0};
     for (int k = 0; k < kCouplingPairs; ++k) {
         Vec3 y, ny, x, nx;
         double a = 0, u1, u2, u3;
@@ -342,18 +356,41 @@ void ClusterTransport::Coupling(const RadiositySystem& system, NodeId receiver, 
         SamplePoint(system, source, u1, u2, u3, x, nx, &a);
         const Vec3 xy = x - y;
         const double r2 = LengthSquared(xy);
+        const double fx = iso_s ? 0.25 : std::max(0.0, Dot(nx, u));
+        fx_sum += fx;
+        for (int axis = 0; axis < 3; ++axis) {
+            normal_sq[2 * axis] += Sq(std::max(0.0, ny[axis]));
+            normal_sq[2 * axis + 1] += Sq(std::max(0.0, -ny[axis]));
+        }
         if (r2 > 0) {
             // An isotropic end keeps the volume model's 1/4 (projected area ΣA/4).
             const double r = std::sqrt(r2);
             const double cy = iso_r ? 0.25 : std::max(0.0, Dot(ny, xy) / r);
             const double cx = iso_s ? 0.25 : std::max(0.0, -Dot(nx, xy) / r);
-            num += cx * cy / std::max(r2, a / (std::numbers::pi * kCouplingPairs));
+            const double kernel = cx / std::max(r2, a / (std::numbers::pi * kCouplingPairs));
+            num += cy * kernel;
+            for (int axis = 0; axis < 3; ++axis) {
+                cube_sum[2 * axis] += std::max(0.0, xy[axis] / r) * kernel;
+                cube_sum[2 * axis + 1] += std::max(0.0, -xy[axis] / r) * kernel;
+            }
         }
         const double fy = iso_r ? 0.25 : std::max(0.0, -Dot(ny, u));
-        const double fx = iso_s ? 0.25 : std::max(0.0, Dot(nx, u));
         den += fx * fy;
     }
-    record[3] = den > 0 ? float(double(visibility) * num / den) : 0.0f;
+    if (!cube) {
+        record[3] = den > 0 ? float(double(visibility) * num / den) : 0.0f;
+        return;
+    }
+    // Receiver term per unit source intensity I(d) = Σ P f_x / π: H_a = mean[(a·ω)₊ g_x/r̃²] /
+    // mean[f_x]; the scale makes Σ_a mean[(n_y·a)₊²] H_a equal mean[g_y g_x/r̃²] / mean[f_x].
+    record[3] = 1.0f;
+    double predicted = 0;
+    for (int a = 0; a < 6; ++a) predicted += normal_sq[a] * cube_sum[a];
+    const double scale = predicted > 0 && fx_sum > 0
+                             ? double(visibility) * num / predicted * kCouplingPairs / fx_sum
+                             : 0.0;
+    if (scale > 0)
+        for (int a = 0; a < 6; ++a) record[std::size_t(4 + a)] = float(cube_sum[a] * scale);
 }
 
 Rgb ClusterTransport::Intensity(const RadiositySystem& system, NodeId source,
@@ -385,7 +422,7 @@ void ClusterTransport::BeginGather(const RadiositySystem& system) {
 void ClusterTransport::Gather(const RadiositySystem& system, std::size_t link_index,
                               std::span<float> gathered) const {
     const Link& l = system.links().links()[link_index];
-    const std::span<const float> rec = system.links().Block(l, 4);
+    const std::span<const float> rec = system.links().Block(l, kRecordSize);
     const Vec3f d{rec[0], rec[1], rec[2]};
     const Rgb flux = Intensity(system, l.source, d) * rec[3];
     const Hierarchy& h = system.hierarchy();
@@ -414,8 +451,13 @@ void ClusterTransport::ReceivedIrradiance(const RadiositySystem& system, std::ui
             const std::size_t i = std::size_t(&l - base);
             float w = 0.25f;
             if (oriented) {
-                const std::span<const float> rec = links.Block(l, 4);
-                w = std::max(0.0f, -(n.x * rec[0] + n.y * rec[1] + n.z * rec[2]));
+                // The link's ambient cube at this surface's normal.
+                const std::span<const float> rec = links.Block(l, kRecordSize);
+                w = 0;
+                for (int axis = 0; axis < 3; ++axis) {
+                    const float c = n[axis];
+                    w += c * c * rec[std::size_t(c > 0 ? 4 + 2 * axis : 5 + 2 * axis)];
+                }
             }
             for (int c = 0; c < 3; ++c) e[c] += double(w) * received_[3 * i + std::size_t(c)];
         }

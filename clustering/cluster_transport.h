@@ -17,17 +17,20 @@
 //     oriented     I = Σ_j A_j B_j max(0, n_j·d) / π       over the cluster's surfaces j
 //     isotropic    I = Σ_j A_j B_j / (4π)                   (projected area ΣA/4)
 //   irradiance delivered (gathered E, radiosity units, before reflection):
-//     element      E_r += I V max(0, −n_r·d) / ℓ̃²
-//     oriented     each contained surface i: E_i += I V max(0, −n_i·d) / ℓ̃²
-//     isotropic    each contained surface i: E_i += I V / (4 ℓ̃²)
-//   with ℓ̃² = ℓ² + A_s/π, the disc form factor's regularization (a close link can never promise
-//   more than the source's hemisphere: F_disc = A/(πℓ² + A) ≤ 1).
+//     element      E_r += I V G max(0, −n_r·d)
+//     oriented     each contained surface i: E_i += I V Σ_a (n_i·a)₊² H_a   (ambient cube)
+//     isotropic    each contained surface i: E_i += I V G / 4
+//   G and the ambient cube H_a (a = ±x, ±y, ±z) come from stratified point pairs of the two
+//   ends at link creation (Coupling): a ratio estimator that makes each link's total equal
+//   the ends' form-factor integral in expectation (far away G → 1/ℓ²), with the isotropic
+//   model's 1/4 kept at isotropic ends.
 //
 // Cluster receivers pass their irradiance down to the contained input surfaces
 // (ReceivedIrradiance walks each surface's ancestor clusters); after push-pull a cluster's
-// radiosity is the area-weighted mean of its surfaces' (Pull). The cosines are exact per
-// surface; the approximation is the single direction and distance per link, which the
-// cluster oracle (ClusterOracle) keeps small by refining until the transfer is negligible.
+// radiosity is the area-weighted mean of its surfaces' (Pull). The approximations are one
+// emission direction per link, one visible fraction for all its surfaces, and the smooth
+// ambient-cube spread at receivers; the cluster oracle (ClusterOracle) keeps them small by
+// refining until a link's transfer is negligible.
 //
 // Visibility: the fraction of unblocked segments between sampled points of the two ends whose
 // surfaces face each other (exact Embree rays), or, with ClusterVisibility::Volume and for
@@ -113,7 +116,7 @@ class ClusterTransport final : public TransportExtension {
     float EstimateVisibility(const RadiositySystem& system, const Visibility& visibility,
                              NodeId receiver, NodeId source, int ray_budget, std::uint64_t seed,
                              std::uint64_t* rays) const override;
-    std::size_t RecordSize() const override { return 4; }
+    std::size_t RecordSize() const override { return 10; }
     void Coupling(const RadiositySystem& system, NodeId receiver, NodeId source, float visibility,
                   std::span<float> record) const override;
     void BeginGather(const RadiositySystem& system) override;

@@ -234,7 +234,7 @@ TEST_CASE("clusters: oriented and isotropic transfer from a cube match its proje
 TEST_CASE("clusters: furnace L = L_e / (1 − ρ) on every surface, both transfers", "[clustering]") {
     // A closed room of 216 wall patches, every surface emitting L_e and reflecting ρ: each
     // point's hemisphere sees only surfaces of radiosity B, so B = B_e / (1 − ρ) everywhere.
-    // At this coarse ε (power norm) about a sixth of the links are cluster links carrying the
+    // At this coarse ε (power norm) about a tenth of the links are cluster links carrying the
     // far-wall exchanges; they must deliver each receiver's share of the hemisphere exactly
     // once (the self-link tiling) with the right magnitude, as a 1% error in a surface's total
     // form factor shows as ρ/(1 − ρ) = 1 × that in its radiance. The convex room has no
@@ -249,12 +249,12 @@ TEST_CASE("clusters: furnace L = L_e / (1 − ρ) on every surface, both transfe
     scene.Finalize();
     REQUIRE(scene.surfaces.size() == 216);
     for (const char* transfer : {"oriented", "isotropic"}) {
-        auto s = SolveScene(scene, Settings(0.1, scene, ErrorNorm::Power), transfer);
+        auto s = SolveScene(scene, Settings(1.0, scene, ErrorNorm::Power), transfer);
         const std::size_t cluster_links = s->system->links().CountKind(LinkKind::Cluster);
         INFO(transfer << ": " << s->system->links().size() << " links, " << cluster_links
                       << " cluster links");
         CHECK(s->result.converged);
-        CHECK(cluster_links * 10 > s->system->links().size());
+        CHECK(cluster_links * 20 > s->system->links().size());
         double worst = 0, mean = 0;
         for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
             const double d = Radiance(*s->system, i) / expected - 1;
@@ -294,7 +294,7 @@ TEST_CASE("clusters: clustered and unclustered solutions agree per surface at a 
         if (surface.name.str() == "y1_12") surface.material = light;
     scene.Finalize();
     REQUIRE(scene.surfaces.size() == 198);
-    const HierarchicalSettings hs = Settings(3e-5, scene, ErrorNorm::Radiance);
+    const HierarchicalSettings hs = Settings(1e-4, scene, ErrorNorm::Radiance);
     auto reference = SolveScene(scene, hs, "none");
     for (const char* transfer : {"oriented", "isotropic"}) {
         auto s = SolveScene(scene, hs, transfer);

@@ -214,10 +214,26 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                         }
                         d.visibility = float(wsum > 0 ? vsum / wsum : 0.0);
                     }
+                    // A module link (a cluster at either end) whose few rays were all blocked
+                    // still stands for many surface pairs, some of which may see each other:
+                    // it refines like a partly visible link instead of being dropped.
+                    if (d.visibility <= 0 && module && !budget &&
+                        oracle_.PartiallyVisibleError(system_, c.receiver, c.source, est) >
+                            partial_eps &&
+                        choose_split(est.preferred, c.receiver, c.source,
+                                     settings_.min_visibility_area, &end)) {
+                        d.action =
+                            end == SplitEnd::Receiver ? Action::SplitReceiver : Action::SplitSource;
+                        d.for_visibility = true;
+                        continue;
+                    }
                     if (d.visibility <= 0) {
+                        // Kept with zero transfer: occluded emitter links for the final gather
+                        // to re-test per pixel, and module links so re-refinement can open
+                        // them once their source is bright (a first pass sees dark sources).
                         const bool emitter =
                             !module && system_.EmittedRadiosity(h.Surface(c.source)).Max() > 0;
-                        d.action = settings_.keep_occluded_emitter_links && emitter
+                        d.action = (settings_.keep_occluded_emitter_links && emitter) || module
                                        ? Action::KeepOccluded
                                        : Action::Drop;
                         continue;
@@ -267,8 +283,10 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                         l.visibility = 0;
                         l.error = d.error;
                         l.flags = kLinkOccluded;
+                        l.kind =
+                            is_module(c.receiver, c.source) ? ext->link_kind() : LinkKind::Surface;
                         l.block = std::uint32_t(coupling.size());
-                        coupling.insert(coupling.end(), block_size, 0.0f);
+                        coupling.insert(coupling.end(), size_of(l.kind), 0.0f);
                         links.push_back(l);
                         ++stats.kept_occluded;
                         break;
