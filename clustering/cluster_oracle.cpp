@@ -63,15 +63,17 @@ OracleEstimate ClusterOracle::Estimate(const RadiositySystem& system, NodeId rec
 }
 
 double ClusterOracle::PartiallyVisibleError(const RadiositySystem& system, NodeId receiver,
-                                            NodeId source, const OracleEstimate& estimate) const {
+                                            NodeId source, const OracleEstimate& estimate,
+                                            double visibility) const {
     const Hierarchy& h = system.hierarchy();
     if (h.IsElement(receiver) && h.IsElement(source))
-        return element_->PartiallyVisibleError(system, receiver, source, estimate);
+        return element_->PartiallyVisibleError(system, receiver, source, estimate, visibility);
     // A partly occluded cluster link spreads one visible fraction over surfaces that are
-    // occluded to different degrees; with exact-ray visibility it refines like an element
-    // link. The volume model instead accepts the transmittance as the cluster's transfer.
+    // occluded to different degrees; that misplaces at most the light it carries, the bound
+    // times the visible fraction, so it refines while that is above ε. The volume model
+    // instead accepts the transmittance as the cluster's transfer.
     if (transport_.settings().visibility == ClusterVisibility::Volume) return 0;
-    return estimate.error;
+    return estimate.error * visibility;
 }
 
 }  // namespace wavelux

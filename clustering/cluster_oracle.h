@@ -17,9 +17,10 @@
 // Which end opens: between two clusters the one with more surface area; between an element
 // and a cluster the cluster, unless the element is the larger (then the element splits while
 // it can). A partly occluded cluster link refines like an element link with exact-ray
-// visibility (one visible fraction spread over surfaces occluded to different degrees is the
-// largest per-surface error of the transfer); with volume visibility the transmittance is
-// part of the cluster transfer and does not force refinement.
+// visibility while the bound times its visible fraction exceeds the partial-visibility ε (one
+// visible fraction spread over surfaces occluded to different degrees misplaces at most the
+// light it carries); with volume visibility the transmittance is part of the cluster
+// transfer and does not force refinement.
 
 #include <memory>
 #include <string>
@@ -39,7 +40,7 @@ class ClusterOracle final : public Oracle {
     OracleEstimate Estimate(const RadiositySystem& system, NodeId receiver,
                             NodeId source) const override;
     double PartiallyVisibleError(const RadiositySystem& system, NodeId receiver, NodeId source,
-                                 const OracleEstimate& estimate) const override;
+                                 const OracleEstimate& estimate, double visibility) const override;
 
   private:
     const ClusterTransport& transport_;

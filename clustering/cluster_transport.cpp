@@ -21,7 +21,7 @@ namespace {
 constexpr std::size_t kMaxChildren = 0xFFFF;  // Node::child_count
 constexpr std::size_t kBundle = 4096;         // direct surfaces per bundle when too many
 constexpr double kInvPi = 1.0 / std::numbers::pi;
-constexpr int kCouplingPairs = 256;
+constexpr int kCouplingPairs = 128;
 constexpr std::size_t kRecordSize =
     10;  // d (3), G (1), ambient cube (6)  // point pairs behind a cluster link's distance term
 
@@ -328,15 +328,14 @@ void ClusterTransport::Coupling(const RadiositySystem& system, NodeId receiver, 
     // Stratified pairs: each end's surface choice and in-surface position are jittered
     // strata, the source's in a random permutation of the receiver's.
     Rng rng(HashSeed(0x636c7573ULL, receiver, source));
-    constexpr int kGrid = 16;
-    static_assert(kGrid * kGrid == kCouplingPairs);
+    constexpr int kGridU = 16, kGridV = kCouplingPairs / kGridU;
     int perm[kCouplingPairs];
     for (int k = 0; k < kCouplingPairs; ++k) perm[k] = k;
     for (int k = kCouplingPairs - 1; k > 0; --k)
         std::swap(perm[k], perm[int(rng.Next() % std::uint32_t(k + 1))]);
     auto stratum = [&](int k, double& u1, double& u2, double& u3) {
-        u1 = (k % kGrid + rng.Uniform()) / kGrid;
-        u2 = (k / kGrid + rng.Uniform()) / kGrid;
+        u1 = (k % kGridU + rng.Uniform()) / kGridU;
+        u2 = (k / kGridU + rng.Uniform()) / kGridV;
         u3 = (((k * 7) % kCouplingPairs) + rng.Uniform()) / kCouplingPairs;
     };
     // An oriented cluster receiver spreads a link's light over its surfaces by their normals

@@ -185,8 +185,10 @@ TEST_CASE("clusters: oriented and isotropic transfer from a cube match its proje
     // that faces it. Oriented: the cube's intensity toward direction u is L times its
     // projected area a² (|u_x| + |u_y| + |u_z|), exact for a convex body. Isotropic: L times
     // the mean projected area ΣA/4 = 1.5 a² (Cauchy's formula). The irradiance at distance D
-    // is I / D² (cosine 1 at the receiver); the disc regularization ℓ² + ΣA/π changes it by
-    // 6a²/(πD²) ≈ 2e-6 here, far below the 1e-4 tolerance.
+    // is I / D² (cosine 1 at the receiver). The transport's geometric term is a 128-pair
+    // stratified estimate of the mean 1/r² between the ends, which varies by ±a/D ≈ 0.25%
+    // over the cube, so its sampling error is about 0.25%/√128 ≈ 2e-4; the tolerance 1e-3 is
+    // 5σ of that and still 70× below the 7% difference between the two models.
     const double a = 0.1, D = 40, le = 1.0;
     const Vec3 u = Normalize(Vec3{1, 2, 3});
     for (const char* transfer : {"oriented", "isotropic"}) {
@@ -227,7 +229,7 @@ TEST_CASE("clusters: oriented and isotropic transfer from a cube match its proje
         // Irradiance in radiosity units: E = L · A_proj / D² (B = πL, I = B A_proj / π).
         const double expected = le * projected / (D * D);
         INFO(transfer);
-        CHECK(e == Approx(expected).epsilon(1e-4));
+        CHECK(e == Approx(expected).epsilon(1e-3));
     }
 }
 

@@ -97,7 +97,7 @@ double BrightnessBound(const RadiositySystem& system, NodeId receiver, NodeId so
 
 double KernelInterpolationOracle::PartiallyVisibleError(const RadiositySystem& system,
                                                         NodeId receiver, NodeId source,
-                                                        const OracleEstimate&) const {
+                                                        const OracleEstimate&, double) const {
     DiscEstimate disc;
     return NormalizeError(system, receiver, BrightnessBound(system, receiver, source, &disc),
                           norm_);

@@ -33,7 +33,7 @@ class KernelInterpolationOracle final : public Oracle {
                             NodeId source) const override;
     // The BF bound ρ B̄_s F: a shadow edge across the link is not smooth.
     double PartiallyVisibleError(const RadiositySystem& system, NodeId receiver, NodeId source,
-                                 const OracleEstimate& estimate) const override;
+                                 const OracleEstimate& estimate, double visibility) const override;
 
   private:
     ErrorNorm norm_;

@@ -39,13 +39,15 @@ class Oracle {
     // Must be thread-safe: the refiner calls it from many threads at once.
     virtual OracleEstimate Estimate(const RadiositySystem& system, NodeId receiver,
                                     NodeId source) const = 0;
-    // Error of a link the refiner found partly occluded (0 < visibility < 1), compared with
-    // ε · partial_visibility_scale. A shadow boundary inside the link is a discontinuity no
-    // basis on the element represents, so oracles whose Estimate() measures smoothness
-    // return a bound on the whole transfer here; the default is Estimate()'s error.
+    // Error of a link the refiner found partly occluded (0 < visibility < 1, the estimated
+    // visible fraction), compared with ε · partial_visibility_scale. A shadow boundary inside
+    // the link is a discontinuity no basis on the element represents, so oracles whose
+    // Estimate() measures smoothness return a bound on the whole transfer here; the default
+    // is Estimate()'s error.
     virtual double PartiallyVisibleError(const RadiositySystem& system, NodeId receiver,
-                                         NodeId source, const OracleEstimate& estimate) const {
-        (void)system, (void)receiver, (void)source;
+                                         NodeId source, const OracleEstimate& estimate,
+                                         double visibility) const {
+        (void)system, (void)receiver, (void)source, (void)visibility;
         return estimate.error;
     }
 };

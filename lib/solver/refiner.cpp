@@ -171,6 +171,26 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                         d.action = Action::DropFacing;
                         continue;
                     }
+                    // A kept occluded module link is re-tested with more rays before anything
+                    // else: still occluded, it stays as it is (its pairs are not refined for
+                    // light that cannot pass); seen now, it is judged as a new link.
+                    std::int64_t existing = c.existing;
+                    float retested = -1;
+                    if (existing >= 0 && (old_links[std::size_t(existing)].flags & kLinkOccluded) &&
+                        is_module(c.receiver, c.source)) {
+                        std::uint64_t rays = 0;
+                        retested = ext->EstimateVisibility(
+                            system_, visibility_, c.receiver, c.source,
+                            4 * settings_.visibility_rays,
+                            HashSeed(settings_.seed + 1, c.receiver, c.source), &rays);
+                        ray_count += rays;
+                        if (retested <= 0) {
+                            d.action = Action::KeepOccluded;
+                            d.error = old_links[std::size_t(existing)].error;
+                            continue;
+                        }
+                        existing = -1;
+                    }
                     const OracleEstimate est = oracle_.Estimate(system_, c.receiver, c.source);
                     d.error = float(est.error);
                     SplitEnd end = est.preferred;
@@ -190,8 +210,10 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                     // Visible fraction of the source from the cell of each coupling point.
                     thread_local std::vector<QuadraturePoint> points;
                     thread_local std::vector<float> fractions;
-                    if (c.existing >= 0) {
-                        d.visibility = old_links[std::size_t(c.existing)].visibility;
+                    if (existing >= 0) {
+                        d.visibility = old_links[std::size_t(existing)].visibility;
+                    } else if (retested > 0) {
+                        d.visibility = retested;
                     } else if (module) {
                         std::uint64_t rays = 0;
                         d.visibility = ext->EstimateVisibility(
@@ -214,19 +236,6 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                         }
                         d.visibility = float(wsum > 0 ? vsum / wsum : 0.0);
                     }
-                    // A module link (a cluster at either end) whose few rays were all blocked
-                    // still stands for many surface pairs, some of which may see each other:
-                    // it refines like a partly visible link instead of being dropped.
-                    if (d.visibility <= 0 && module && !budget &&
-                        oracle_.PartiallyVisibleError(system_, c.receiver, c.source, est) >
-                            partial_eps &&
-                        choose_split(est.preferred, c.receiver, c.source,
-                                     settings_.min_visibility_area, &end)) {
-                        d.action =
-                            end == SplitEnd::Receiver ? Action::SplitReceiver : Action::SplitSource;
-                        d.for_visibility = true;
-                        continue;
-                    }
                     if (d.visibility <= 0) {
                         // Kept with zero transfer: occluded emitter links for the final gather
                         // to re-test per pixel, and module links so re-refinement can open
@@ -239,8 +248,8 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                         continue;
                     }
                     if (d.visibility < 1 && !budget &&
-                        oracle_.PartiallyVisibleError(system_, c.receiver, c.source, est) >
-                            partial_eps &&
+                        oracle_.PartiallyVisibleError(system_, c.receiver, c.source, est,
+                                                      d.visibility) > partial_eps &&
                         choose_split(est.preferred, c.receiver, c.source,
                                      settings_.min_visibility_area, &end)) {
                         d.action =
@@ -248,7 +257,7 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                         d.for_visibility = true;
                         continue;
                     }
-                    if (c.existing >= 0) {
+                    if (existing >= 0) {
                         d.action = Action::Keep;
                     } else if (module) {
                         d.action = Action::Accept;
