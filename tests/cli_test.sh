@@ -125,5 +125,20 @@ expect_exit 2 "flatland solve of a 3D scene" "$W" flatland solve "$SRC/scenes/co
 expect_exit 2 "solve of a flatland scene" "$W" solve "$SRC/scenes/flatland_box.json" --quiet --out "$T/f.exr"
 [ -e "$T/f.exr" ] && bad "image written for a flatland scene" || ok
 
+# Clustering study: a tiny city at one coarse ε, three modes against a fine reference; bad input
+# (an ε list with a typo, a report of another scene) exits 2 and writes nothing.
+expect_exit 0 "generate study city" "$W" generate --kind city --polygons 600 --seed 2 --out "$T/sc.obj" --quiet
+expect_exit 0 "study clustering" "$W" study clustering "$T/sc.json" --eps 1e-3 --out "$T/study" -q
+for f in clustering_study.md clustering_study.json error_vs_time.png links_vs_eps.png; do
+    [ -s "$T/study/$f" ] && ok || bad "study clustering did not write $f"
+done
+for m in none isotropic oriented; do expect_in "$T/study/clustering_study.json" "\"mode\": \"$m\"" "study mode $m"; done
+expect_in "$T/study/clustering_study.md" "fine unclustered solve" "study names its reference"
+expect_exit 2 "study bad eps" "$W" study clustering "$T/sc.json" --eps 1e-3,x --out "$T/study_bad" -q
+expect_in "$T/err" "--eps" "study bad eps message"
+expect_exit 2 "study mismatched reference" "$W" study clustering "$T/sc.json" --eps 1e-3 --reference "$T/cb.json" --out "$T/study_bad" -q
+expect_in "$T/err" "different scene" "study mismatched reference message"
+[ -e "$T/study_bad" ] && bad "rejected study wrote output" || ok
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

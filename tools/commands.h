@@ -33,5 +33,6 @@ void RegisterCompare(CLI::App& app, CommandRegistry& registry);
 void RegisterConvert(CLI::App& app, CommandRegistry& registry);
 void RegisterGenerate(CLI::App& app, CommandRegistry& registry);
 void RegisterFlatland(CLI::App& app, CommandRegistry& registry);
+void RegisterStudy(CLI::App& app, CommandRegistry& registry);
 
 }  // namespace wavelux::tools

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
     tools::RegisterConvert(app, registry);
     tools::RegisterGenerate(app, registry);
     tools::RegisterFlatland(app, registry);
+    tools::RegisterStudy(app, registry);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
