@@ -29,6 +29,30 @@ double Sq(double v) {
     return v * v;
 }
 
+// Area-uniform point on a triangle or a quad (split along v0–v2, the first triangle chosen
+// with probability `split`, its share of the area): the hot loop of cluster sampling.
+Vec3 SampleShape(const Vec3f* v, int count, float split, double u1, double u2) {
+    int b = 1;
+    if (count == 4) {
+        if (u1 < split) {
+            u1 = split > 0 ? u1 / split : 0;
+        } else {
+            u1 = split < 1 ? (u1 - split) / (1 - split) : 0;
+            b = 2;
+        }
+    }
+    const double su = std::sqrt(std::min(u1, 1.0));
+    const Vec3 a(v[0]), p(v[b]), q(v[b + 1]);
+    return a * (1 - su) + p * (su * (1 - u2)) + q * (su * u2);
+}
+
+float QuadSplit(const Vec3f* v, int count) {
+    if (count != 4) return 1;
+    const double a1 = Length(Cross(Vec3(v[1]) - Vec3(v[0]), Vec3(v[2]) - Vec3(v[0])));
+    const double a2 = Length(Cross(Vec3(v[2]) - Vec3(v[0]), Vec3(v[3]) - Vec3(v[0])));
+    return a1 + a2 > 0 ? float(a1 / (a1 + a2)) : 0.5f;
+}
+
 Bounds3 ShapeBounds(const ElementShape& s) {
     Bounds3 b;
     for (int i = 0; i < s.count; ++i) b.Extend(Vec3(s.v[i]));
@@ -86,6 +110,7 @@ ClusterTransport& ClusterTransport::Attach(RadiositySystem& system, const Cluste
     ct.normal_.resize(k);
     ct.area_.resize(k);
     ct.area_prefix_.assign(k + 1, 0.0);
+    ct.split_.resize(k);
     ct.power_.assign(k, Rgb{});
     for (std::uint32_t j = 0; j < k; ++j) {
         const std::uint32_t s = ct.order_[j];
@@ -93,6 +118,7 @@ ClusterTransport& ClusterTransport::Attach(RadiositySystem& system, const Cluste
         ct.normal_[j] = Vec3f(scene.surfaces[s].normal);
         ct.area_[j] = float(scene.surfaces[s].area);
         ct.area_prefix_[j + 1] = ct.area_prefix_[j] + scene.surfaces[s].area;
+        ct.split_[j] = QuadSplit(h.shape(s).v, h.shape(s).count);
     }
 
     // Cluster nodes in post-order (children before parents, so Pull can run in id order).
@@ -227,7 +253,7 @@ void ClusterTransport::SamplePoint(const RadiositySystem& system, NodeId n, doub
     const Hierarchy& h = system.hierarchy();
     if (h.IsElement(n)) {
         const ElementShape& e = h.shape(n);
-        p = e.ToPolygon().Sample(u1, std::min(u2, 0.999999));
+        p = SampleShape(e.v, e.count, QuadSplit(e.v, e.count), u1, u2);
         normal = Vec3(e.normal);
         if (area) *area = h.node(n).area;
         return;
@@ -239,10 +265,10 @@ void ClusterTransport::SamplePoint(const RadiositySystem& system, NodeId n, doub
     const auto end = area_prefix_.begin() + std::ptrdiff_t(c.first + c.count) + 1;
     std::size_t j = std::size_t(std::upper_bound(begin, end, target) - area_prefix_.begin()) - 1;
     j = std::min<std::size_t>(std::max<std::size_t>(j, c.first), c.first + c.count - 1);
-    const Surface& s = scene_->surfaces[order_[j]];
-    p = s.shape.Sample(u1, std::min(u2, 0.999999));
-    normal = s.normal;
-    if (area) *area = s.area;
+    const ElementShape& e = h.shape(order_[j]);
+    p = SampleShape(e.v, e.count, split_[j], u1, u2);
+    normal = Vec3(normal_[j]);
+    if (area) *area = area_[j];
 }
 
 float ClusterTransport::EstimateVisibility(const RadiositySystem& system,
@@ -489,8 +515,8 @@ std::size_t ClusterTransport::MemoryBytes() const {
     return info_.capacity() * sizeof(ClusterNodeInfo) +
            (order_.capacity() + position_.capacity()) * sizeof(std::uint32_t) +
            normal_.capacity() * sizeof(Vec3f) + area_.capacity() * sizeof(float) +
-           area_prefix_.capacity() * sizeof(double) + power_.capacity() * sizeof(Rgb) +
-           received_.capacity() * sizeof(float);
+           area_prefix_.capacity() * sizeof(double) + split_.capacity() * sizeof(float) +
+           power_.capacity() * sizeof(Rgb) + received_.capacity() * sizeof(float);
 }
 
 }  // namespace wavelux

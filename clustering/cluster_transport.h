@@ -146,6 +146,7 @@ class ClusterTransport final : public TransportExtension {
     std::vector<Vec3f> normal_;            // per position
     std::vector<float> area_;              // per position
     std::vector<double> area_prefix_;      // per position + 1
+    std::vector<float> split_;             // per position: quad triangle split (SampleShape)
     std::vector<Rgb> power_;               // A·B per position, refreshed by Pull
     mutable std::vector<float> received_;  // 3 per link into a cluster: I·V/ℓ² per channel
     mutable std::unique_ptr<DensityGrid> grid_;

@@ -19,4 +19,8 @@ struct BenchCase {
 // errors against a fine reference, and which basis reaches 1% error cheapest.
 std::vector<BenchCase> WaveletCases();
 
+// `clustering`: generated city scenes, k = 1k … 256k input polygons, oriented clusters (and
+// unclustered up to 4k): links, elements, phase times, memory, and fitted growth exponents.
+std::vector<BenchCase> ClusteringCases();
+
 }  // namespace wavelux::tools

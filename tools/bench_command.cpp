@@ -353,6 +353,10 @@ std::vector<Suite> Suites() {
          "haar, f2, m2, m3 at an eps sweep on the Cornell box and two parallel squares: error vs "
          "cost",
          WaveletCases},
+        {"clustering",
+         "generated city scenes k = 1k..256k with oriented clusters (unclustered up to 4k): "
+         "links, time per phase, memory, growth exponents",
+         ClusteringCases},
         {"io",
          "scene loading: example MGF scenes (../shared or WAVELUX_SHARED_DIR), generated "
          "10^6-face MGF and glTF (plain and textured .glb) files",
@@ -426,8 +430,8 @@ void RegisterBench(CLI::App& app, CommandRegistry& registry) {
                      {"rays_per_second", "rays_per_second_per_thread", "links", "elements",
                       "iterations", "surface_rel_rms", "surface_rel_max", "gather_seconds",
                       "solve_plus_gather_seconds", "relative_rmse", "seconds_to_2_percent",
-                      "surfaces", "faces", "load_seconds", "faces_per_second",
-                      "load_peak_rss_mb"}) {
+                      "surfaces", "faces", "load_seconds", "faces_per_second", "load_peak_rss_mb",
+                      "cluster_links", "solution_bytes"}) {
                     if (metrics.contains(key))
                         line += std::string(" ") + key + "=" + metrics[key].dump();
                 }
