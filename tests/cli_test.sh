@@ -140,5 +140,19 @@ expect_exit 2 "study mismatched reference" "$W" study clustering "$T/sc.json" --
 expect_in "$T/err" "different scene" "study mismatched reference message"
 [ -e "$T/study_bad" ] && bad "rejected study wrote output" || ok
 
+# Clustered solves of the study city: oriented with rays, isotropic with volume visibility and
+# the density grid exported; bad clustering requests exit 2 before any output.
+expect_exit 0 "solve clustered" "$W" solve "$T/sc.json" --quiet --eps 1e-3 --clustering oriented --render display --out "$T/scl.exr" --report "$T/scl.json"
+expect_in "$T/scl.json" '"transfer": "oriented"' "clustered report"
+expect_in "$T/scl.json" '"octree_depth"' "clustered report octree"
+expect_exit 0 "solve clustered volume" "$W" solve "$T/sc.json" --quiet --eps 1e-3 --clustering isotropic --cluster-visibility volume --render display --out "$T/scv.exr" --export-density "$T/scv.vdb"
+[ -s "$T/scv.vdb" ] && ok || bad "density grid not written"
+expect_exit 2 "unknown clustering" "$W" solve "$T/sc.json" --quiet --clustering anisotropic --out "$T/scx.exr"
+expect_in "$T/err" "unknown cluster transfer" "unknown clustering message"
+expect_exit 2 "density without clustering" "$W" solve --quiet --clustering none --render display --out "$T/scn.exr" --export-density "$T/scn.vdb"
+expect_exit 2 "density not vdb" "$W" solve "$T/sc.json" --quiet --clustering oriented --out "$T/scy.exr" --export-density "$T/scy.png"
+[ -e "$T/scn.vdb" ] || [ -e "$T/scy.exr" ] || [ -e "$T/scy.png" ] && bad "rejected clustered solve wrote output" || ok
+expect_exit 2 "southwell with clusters" "$W" solve "$T/sc.json" --quiet --clustering oriented --solver southwell --out "$T/scs.exr"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -235,6 +235,10 @@ SolveRun RunSolvePipeline(const SolveCliOptions& opt, Interrupter* interrupter) 
                             " is a flatland scene (segments); solve it with `wavelux flatland "
                             "solve`");
     const SolveSettings settings = ResolveSettings(scene, opt);
+    if (!opt.export_density.empty() && ResolveClustering(settings, scene.surfaces.size()) == "none")
+        throw SettingsError(
+            "--export-density needs clustering (this solve would run with "
+            "--clustering none)");
     const SceneStats st = scene.Stats();
     Log::Info("scene    {}: {} surfaces, {} emitters, loaded in {:.3f} s", scene.source,
               st.surfaces, st.emitters, load_seconds);
