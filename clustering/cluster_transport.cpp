@@ -111,6 +111,7 @@ ClusterTransport& ClusterTransport::Attach(RadiositySystem& system, const Cluste
     ct.area_.resize(k);
     ct.area_prefix_.assign(k + 1, 0.0);
     ct.split_.resize(k);
+    ct.shape_.resize(k);
     ct.power_.assign(k, Rgb{});
     for (std::uint32_t j = 0; j < k; ++j) {
         const std::uint32_t s = ct.order_[j];
@@ -119,6 +120,7 @@ ClusterTransport& ClusterTransport::Attach(RadiositySystem& system, const Cluste
         ct.area_[j] = float(scene.surfaces[s].area);
         ct.area_prefix_[j + 1] = ct.area_prefix_[j] + scene.surfaces[s].area;
         ct.split_[j] = QuadSplit(h.shape(s).v, h.shape(s).count);
+        ct.shape_[j] = h.shape(s);
     }
 
     // Cluster nodes in post-order (children before parents, so Pull can run in id order).
@@ -265,7 +267,7 @@ void ClusterTransport::SamplePoint(const RadiositySystem& system, NodeId n, doub
     const auto end = area_prefix_.begin() + std::ptrdiff_t(c.first + c.count) + 1;
     std::size_t j = std::size_t(std::upper_bound(begin, end, target) - area_prefix_.begin()) - 1;
     j = std::min<std::size_t>(std::max<std::size_t>(j, c.first), c.first + c.count - 1);
-    const ElementShape& e = h.shape(order_[j]);
+    const ElementShape& e = shape_[j];
     p = SampleShape(e.v, e.count, split_[j], u1, u2);
     normal = Vec3(normal_[j]);
     if (area) *area = area_[j];
@@ -516,7 +518,8 @@ std::size_t ClusterTransport::MemoryBytes() const {
            (order_.capacity() + position_.capacity()) * sizeof(std::uint32_t) +
            normal_.capacity() * sizeof(Vec3f) + area_.capacity() * sizeof(float) +
            area_prefix_.capacity() * sizeof(double) + split_.capacity() * sizeof(float) +
-           power_.capacity() * sizeof(Rgb) + received_.capacity() * sizeof(float);
+           shape_.capacity() * sizeof(ElementShape) + power_.capacity() * sizeof(Rgb) +
+           received_.capacity() * sizeof(float);
 }
 
 }  // namespace wavelux

@@ -44,6 +44,7 @@
 
 #include "clustering/cluster_octree.h"
 #include "geometry/vec.h"
+#include "hierarchy/hierarchy.h"
 #include "solver/transport_extension.h"
 #include "util/rgb.h"
 
@@ -147,6 +148,7 @@ class ClusterTransport final : public TransportExtension {
     std::vector<float> area_;              // per position
     std::vector<double> area_prefix_;      // per position + 1
     std::vector<float> split_;             // per position: quad triangle split (SampleShape)
+    std::vector<ElementShape> shape_;      // per position: the surface, contiguous per cluster
     std::vector<Rgb> power_;               // A·B per position, refreshed by Pull
     mutable std::vector<float> received_;  // 3 per link into a cluster: I·V/ℓ² per channel
     mutable std::unique_ptr<DensityGrid> grid_;

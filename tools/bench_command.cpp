@@ -1,5 +1,6 @@
-// `wavelux bench [--suite NAME] [--json FILE] [--repeats N]`: named benchmark cases with a
-// warm-up run and repeats; reports median, min and max wall time, peak RSS and counters.
+// `wavelux bench [--suite NAME] [--json FILE] [--repeats N] [--warmup W]`: named benchmark
+// cases with warm-up runs and repeats; reports median, min and max wall time, peak RSS and
+// counters.
 // One greppable line per case on stdout:
 //   BENCH suite/case median_s=… min_s=… max_s=… key=value …
 
@@ -376,6 +377,7 @@ void RegisterBench(CLI::App& app, CommandRegistry& registry) {
         std::vector<std::string> suites;
         std::string json;
         int repeats = 3;
+        int warmup = 1;
         bool list = false;
     };
     auto opt = std::make_shared<Options>();
@@ -383,6 +385,8 @@ void RegisterBench(CLI::App& app, CommandRegistry& registry) {
     sub->add_option("--suite", opt->suites, "Suite(s) to run (default: all); see --list");
     sub->add_option("--json", opt->json, "Write all results as JSON");
     sub->add_option("--repeats", opt->repeats, "Timed repeats per case after one warm-up")
+        ->capture_default_str();
+    sub->add_option("--warmup", opt->warmup, "Untimed warm-up runs per case")
         ->capture_default_str();
     sub->add_flag("--list", opt->list, "List the suites and exit");
     registry.Add(sub, [opt]() {
@@ -394,6 +398,7 @@ void RegisterBench(CLI::App& app, CommandRegistry& registry) {
             return 0;
         }
         if (opt->repeats < 1) throw SettingsError("--repeats must be at least 1");
+        if (opt->warmup < 0) throw SettingsError("--warmup must be non-negative");
         for (const std::string& name : opt->suites) {
             if (std::none_of(suites.begin(), suites.end(),
                              [&](const Suite& s) { return s.name == name; }))
@@ -408,7 +413,7 @@ void RegisterBench(CLI::App& app, CommandRegistry& registry) {
                 continue;
             nlohmann::json suite_json = nlohmann::json::object();
             for (const BenchCase& c : suite.cases()) {
-                c.run();  // warm-up
+                for (int w = 0; w < opt->warmup; ++w) c.run();
                 std::vector<double> times;
                 nlohmann::json metrics;
                 for (int r = 0; r < opt->repeats; ++r) {
