@@ -43,8 +43,9 @@ OracleEstimate ClusterOracle::Estimate(const RadiositySystem& system, NodeId rec
     const double rho = transport_.ReflectanceBound(system, receiver);
     const double intensity = transport_.PowerBound(system, source) / std::numbers::pi;
     if (!(rho > 0) || !(intensity > 0)) return e;  // nothing to carry: error 0
-    const double d2 = BoxDistanceSquared(transport_.NodeBounds(system, receiver),
-                                         transport_.NodeBounds(system, source));
+    const Bounds3 br = transport_.NodeBounds(system, receiver);
+    const Bounds3 bs = transport_.NodeBounds(system, source);
+    const double d2 = BoxDistanceSquared(br, bs);
     if (!(d2 > 0)) {
         e.error = 1e30;  // touching ends: always refine
         return e;
@@ -53,8 +54,7 @@ OracleEstimate ClusterOracle::Estimate(const RadiositySystem& system, NodeId rec
     // is seen from each other, α = (diagonal_r + diagonal_s) / centre distance, so links
     // whose direction is ill-defined (a large source over a cluster, neighbours) refine even
     // when they carry little light.
-    const double size = Length(transport_.NodeBounds(system, receiver).Diagonal()) +
-                        Length(transport_.NodeBounds(system, source).Diagonal());
+    const double size = Length(br.Diagonal()) + Length(bs.Diagonal());
     const double dc2 = LengthSquared(transport_.NodeCentre(system, receiver) -
                                      transport_.NodeCentre(system, source));
     const double spread = size * size / std::max(dc2, 1e-300) / (kSpreadAngle * kSpreadAngle);

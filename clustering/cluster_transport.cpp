@@ -443,7 +443,13 @@ Rgb ClusterTransport::Intensity(const RadiositySystem& system, NodeId source,
 }
 
 void ClusterTransport::BeginGather(const RadiositySystem& system) {
-    received_.assign(3 * system.links().size(), 0.0f);
+    // Links are grouped by receiver in node order and the cluster nodes are one id range, so
+    // the links into clusters are one contiguous range of the store.
+    const LinkStore& links = system.links();
+    const NodeId end = first_cluster_ + NodeId(info_.size());
+    received_first_ = links.Offset(first_cluster_);
+    received_.assign(3 * (links.Offset(end) - received_first_), 0.0f);
+    received_links_ = links.size();
 }
 
 void ClusterTransport::Gather(const RadiositySystem& system, std::size_t link_index,
@@ -459,8 +465,10 @@ void ClusterTransport::Gather(const RadiositySystem& system, std::size_t link_in
         for (int ch = 0; ch < 3; ++ch) gathered[std::size_t(ch * m)] += flux[ch] * c;
         return;
     }
-    if (3 * link_index + 2 < received_.size())
-        for (int ch = 0; ch < 3; ++ch) received_[3 * link_index + std::size_t(ch)] = flux[ch];
+    WAVELUX_DCHECK(link_index >= received_first_);
+    const std::size_t slot = 3 * (link_index - received_first_);
+    if (slot + 2 < received_.size())
+        for (int ch = 0; ch < 3; ++ch) received_[slot + std::size_t(ch)] = flux[ch];
 }
 
 void ClusterTransport::ReceivedIrradiance(const RadiositySystem& system, std::uint32_t surface,
@@ -468,7 +476,7 @@ void ClusterTransport::ReceivedIrradiance(const RadiositySystem& system, std::ui
     std::fill(down.begin(), down.end(), 0.0f);
     const Hierarchy& h = system.hierarchy();
     const LinkStore& links = system.links();
-    if (received_.size() != 3 * links.size()) return;  // not gathered since the last refine
+    if (received_links_ != links.size()) return;  // not gathered since the last refine
     const Link* base = links.links().data();
     const Vec3f n = normal_[position_[surface]];
     const bool oriented = settings_.transfer == ClusterTransfer::Oriented;
@@ -486,7 +494,8 @@ void ClusterTransport::ReceivedIrradiance(const RadiositySystem& system, std::ui
                     w += c * c * rec[std::size_t(c > 0 ? 4 + 2 * axis : 5 + 2 * axis)];
                 }
             }
-            for (int c = 0; c < 3; ++c) e[c] += double(w) * received_[3 * i + std::size_t(c)];
+            const std::size_t slot = 3 * (i - received_first_);
+            for (int c = 0; c < 3; ++c) e[c] += double(w) * received_[slot + std::size_t(c)];
         }
     }
     const int m = system.solution().basis_size;

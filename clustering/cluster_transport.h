@@ -150,7 +150,10 @@ class ClusterTransport final : public TransportExtension {
     std::vector<float> split_;             // per position: quad triangle split (SampleShape)
     std::vector<ElementShape> shape_;      // per position: the surface, contiguous per cluster
     std::vector<Rgb> power_;               // A·B per position, refreshed by Pull
-    mutable std::vector<float> received_;  // 3 per link into a cluster: I·V/ℓ² per channel
+    // Per link into a cluster (the store's range from received_first_): its flux I·G per
+    // channel, filled by Gather; received_links_ is the link count it was sized for.
+    mutable std::vector<float> received_;
+    std::size_t received_first_ = 0, received_links_ = 0;
     mutable std::unique_ptr<DensityGrid> grid_;
 };
 

@@ -56,6 +56,11 @@ class LinkStore {
         if (node + 1 >= offsets_.size()) return {};
         return {links_.data() + offsets_[node], offsets_[node + 1] - offsets_[node]};
     }
+    // Index of the first link into `node` (links are grouped by receiver in node order, so
+    // the links into nodes a … b−1 are the range Offset(a) … Offset(b)); size() past the end.
+    std::size_t Offset(NodeId node) const {
+        return node < offsets_.size() ? offsets_[node] : links_.size();
+    }
     // Receivers that have at least one link, ascending.
     const std::vector<NodeId>& receivers() const { return receivers_; }
 

@@ -145,6 +145,13 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
     };
 
     std::atomic<std::uint64_t> ray_count{0};
+    auto module_visibility = [&](const Candidate& c, int rays, std::uint64_t seed) {
+        std::uint64_t cast = 0;
+        const float v = ext->EstimateVisibility(system_, visibility_, c.receiver, c.source, rays,
+                                                HashSeed(seed, c.receiver, c.source), &cast);
+        ray_count += cast;
+        return v;
+    };
     std::vector<Decision> decisions;
     std::vector<float> blocks;
     std::vector<Candidate> next;
@@ -178,12 +185,8 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                     float retested = -1;
                     if (existing >= 0 && (old_links[std::size_t(existing)].flags & kLinkOccluded) &&
                         is_module(c.receiver, c.source)) {
-                        std::uint64_t rays = 0;
-                        retested = ext->EstimateVisibility(
-                            system_, visibility_, c.receiver, c.source,
-                            4 * settings_.visibility_rays,
-                            HashSeed(settings_.seed + 1, c.receiver, c.source), &rays);
-                        ray_count += rays;
+                        retested =
+                            module_visibility(c, 4 * settings_.visibility_rays, settings_.seed + 1);
                         if (retested <= 0) {
                             d.action = Action::KeepOccluded;
                             d.error = old_links[std::size_t(existing)].error;
@@ -215,11 +218,8 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                     } else if (retested > 0) {
                         d.visibility = retested;
                     } else if (module) {
-                        std::uint64_t rays = 0;
-                        d.visibility = ext->EstimateVisibility(
-                            system_, visibility_, c.receiver, c.source, settings_.visibility_rays,
-                            HashSeed(settings_.seed, c.receiver, c.source), &rays);
-                        ray_count += rays;
+                        d.visibility =
+                            module_visibility(c, settings_.visibility_rays, settings_.seed);
                     } else {
                         const int order = basis.CouplingOrder(rp, sp);
                         points.clear();
