@@ -152,6 +152,12 @@ expect_in "$T/err" "unknown cluster transfer" "unknown clustering message"
 expect_exit 2 "density without clustering" "$W" solve --quiet --clustering none --render display --out "$T/scn.exr" --export-density "$T/scn.vdb"
 expect_exit 2 "density not vdb" "$W" solve "$T/sc.json" --quiet --clustering oriented --out "$T/scy.exr" --export-density "$T/scy.png"
 [ -e "$T/scn.vdb" ] || [ -e "$T/scy.exr" ] || [ -e "$T/scy.png" ] && bad "rejected clustered solve wrote output" || ok
+expect_exit 2 "bad cluster visibility" "$W" solve --quiet --cluster-visibility fog --out "$T/scf.exr"
+expect_in "$T/err" "unknown cluster visibility" "bad cluster visibility message"
+expect_exit 2 "negative memory budget" "$W" solve --quiet --memory-budget -1 --out "$T/scm.exr"
+expect_in "$T/err" "memory-budget" "negative memory budget message"
+expect_exit 2 "bench negative warmup" "$W" bench --suite clustering --warmup -1
+[ -e "$T/scf.exr" ] || [ -e "$T/scm.exr" ] && bad "rejected solve wrote an image" || ok
 expect_exit 2 "southwell with clusters" "$W" solve "$T/sc.json" --quiet --clustering oriented --solver southwell --out "$T/scs.exr"
 
 echo "$pass passed, $fail failed"

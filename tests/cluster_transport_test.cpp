@@ -328,6 +328,13 @@ TEST_CASE("clusters: bad requests are refused with a clear error", "[clustering]
     CHECK_THROWS_AS(ParseClusterTransfer("anisotropic"), SettingsError);
     CHECK_THROWS_AS(ParseClusterVisibility("fog"), SettingsError);
 
+    Scene flat;
+    const auto fm = flat.AddMaterial(test::MakeMaterial("grey", 0.5f));
+    flat.AddSegment({0, 0}, {1, 0}, fm, "floor", {"test", 0, {}});
+    flat.Finalize();
+    RadiositySystem flat_system(flat, MakeBasis("haar"));
+    CHECK_THROWS_AS(ClusterTransport::Attach(flat_system, {}, nullptr), SettingsError);
+
     RadiositySystem fresh(scene, MakeBasis("haar"));
     ClusterTransport::Attach(fresh, {}, nullptr);
     Visibility vis(scene);
