@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "radiance/brdf.h"
-#include "radiance/hemisphere_map.h"
+#include "bsdf/brdf.h"
+#include "bsdf/hemisphere_map.h"
 #include "scene/material.h"
 #include "util/rng.h"
 

@@ -1,4 +1,4 @@
-#include "radiance/brdf.h"
+#include "bsdf/brdf.h"
 
 #include <fmt/format.h>
 
@@ -221,6 +221,25 @@ Rgb Brdf::Evaluate(const Vec3& wi, const Vec3& wo) const {
     Rgb f = kd_ * float(kInvPi);
     if (kind_ != Kind::Lambert) f += GlossyEvaluate(wi, wo);
     return f;
+}
+
+Rgb Brdf::EvaluateGlossy(const Vec3& wi, const Vec3& wo) const {
+    if (!(wi.z > 0) || !(wo.z > 0) || kind_ == Kind::Lambert) return {};
+    return GlossyEvaluate(wi, wo);
+}
+
+double Brdf::LobeWidth() const {
+    switch (kind_) {
+        case Kind::Lambert:
+            return kPi / 2;
+        case Kind::Phong:
+            return std::min(kPi / 2, std::sqrt(2 * std::log(2.0) / std::max(exponent_, 1e-3)));
+        case Kind::Ward:
+            return std::min(kPi / 2, 2 * std::sqrt(alpha_x_ * alpha_y_));
+        case Kind::Ggx:
+            return std::min(kPi / 2, 2 * alpha_x_);
+    }
+    return kPi / 2;
 }
 
 Rgb Brdf::Fresnel(double cos_theta) const {

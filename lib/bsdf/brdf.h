@@ -49,8 +49,8 @@
 #include <cstdint>
 #include <string>
 
+#include "bsdf/hemisphere_map.h"
 #include "geometry/vec.h"
-#include "radiance/hemisphere_map.h"
 #include "scene/material.h"
 #include "util/rgb.h"
 
@@ -104,6 +104,13 @@ class Brdf {
 
     // f(wi, wo), local frame, zero unless both directions are strictly above the horizon.
     Rgb Evaluate(const Vec3& wi, const Vec3& wo) const;
+    // The glossy lobe alone, f − Kd/π (zero for Lambert and below the horizon).
+    Rgb EvaluateGlossy(const Vec3& wi, const Vec3& wo) const;
+    // Rough angular half-width of the glossy lobe in radians (how far from its peak the lobe
+    // falls to about half): √(2 ln 2 / n) for Phong, 2α for Ward and GGX (the lobe of the
+    // reflected direction is about twice as wide as that of the half vector); π/2 for Lambert.
+    // Sets directional resolution and final-gather sampling density, not physics.
+    double LobeWidth() const;
     // Draws wi given wo from the lobe mixture; u1, u2 ∈ [0, 1) place the direction within the
     // chosen lobe and u_lobe ∈ [0, 1) chooses the lobe.
     BrdfSample Sample(const Vec3& wo, double u1, double u2, double u_lobe) const;

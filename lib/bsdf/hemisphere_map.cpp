@@ -1,4 +1,4 @@
-#include "radiance/hemisphere_map.h"
+#include "bsdf/hemisphere_map.h"
 
 #include <fmt/format.h>
 
