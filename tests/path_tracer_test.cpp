@@ -1,15 +1,19 @@
 // The reference path tracer against closed forms: the furnace (every bounce, Russian roulette
 // and both halves of the MIS estimator must be unbiased), direct light from a small and a large
-// square (Lambert's point-to-polygon form factor), sidedness, determinism across thread counts,
-// settings errors and cancellation.
+// square (Lambert's point-to-polygon form factor), a glossy highlight (Phong, Ward, GGX) against
+// a quadrature of the BRDF over the light, sidedness, determinism across thread counts, settings
+// errors and cancellation.
 
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <numbers>
+#include <vector>
 
+#include "bsdf/brdf.h"
 #include "kernel/kernel.h"
 #include "render/camera_rays.h"
 #include "render/display.h"
@@ -106,6 +110,57 @@ Scene DirectLightScene(double side, double height) {
                  "light", {"test", 0, {}});
     s.Finalize();
     return s;
+}
+
+// The glossy floor test: a one-sided emitting square (ρ = 0, radiance kGlossyLe) of side
+// kGlossyLightSide centred at (kGlossyLightX, 0, kGlossyLightZ) facing down, above a floor square
+// [-1, 1]² at z = 0 facing up. With `flipped` everything is mirrored through z = 0 (light below,
+// facing up) while the floor keeps facing up with a two-sided material, so the camera sees the
+// floor's back copy.
+constexpr double kGlossyLe = 5.0, kGlossyLightSide = 0.4, kGlossyLightX = -0.6;
+constexpr double kGlossyLightZ = 1.0;
+
+Scene GlossyFloorScene(const Material& floor_material, bool flipped) {
+    Scene s;
+    Material fm = floor_material;
+    fm.two_sided = flipped;
+    const auto floor = s.AddMaterial(fm);
+    const auto light = s.AddMaterial(test::MakeMaterial("light", 0.0f, float(kGlossyLe)));
+    s.AddPolygon({{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}}, floor, "floor", {"test", 0, {}});
+    const double h = 0.5 * kGlossyLightSide, x0 = kGlossyLightX - h, x1 = kGlossyLightX + h;
+    if (!flipped) {
+        // Counter-clockwise seen from below: the normal points down.
+        const double z = kGlossyLightZ;
+        s.AddPolygon({{x0, -h, z}, {x0, h, z}, {x1, h, z}, {x1, -h, z}}, light, "light",
+                     {"test", 0, {}});
+    } else {
+        const double z = -kGlossyLightZ;
+        s.AddPolygon({{x0, -h, z}, {x1, -h, z}, {x1, h, z}, {x0, h, z}}, light, "light",
+                     {"test", 0, {}});
+    }
+    s.Finalize();
+    return s;
+}
+
+// L_e ∫_light f(wi, wo) cosθ_i dω_i at floor point p (z = 0, normal +z, light above) for the
+// viewer direction wo, by the midpoint rule on an n × n grid over the light square with
+// dω = cosθ_x dA / r² (cosθ_x = wi.z for the downward-facing light). `f(wi, wo)` takes
+// directions in world coordinates, which are a valid local frame for the isotropic lobes here.
+template <typename F>
+double GlossyQuadrature(const Vec3& p, const Vec3& wo, int n, F f) {
+    const double a = kGlossyLightSide, da = (a / n) * (a / n);
+    double sum = 0;
+    for (int j = 0; j < n; ++j) {
+        for (int i = 0; i < n; ++i) {
+            const Vec3 x{kGlossyLightX + ((i + 0.5) / n - 0.5) * a, ((j + 0.5) / n - 0.5) * a,
+                         kGlossyLightZ};
+            const Vec3 w = x - p;
+            const double r2 = Dot(w, w);
+            const Vec3 wi = w / std::sqrt(r2);
+            sum += f(wi, wo) * wi.z * wi.z / r2 * da;
+        }
+    }
+    return kGlossyLe * sum;
 }
 
 class CancelImmediately final : public Interrupter {
@@ -219,6 +274,128 @@ TEST_CASE("Reference direct light matches rho L_e F_point", "[reference]") {
     CHECK(std::abs(a.mean - a.expected) <= 4 * a.mean_error);
     CHECK(a.worst_z <= 5.0);
     CHECK(a.mean_error < 0.01 * a.expected);
+}
+
+TEST_CASE("Reference glossy highlight matches a quadrature over the light", "[reference]") {
+    // Physics: the floor is the only reflector and the light (ρ = 0, one-sided, facing the
+    // floor) the only emitter; the flat floor cannot see itself and light reflected towards the
+    // light is absorbed by it, so the radiance leaving floor point y towards the eye is exactly
+    // the single-bounce integral L(y, wo) = L_e ∫_light f(wi, wo) cosθ_i dω_i. The test
+    // evaluates it independently of the path tracer: the BRDF by its closed form (Phong, Ward;
+    // GGX through Brdf::Evaluate, whose formula the BRDF tests check), integrated by the
+    // midpoint rule over the light square. The camera sits on the mirror direction of the
+    // light's centre as seen from y = (0, 0, 0), so the pixels see the glossy highlight; its
+    // field of view is narrow (each pixel sees a patch ~1.5e-3 wide), and the box filter over a
+    // pixel is taken from the integral at its centre and corners (exact for a quadratic).
+    // The flipped variant sees the back copy of a two-sided floor, which must use its own
+    // normal and frame.
+    //
+    // Bounds: each path carries bounded energy (the NEE term's f, cosines and 1/p_light are
+    // bounded for a light away from the floor, and the MIS weight bounds the BRDF-sampled term by
+    // f·cos·p_bsdf/p_light²), so the pixel means of 16384 paths are very nearly normal and their
+    // sample variances accurate; the mean over the 9 independent pixels then lies within 4
+    // standard errors of its expectation except with probability ~6e-5 (a one-pixel version of
+    // this scene, 60 seeds per lobe at 65536 paths, gave mean z within 0.3 of 0 and rms z ≈ 1.1,
+    // with no trend at 300 seeds). The deterministic part of the tolerance is |Q(200) − Q(400)|
+    // (three times the midpoint rule's h² error estimate of Q(400)) plus the whole box-filter
+    // correction (its own remainder is fourth order); both are checked to stay below 1e-4 of
+    // the value. Seeds are fixed, so the test is deterministic.
+    struct Case {
+        const char* name;
+        Material material;
+        std::function<double(const Vec3&, const Vec3&)> f;
+    };
+    const double kd = 0.1;
+    Material phong = test::MakeMaterial("phong", float(kd));
+    phong.phong = PhongLobe{Rgb(0.8f), 20.0f};
+    Material ward = test::MakeMaterial("ward", float(kd));
+    ward.ward = WardLobe{Rgb(0.5f), 0.2f, 0.2f, {1, 0, 0}};
+    Material ggx = test::MakeMaterial("ggx", float(kd));
+    ggx.ggx = GgxLobe{Rgb(0.9f), 0.3f};
+    const Brdf ggx_brdf = Brdf::Ggx(Rgb(float(kd)), Rgb(0.9f), 0.3);
+    const double inv_pi = 1.0 / std::numbers::pi;
+    const std::vector<Case> cases = {
+        {"phong Kd=0.1 Ks=0.8 n=20", phong,
+         [=](const Vec3& wi, const Vec3& wo) {
+             const double cos_a = wo.z * wi.z - wo.x * wi.x - wo.y * wi.y;
+             return kd * inv_pi + (cos_a > 0 ? 0.8 * 22 * 0.5 * inv_pi * std::pow(cos_a, 20) : 0);
+         }},
+        {"ward Kd=0.1 rho_s=0.5 alpha=0.2", ward,
+         [=](const Vec3& wi, const Vec3& wo) {
+             const Vec3 h = wi + wo;
+             const double tan2 = (h.x * h.x + h.y * h.y) / (h.z * h.z), a2 = 0.2 * 0.2;
+             return kd * inv_pi +
+                    0.5 * std::exp(-tan2 / a2) * 0.25 * inv_pi / (a2 * std::sqrt(wi.z * wo.z));
+         }},
+        {"ggx Kd=0.1 R=0.9 alpha=0.3", ggx,
+         [&](const Vec3& wi, const Vec3& wo) { return double(ggx_brdf.Evaluate(wi, wo).r); }},
+    };
+    const int which = GENERATE(0, 1, 2);
+    const bool flipped = GENERATE(false, true);
+    const Case& c = cases[std::size_t(which)];
+    const Scene scene = GlossyFloorScene(c.material, flipped);
+    const Visibility vis(scene);
+    // The mirror image of the light's centre (kGlossyLightX, 0, kGlossyLightZ) seen from the
+    // origin, twice as far away.
+    const double zs = flipped ? -1.0 : 1.0;
+    const Camera cam = MakeCamera({-2 * kGlossyLightX, 0, 2 * kGlossyLightZ * zs}, {0, 0, 0},
+                                  {0, 0, 1}, 0.1, 3, 3);
+    ReferenceSettings rs;
+    rs.spp = 16384;
+    rs.seed = 5 + 2 * std::uint64_t(which) + std::uint64_t(flipped);
+    Image error;
+    const Image image = RenderReference(scene, vis, cam, rs, nullptr, &error);
+
+    // Expected values in the unflipped frame (the flipped scene is its mirror image). Q(u, v) is
+    // the integral at the floor point seen through image position (u, v) in pixels.
+    const CameraRays rays(cam);
+    Vec3 eye = rays.eye();
+    eye.z = std::abs(eye.z);
+    double quadrature_error = 0;
+    auto q = [&](double u, double v, int n, auto f) {
+        Vec3 d = rays.Direction(u, v);
+        d.z = -std::abs(d.z);
+        const Vec3 p = eye + d * (-eye.z / d.z);
+        return GlossyQuadrature(p, Normalize(eye - p), n, f);
+    };
+    std::vector<double> corner(16, 0.0);  // Q at the 4 × 4 pixel corners
+    for (int v = 0; v <= 3; ++v)
+        for (int u = 0; u <= 3; ++u) corner[std::size_t(v * 4 + u)] = q(u, v, 400, c.f);
+    std::vector<double> expected(9, 0.0);
+    double lambert = 0, box_correction = 0;
+    for (int py = 0; py < 3; ++py) {
+        for (int px = 0; px < 3; ++px) {
+            const double q400 = q(px + 0.5, py + 0.5, 400, c.f);
+            const double q200 = q(px + 0.5, py + 0.5, 200, c.f);
+            quadrature_error = std::max(quadrature_error, std::abs(q400 - q200));
+            // The pixel's box filter: for a quadratic, the mean over a square is the centre
+            // value plus a third of (mean of the corners − centre).
+            double corners = 0;
+            for (int k = 0; k < 4; ++k)
+                corners += corner[std::size_t((py + k / 2) * 4 + px + k % 2)] / 4;
+            const double correction = (corners - q400) / 3;
+            box_correction = std::max(box_correction, std::abs(correction));
+            expected[std::size_t(py * 3 + px)] = q400 + correction;
+            lambert +=
+                q(px + 0.5, py + 0.5, 200, [&](const Vec3&, const Vec3&) { return kd * inv_pi; }) /
+                9;
+        }
+    }
+    const Agreement a =
+        Compare(image, error, [&](int x, int y) { return expected[std::size_t(y * 3 + x)]; });
+    const double tolerance = quadrature_error + box_correction;
+    INFO(c.name << (flipped ? ", flipped two-sided" : "") << ": measured " << a.mean << " expected "
+                << a.expected << " ± " << a.mean_error << " (se), quadrature " << quadrature_error
+                << ", box correction " << box_correction << ", Lambert term alone " << lambert
+                << ", worst z " << a.worst_z);
+    CHECK(a.checked == 9);
+    CHECK(tolerance < 1e-4 * a.expected);
+    CHECK(std::abs(a.mean - a.expected) <= 4 * a.mean_error + tolerance);
+    CHECK(a.worst_z <= 5.0);
+    CHECK(a.mean_error < 0.01 * a.expected);
+    // The highlight is mostly glossy: a tracer that dropped the lobe would miss by far more than
+    // the bound.
+    CHECK(a.expected - lambert > 20 * (4 * a.mean_error + tolerance));
 }
 
 TEST_CASE("Reference sidedness: one-sided surfaces are black from behind", "[reference]") {

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <vector>
 
+#include "bsdf/brdf.h"
 #include "render/camera_rays.h"
 #include "render/display.h"
 #include "scene/scene.h"
@@ -25,7 +26,7 @@ namespace wavelux {
 namespace {
 
 StatCounter g_paths("Reference/camera paths");
-StatCounter g_bounces("Reference/diffuse bounces");
+StatCounter g_bounces("Reference/bounces");
 StatCounter g_shadow_rays("Reference/shadow rays");
 StatCounter g_roulette("Reference/paths ended by roulette");
 
@@ -105,6 +106,15 @@ class PathTracer {
         const Bounds3 b = scene.Bounds();
         const double size = b.Empty() ? 1.0 : std::max(1e-30, Length(b.Diagonal()));
         tmin_ = 1e-6 * size;
+        // Back copies of two-sided surfaces carry their own (flipped) normal, so each surface
+        // gets its own frame.
+        brdfs_.reserve(scene.surfaces.size());
+        frames_.reserve(scene.surfaces.size());
+        for (const Surface& surf : scene.surfaces) {
+            const Material& m = scene.materials[surf.material];
+            brdfs_.push_back(Brdf::FromMaterial(m));
+            frames_.push_back(ShadingFrame(surf.normal, m));
+        }
     }
 
     const LightSampler& lights() const { return lights_; }
@@ -118,12 +128,17 @@ class PathTracer {
         if (!ResolveVisibleSurface(scene_, visibility_, eye, dir, &s, &y)) return radiance;
         // The camera sees emission directly; no other strategy can produce this term.
         radiance += Emission(s);
-        Rgb beta(1.0f);  // path throughput
+        Rgb beta(1.0f);      // path throughput
+        Vec3 ray_dir = dir;  // direction in which the path arrived at y
         for (int bounce = 1;; ++bounce) {
             const Surface& surf = scene_.surfaces[s];
-            const Rgb rho = scene_.materials[surf.material].diffuse;
-            if (rho.IsBlack()) break;
+            const Brdf& brdf = brdfs_[s];
+            if (brdf.diffuse().IsBlack() && brdf.glossy().IsBlack()) break;
+            const bool diffuse = brdf.IsDiffuse();
             const Vec3& n = surf.normal;
+            const Frame& frame = frames_[s];
+            // Unit direction back towards the previous vertex, local frame (glossy BRDFs only).
+            const Vec3 wo = diffuse ? Vec3{0, 0, 1} : frame.ToLocal(-ray_dir);
 
             // Next-event estimation: one point on one emitter.
             if (!lights_.empty()) {
@@ -139,26 +154,50 @@ class PathTracer {
                         const double cos_y = Dot(n, wi);
                         const double cos_x = -Dot(light.normal, wi);
                         if (cos_y > 0 && cos_x > 0) {
-                            ++counts.shadow_rays;
-                            if (visibility_.Visible(y, x)) {
-                                const double p_light = lights_.AreaPdf(e) * d2 / cos_x;
-                                const double p_bsdf = cos_y * kInvPi;
-                                const double weight = PowerHeuristic(p_light, p_bsdf);
-                                // f · L_e · cosθ_y / p_light with f = ρ/π.
-                                const double scale = kInvPi * cos_y / p_light * weight;
-                                radiance += beta * rho * Emission(e) * float(scale);
+                            // f = f_scale · c: ρ · 1/π for Lambert (kept in that form so
+                            // diffuse scenes render exactly as before), Evaluate() · 1 otherwise.
+                            Rgb c = brdf.diffuse();
+                            double f_scale = kInvPi, p_bsdf = cos_y * kInvPi;
+                            if (!diffuse) {
+                                const Vec3 wi_local = frame.ToLocal(wi);
+                                c = brdf.Evaluate(wi_local, wo);
+                                f_scale = 1.0;
+                                p_bsdf = brdf.Pdf(wo, wi_local);
+                            }
+                            if (!c.IsBlack()) {
+                                ++counts.shadow_rays;
+                                if (visibility_.Visible(y, x)) {
+                                    const double p_light = lights_.AreaPdf(e) * d2 / cos_x;
+                                    const double weight = PowerHeuristic(p_light, p_bsdf);
+                                    // f · L_e · cosθ_y / p_light, MIS-weighted.
+                                    const double scale = f_scale * cos_y / p_light * weight;
+                                    radiance += beta * c * Emission(e) * float(scale);
+                                }
                             }
                         }
                     }
                 }
             }
 
-            // Continue the path by sampling the Lambertian lobe: f·cos/pdf = ρ.
-            const Vec3 wi = SampleCosine(n, rng.Uniform(), rng.Uniform());
-            const double cos_y = Dot(n, wi);
-            if (!(cos_y > 0)) break;
-            const double p_bsdf = cos_y * kInvPi;
-            beta = beta * rho;
+            // Continue the path. Lambert: cosine sampling, f·cos/pdf = ρ. Otherwise the lobe
+            // mixture of Brdf::Sample, weight f·cos/pdf.
+            Vec3 wi;
+            double p_bsdf = 0;
+            if (diffuse) {
+                wi = SampleCosine(n, rng.Uniform(), rng.Uniform());
+                const double cos_y = Dot(n, wi);
+                if (!(cos_y > 0)) break;
+                p_bsdf = cos_y * kInvPi;
+                beta = beta * brdf.diffuse();
+            } else {
+                const double u1 = rng.Uniform(), u2 = rng.Uniform(), u_lobe = rng.Uniform();
+                const BrdfSample bs = brdf.Sample(wo, u1, u2, u_lobe);
+                if (!bs.Valid()) break;
+                wi = Normalize(frame.FromLocal(bs.wi));
+                if (!(Dot(n, wi) > 0)) break;
+                p_bsdf = bs.pdf;
+                beta = beta * bs.f * float(bs.wi.z / bs.pdf);
+            }
             ++counts.bounces;
             std::uint32_t next = 0;
             Vec3 hit_point;
@@ -185,6 +224,7 @@ class PathTracer {
             }
             s = next;
             y = hit_point;
+            ray_dir = wi;
         }
         return radiance;
     }
@@ -229,6 +269,8 @@ class PathTracer {
     const Visibility& visibility_;
     ReferenceSettings settings_;
     LightSampler lights_;
+    std::vector<Brdf> brdfs_;    // per surface
+    std::vector<Frame> frames_;  // per surface: ShadingFrame of its normal and material
     double tmin_ = 0;
 };
 
@@ -258,16 +300,6 @@ Image RenderReference(const Scene& scene, const Visibility& visibility, const Ca
                       Image* standard_error) {
     WAVELUX_CHECK(scene.finalized());
     ValidateSettings(camera, settings);
-    for (const Material& m : scene.materials) {
-        if (m.IsGlossy()) {
-            Log::Warning(
-                "reference: glossy lobes are ignored (material '{}' renders as Lambertian) until "
-                "the radiance module lands",
-                m.name);
-            break;
-        }
-    }
-
     const PathTracer tracer(scene, visibility, settings);
     if (tracer.lights().empty())
         Log::Warning("reference: the scene has no emitters; the image will be black");

@@ -1,21 +1,25 @@
 #pragma once
-// Reference images by unbiased Monte Carlo path tracing of the radiosity model, the ground truth
-// the hierarchical solutions are compared against (`wavelux reference`, `wavelux compare`).
+// Reference images by unbiased Monte Carlo path tracing, the ground truth the hierarchical
+// solutions are compared against (`wavelux reference`, `wavelux compare`).
 //
-// The light transport model is exactly the one the radiosity core solves:
-//   - Lambertian reflection f = ρ/π with ρ = Material::diffuse. Glossy lobes (phong, ward, ggx)
-//     are ignored for now; they join when the radiance module lands.
+// The light transport model:
+//   - Reflection by the BRDFs of lib/bsdf/brdf.h: the Lambertian term ρ/π (ρ = Material::diffuse)
+//     plus the material's glossy lobe (phong, ward or ggx), if any, evaluated in each surface's
+//     shading frame (ShadingFrame). The radiosity core sees only the Lambertian term, so the two
+//     agree on purely diffuse scenes.
 //   - Emitters emit radiance L_e = Material::emission from their front side only. A one-sided
 //     surface hit from behind is black and absorbs the path. Two-sided materials are handled
 //     through their back copies (Scene::Finalize), each of which reflects and emits on its own
-//     front side, exactly as the solver sees them.
+//     front side with its own normal and frame, exactly as the solver sees them.
 //
 // Estimator: next-event estimation on area lights (an emitter surface is chosen with
-// probability proportional to its power A·L_e, a point uniformly on it) combined with
-// cosine-weighted sampling of the Lambertian lobe by multiple importance sampling (power
-// heuristic), so small and large lights both converge. Russian roulette starts after rr_depth
-// bounces with survival probability min(1, max channel of the path throughput). The only bias is
-// the truncation at max_depth bounces (ρ^max_depth of the remaining light; negligible at 64).
+// probability proportional to its power A·L_e, a point uniformly on it) combined by multiple
+// importance sampling (power heuristic, solid-angle densities) with BRDF sampling: cosine-
+// weighted for purely diffuse BRDFs, otherwise the lobe mixture of Brdf::Sample with its
+// density Brdf::Pdf. A path ends at a black BRDF, when the sampled direction is rejected, or by
+// Russian roulette, which starts after rr_depth bounces with survival probability
+// min(1, max channel of the path throughput). The only bias is the truncation at max_depth
+// bounces (the light that needs more bounces; negligible at 64 for energy-conserving BRDFs).
 //
 // Pixels are box-filtered: each pixel averages `spp` camera rays whose positions are stratified
 // over the pixel (a random subset of the cells of a near-square grid, jittered in each cell, so
@@ -37,7 +41,7 @@ struct Scene;
 struct ReferenceSettings {
     int spp = 64;            // camera paths per pixel, >= 1
     std::uint64_t seed = 1;  // same seed, same image
-    int max_depth = 64;      // maximum number of diffuse bounces per path, >= 1
+    int max_depth = 64;      // maximum number of bounces per path, >= 1
     int rr_depth = 3;        // bounces before Russian roulette starts, >= 0
 };
 
