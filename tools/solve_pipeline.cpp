@@ -71,6 +71,12 @@ void AddSolveOptions(CLI::App& sub, SolveCliOptions& opt) {
                                        "volume (transmittance through the density grid; exact "
                                        "rays for short links)")
                             ->capture_default_str();
+    opt.o_transport =
+        sub.add_option("--transport", f.transport,
+                       "radiance (directional radiance on glossy surfaces), radiosity (diffuse "
+                       "transport, glossy lobes only in the final gather) or auto (radiance "
+                       "when a material is glossy and the solve is unclustered haar)")
+            ->capture_default_str();
     sub.add_option("--export-density", opt.export_density,
                    "Write the clusters' extinction grid (OpenVDB, grid \"density\") to FILE.vdb");
     sub.add_option("--threads", opt.threads, "Worker threads (0: all cores)")
@@ -124,11 +130,13 @@ SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
             s.clustering = str();
         else if (k == "cluster_visibility")
             s.cluster_visibility = str();
+        else if (k == "transport")
+            s.transport = str();
         else
             fail(k,
                  "unknown solver setting (expected basis, oracle, norm, eps, min_area, solver, "
                  "tolerance, max_iterations, visibility_rays, multigrid, seed, max_links, "
-                 "memory_budget, clustering, cluster_visibility)");
+                 "memory_budget, clustering, cluster_visibility, transport)");
     }
     const SolveSettings& f = opt.flags;
     auto given = [](const CLI::Option* o) { return o && o->count() > 0; };
@@ -147,6 +155,10 @@ SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
     if (given(opt.o_memory)) s.memory_budget_gb = f.memory_budget_gb;
     if (given(opt.o_clustering)) s.clustering = f.clustering;
     if (given(opt.o_cluster_vis)) s.cluster_visibility = f.cluster_visibility;
+    if (given(opt.o_transport)) s.transport = f.transport;
+    if (s.transport != "auto" && s.transport != "radiance" && s.transport != "radiosity")
+        throw SettingsError("unknown transport '" + s.transport +
+                            "' (expected radiance, radiosity or auto)");
     if (!(s.memory_budget_gb >= 0)) throw SettingsError("--memory-budget must be non-negative");
     if (s.clustering != "auto" && s.clustering != "none") ParseClusterTransfer(s.clustering);
     ParseClusterVisibility(s.cluster_visibility);
@@ -175,6 +187,35 @@ std::string ResolveClustering(const SolveSettings& s, std::size_t surfaces) {
     return surfaces > kAutoClusterSurfaces && s.solver != "southwell" ? "oriented" : "none";
 }
 
+std::string ResolveTransport(const SolveSettings& s, const Scene& scene) {
+    bool glossy = false;
+    for (const Material& m : scene.materials) glossy = glossy || m.IsGlossy();
+    const bool clustered = ResolveClustering(s, scene.surfaces.size()) != "none";
+    if (s.transport == "radiance") {
+        if (!glossy)
+            throw SettingsError("--transport radiance: " + scene.source +
+                                " has no glossy material");
+        if (clustered)
+            throw SettingsError(
+                "--transport radiance does not combine with clustering yet (glossy clusters, "
+                "Ω-links, are not implemented); add --clustering none");
+        if (s.basis != "haar")
+            throw SettingsError("--transport radiance needs --basis haar (got " + s.basis + ")");
+        if (s.solver == "southwell")
+            throw SettingsError("--transport radiance needs --solver jacobi or gauss-seidel");
+        return "radiance";
+    }
+    if (s.transport == "radiosity" || !glossy) return "radiosity";
+    if (clustered || s.basis != "haar" || s.solver == "southwell") {
+        Log::Warning(
+            "{}: glossy materials solved with diffuse radiosity ({}); their lobes appear only "
+            "in the final gather",
+            scene.source, clustered ? "clustered solve" : "basis/solver");
+        return "radiosity";
+    }
+    return "radiance";
+}
+
 std::string ResolveOracleName(const std::string& oracle, const std::string& basis) {
     if (oracle != "auto") return oracle;
     return basis == "haar" ? "bf" : "interpolation";
@@ -195,6 +236,12 @@ SolveRun RunSolveOnScene(Scene scene, const SolveSettings& settings, Interrupter
         cs.visibility = ParseClusterVisibility(settings.cluster_visibility);
         run.clusters = &ClusterTransport::Attach(*run.system, cs, interrupter);
         run.times["clustering"] = t.Seconds();
+    }
+    run.transport = ResolveTransport(settings, run.scene);
+    if (run.transport == "radiance") {
+        Timer t;
+        run.glossy = &GlossyTransport::Attach(*run.system);
+        run.times["radiance_setup"] = t.Seconds();
     }
 
     HierarchicalSettings hs;
@@ -280,7 +327,8 @@ nlohmann::json SettingsJson(const SolveSettings& s) {
             {"max_links", s.max_links},
             {"memory_budget_gb", s.memory_budget_gb},
             {"clustering", s.clustering},
-            {"cluster_visibility", s.cluster_visibility}};
+            {"cluster_visibility", s.cluster_visibility},
+            {"transport", s.transport}};
 }
 
 nlohmann::json SurfacesJson(const SolveRun& run) {
@@ -290,13 +338,27 @@ nlohmann::json SurfacesJson(const SolveRun& run) {
         const Surface& s = run.scene.surfaces[i];
         const Rgb b = sys.solution().Average(i);
         const Rgb l = b * float(1.0 / std::numbers::pi);
-        out.push_back({{"index", i},
-                       {"name", s.name.str()},
-                       {"side", s.back_side ? "back" : "front"},
-                       {"material", run.scene.materials[s.material].name},
-                       {"area", s.area},
-                       {"radiance", ToJson(l)},
-                       {"radiosity", ToJson(b)}});
+        nlohmann::json e = {{"index", i},
+                            {"name", s.name.str()},
+                            {"side", s.back_side ? "back" : "front"},
+                            {"material", run.scene.materials[s.material].name},
+                            {"area", s.area},
+                            {"radiance", ToJson(l)},
+                            {"radiosity", ToJson(b)}};
+        if (run.glossy && run.glossy->IsGlossy(i)) {
+            // Glossy surfaces: the hemispherical average of the outgoing radiance and the
+            // radiance leaving the surface's centre toward the camera.
+            e["glossy"] = true;
+            e["radiance_hemispherical"] = ToJson(l + run.glossy->AverageRadiance(sys, i));
+            if (run.scene.has_camera) {
+                const Vec3 to_eye = Normalize(run.scene.camera.eye - s.shape.Centroid());
+                const Rgb toward = Dot(to_eye, s.normal) > 0
+                                       ? l + run.glossy->OutgoingRadiance(sys, i, to_eye)
+                                       : Rgb();
+                e["radiance_to_camera"] = ToJson(toward);
+            }
+        }
+        out.push_back(e);
     }
     return out;
 }
@@ -327,6 +389,17 @@ nlohmann::json SolveReportJson(const SolveRun& run) {
                          {"bytes", run.clusters->MemoryBytes()}};
     } else {
         j["clusters"] = nullptr;
+    }
+    j["transport"] = run.transport;
+    if (run.glossy) {
+        std::size_t glossy_surfaces = 0;
+        for (std::uint32_t i = 0; i < run.scene.surfaces.size(); ++i)
+            glossy_surfaces += run.glossy->IsGlossy(i);
+        j["radiance"] = {{"glossy_surfaces", glossy_surfaces},
+                         {"coefficients", run.glossy->coefficient_count()},
+                         {"bytes", run.glossy->MemoryBytes()}};
+    } else {
+        j["radiance"] = nullptr;
     }
     j["iterations"] = run.result.total_iterations;
     j["residual"] = run.result.last.residual;

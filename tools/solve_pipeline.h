@@ -10,6 +10,7 @@
 #include <string>
 
 #include "clustering/cluster_transport.h"
+#include "radiance/glossy_transport.h"
 #include "scene/scene.h"
 #include "solver/solver.h"
 #include "solver/system.h"
@@ -36,12 +37,19 @@ struct SolveSettings {
     // none | isotropic | oriented | auto (oriented above kAutoClusterSurfaces surfaces)
     std::string clustering = "auto";
     std::string cluster_visibility = "rays";  // rays | volume
+    // radiance (glossy surfaces carry directional radiance, radiance/) | radiosity (diffuse
+    // transport; glossy lobes appear only in the final gather) | auto (radiance when a
+    // material is glossy and the solve is unclustered with the haar basis)
+    std::string transport = "auto";
 };
 
 // Surface count above which `--clustering auto` clusters.
 inline constexpr std::size_t kAutoClusterSurfaces = 300;
 // The clustering a solve of `surfaces` surfaces with these settings uses ("none" or a transfer).
 std::string ResolveClustering(const SolveSettings& s, std::size_t surfaces);
+// The transport a solve of `scene` uses ("radiance" or "radiosity"); throws SettingsError for
+// an explicit radiance transport that cannot run (clusters, wavelet bases, no glossy surface).
+std::string ResolveTransport(const SolveSettings& s, const Scene& scene);
 
 struct SolveCliOptions {
     std::string scene;
@@ -51,7 +59,7 @@ struct SolveCliOptions {
                 *o_min_area = nullptr, *o_solver = nullptr, *o_tolerance = nullptr,
                 *o_max_iter = nullptr, *o_rays = nullptr, *o_levels = nullptr, *o_seed = nullptr,
                 *o_max_links = nullptr, *o_memory = nullptr, *o_clustering = nullptr,
-                *o_cluster_vis = nullptr;
+                *o_cluster_vis = nullptr, *o_transport = nullptr;
     std::string export_density;  // .vdb path for the cluster density grid
     int threads = 0;
     std::string out = "wavelux.exr";
@@ -83,6 +91,8 @@ struct SolveRun {
     std::unique_ptr<RadiositySystem> system;
     ClusterTransport* clusters = nullptr;  // owned by `system` when clustering is on
     std::string clustering = "none";       // as resolved
+    GlossyTransport* glossy = nullptr;     // owned by `system` for the radiance transport
+    std::string transport = "radiosity";   // as resolved
     HierarchicalResult result;
     std::map<std::string, double> times;  // seconds per phase
 };

@@ -13,6 +13,7 @@
 #include "kernel/kernel.h"
 #include "render/camera_rays.h"
 #include "render/display.h"
+#include "render/glossy_gather.h"
 #include "render/solution_field.h"
 #include "scene/scene.h"
 #include "solver/gather_push_pull.h"
@@ -65,9 +66,16 @@ GatherPlan MakePlan(const RadiositySystem& system, const FinalGatherSettings& se
     // its own links' gathered coefficients plus its ancestors' pushed onto it.
     const Basis& basis = system.basis();
     std::vector<float> rest(n * std::size_t(stride), 0.0f);
+    // Element links are re-gathered from gathered sources; a module's element links (the
+    // glossy transport's) only when the source is diffuse, since the re-gather sees B alone.
+    std::vector<char> diffuse_surface(h.surface_count());
+    for (std::uint32_t s = 0; s < h.surface_count(); ++s)
+        diffuse_surface[s] =
+            !system.scene().materials[system.scene().surfaces[s].material].IsGlossy();
     auto is_gathered = [&](const Link& l) {
-        return l.kind == LinkKind::Surface && h.IsElement(l.source) &&
-               gathered_surface[h.Surface(l.source)];
+        if (!h.IsElement(l.source) || !gathered_surface[h.Surface(l.source)]) return false;
+        return l.kind == LinkKind::Surface ||
+               (h.IsElement(l.receiver) && diffuse_surface[h.Surface(l.source)]);
     };
     tbb::parallel_for(std::uint32_t(0), std::uint32_t(h.surface_count()), [&](std::uint32_t root) {
         std::vector<std::uint32_t> chain;
@@ -188,6 +196,7 @@ FinalGatherImages RenderFinalGather(const RadiositySystem& system, const Visibil
     const CameraRays rays(camera);
     const int grid = std::max(1, int(std::ceil(std::sqrt(double(std::max(1, settings.spp))))));
     const int spp = grid * grid;
+    const GlossyGather glossy(system, visibility);
 
     FinalGatherImages out;
     out.image = Image(camera.width, camera.height);
@@ -215,8 +224,9 @@ FinalGatherImages RenderFinalGather(const RadiositySystem& system, const Visibil
                                 std::uint32_t s = 0;
                                 Vec3 p;
                                 Rgb radiance;
-                                if (ResolveVisibleSurface(scene, visibility, rays.eye(),
-                                                          rays.Direction(px, py), &s, &p)) {
+                                const Vec3 view = rays.Direction(px, py);
+                                if (ResolveVisibleSurface(scene, visibility, rays.eye(), view, &s,
+                                                          &p)) {
                                     const Surface& surf = scene.surfaces[s];
                                     const Vec2 uv = surf.shape.ParameterOf(p);
                                     const NodeId leaf = h.Locate(s, uv.x, uv.y);
@@ -257,6 +267,13 @@ FinalGatherImages RenderFinalGather(const RadiositySystem& system, const Visibil
                                     }
                                     b += system.Reflectance(s) * gathered;
                                     radiance = b * float(1.0 / std::numbers::pi);
+                                    if (glossy.IsGlossy(s)) {
+                                        std::uint64_t cast = 0;
+                                        radiance += glossy.Radiance(s, leaf, p, -Normalize(view),
+                                                                    rng, &cast);
+                                        local_rays += cast;
+                                        pixel_rays += int(cast);
+                                    }
                                 }
                                 sum += radiance;
                                 sum2 += radiance * radiance;

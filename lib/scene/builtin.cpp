@@ -52,13 +52,28 @@ Camera InteriorCameraZUp(const Scene& scene) {
 }
 
 std::vector<std::string> BuiltinSceneNames() {
-    return {"builtin:cornell"};
+    return {"builtin:cornell", "builtin:cornell-glossy"};
 }
 
 Scene BuiltinCornellBox() {
+    return BuiltinCornellBox(false);
+}
+
+Scene BuiltinCornellBox(bool glossy) {
     Scene s;
-    s.source = "builtin:cornell";
+    s.source = glossy ? "builtin:cornell-glossy" : "builtin:cornell";
     const std::uint32_t white = s.AddMaterial(Diffuse("white", {0.73f, 0.73f, 0.73f}));
+    // The glossy variant: a modified-Phong floor and a Ward-glossy tall block (Christensen's
+    // test materials are of this kind: ρd = ρs = 0.5, α = 0.2; these are a little sharper).
+    std::uint32_t floor_material = white, tall_material = white;
+    if (glossy) {
+        Material floor = Diffuse("phong_floor", {0.4f, 0.4f, 0.4f});
+        floor.phong = PhongLobe{{0.4f, 0.4f, 0.4f}, 60.0f};
+        floor_material = s.AddMaterial(std::move(floor));
+        Material ward = Diffuse("ward_block", {0.35f, 0.35f, 0.35f});
+        ward.ward = WardLobe{{0.45f, 0.45f, 0.45f}, 0.1f, 0.1f, {1, 0, 0}};
+        tall_material = s.AddMaterial(std::move(ward));
+    }
     const std::uint32_t red = s.AddMaterial(Diffuse("red", {0.63f, 0.06f, 0.04f}));
     const std::uint32_t green = s.AddMaterial(Diffuse("green", {0.15f, 0.48f, 0.09f}));
     Material light = Diffuse("light", {0.78f, 0.78f, 0.78f});
@@ -71,7 +86,7 @@ Scene BuiltinCornellBox() {
         s.AddPolygon(Oriented(std::move(v), room, true), m, name, at);
     };
     // The classic Cornell box measurements (millimetres); the open side faces −z.
-    wall("floor", {{552.8, 0, 0}, {0, 0, 0}, {0, 0, 559.2}, {549.6, 0, 559.2}}, white);
+    wall("floor", {{552.8, 0, 0}, {0, 0, 0}, {0, 0, 559.2}, {549.6, 0, 559.2}}, floor_material);
     wall("ceiling", {{556, 548.8, 0}, {556, 548.8, 559.2}, {0, 548.8, 559.2}, {0, 548.8, 0}},
          white);
     wall("back_wall", {{549.6, 0, 559.2}, {0, 0, 559.2}, {0, 548.8, 559.2}, {556, 548.8, 559.2}},
@@ -83,24 +98,29 @@ Scene BuiltinCornellBox() {
     wall("light", {{343, 548.7, 227}, {343, 548.7, 332}, {213, 548.7, 332}, {213, 548.7, 227}},
          lamp);
 
-    auto block = [&](const char* name, const std::vector<std::vector<Vec3>>& faces) {
+    auto block = [&](const char* name, const std::vector<std::vector<Vec3>>& faces,
+                     std::uint32_t material) {
         Vec3 c{};
         int n = 0;
         for (const auto& f : faces)
             for (const Vec3& v : f) c += v, ++n;
         c = c / double(n);
-        for (const auto& f : faces) s.AddPolygon(Oriented(f, c, false), white, name, at);
+        for (const auto& f : faces) s.AddPolygon(Oriented(f, c, false), material, name, at);
     };
-    block("short_block", {{{130, 165, 65}, {82, 165, 225}, {240, 165, 272}, {290, 165, 114}},
-                          {{290, 0, 114}, {290, 165, 114}, {240, 165, 272}, {240, 0, 272}},
-                          {{130, 0, 65}, {130, 165, 65}, {290, 165, 114}, {290, 0, 114}},
-                          {{82, 0, 225}, {82, 165, 225}, {130, 165, 65}, {130, 0, 65}},
-                          {{240, 0, 272}, {240, 165, 272}, {82, 165, 225}, {82, 0, 225}}});
-    block("tall_block", {{{423, 330, 247}, {265, 330, 296}, {314, 330, 456}, {472, 330, 406}},
-                         {{423, 0, 247}, {423, 330, 247}, {472, 330, 406}, {472, 0, 406}},
-                         {{472, 0, 406}, {472, 330, 406}, {314, 330, 456}, {314, 0, 456}},
-                         {{314, 0, 456}, {314, 330, 456}, {265, 330, 296}, {265, 0, 296}},
-                         {{265, 0, 296}, {265, 330, 296}, {423, 330, 247}, {423, 0, 247}}});
+    block("short_block",
+          {{{130, 165, 65}, {82, 165, 225}, {240, 165, 272}, {290, 165, 114}},
+           {{290, 0, 114}, {290, 165, 114}, {240, 165, 272}, {240, 0, 272}},
+           {{130, 0, 65}, {130, 165, 65}, {290, 165, 114}, {290, 0, 114}},
+           {{82, 0, 225}, {82, 165, 225}, {130, 165, 65}, {130, 0, 65}},
+           {{240, 0, 272}, {240, 165, 272}, {82, 165, 225}, {82, 0, 225}}},
+          white);
+    block("tall_block",
+          {{{423, 330, 247}, {265, 330, 296}, {314, 330, 456}, {472, 330, 406}},
+           {{423, 0, 247}, {423, 330, 247}, {472, 330, 406}, {472, 0, 406}},
+           {{472, 0, 406}, {472, 330, 406}, {314, 330, 456}, {314, 0, 456}},
+           {{314, 0, 456}, {314, 330, 456}, {265, 330, 296}, {265, 0, 296}},
+           {{265, 0, 296}, {265, 330, 296}, {423, 330, 247}, {423, 0, 247}}},
+          tall_material);
     s.camera = Camera{};  // eye (278, 273, −800) looking at +z, 39.3° vertical field of view
     s.has_camera = true;
     s.Finalize();
@@ -108,7 +128,8 @@ Scene BuiltinCornellBox() {
 }
 
 Scene LoadScene(const std::string& spec) {
-    if (spec.empty() || spec == "builtin:cornell") return BuiltinCornellBox();
+    if (spec.empty() || spec == "builtin:cornell") return BuiltinCornellBox(false);
+    if (spec == "builtin:cornell-glossy") return BuiltinCornellBox(true);
     if (spec.rfind("builtin:", 0) == 0) {
         std::string names;
         for (const auto& n : BuiltinSceneNames()) names += (names.empty() ? "" : ", ") + n;

@@ -41,5 +41,7 @@ void LoadGltfInto(const std::string& path, Scene& scene);
 Scene LoadJsonScene(const std::string& path);
 // The classic Cornell box (Cornell University measurements, 555-unit box), finalized.
 Scene BuiltinCornellBox();
+// The Cornell box with a modified-Phong floor and a Ward-glossy tall block when `glossy`.
+Scene BuiltinCornellBox(bool glossy);
 
 }  // namespace wavelux

@@ -165,8 +165,10 @@ PushPullResult PushPullAll(RadiositySystem& system) {
             a.Merge(b);
             return a;
         });
-    if (TransportExtension* ext = system.extension()) ext->Pull(system);
-    return result;
+    PushPullResult out = result;
+    if (TransportExtension* ext = system.extension())
+        out.change = std::max(out.change, ext->Pull(system));
+    return out;
 }
 
 }  // namespace wavelux

@@ -114,6 +114,12 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
     const std::size_t record_size = ext ? ext->RecordSize() : 0;
     const std::size_t slot = std::max(block_size, record_size);
     auto is_module = [&](NodeId r, NodeId s) { return !h.IsElement(r) || !h.IsElement(s); };
+    // Module links and the element links the module claims get the module's kind and record.
+    auto kind_of = [&](NodeId r, NodeId s) {
+        return ext && (is_module(r, s) || ext->ClaimsElementLink(system_, r, s))
+                   ? ext->link_kind()
+                   : LinkKind::Surface;
+    };
     auto size_of = [&](LinkKind kind) {
         return kind == LinkKind::Surface ? block_size : record_size;
     };
@@ -268,6 +274,9 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                         basis.Coupling(rp, Vec3(h.shape(c.receiver).normal), sp,
                                        Vec3(h.shape(c.source).normal), points, fractions,
                                        {blocks.data() + i * slot, block_size});
+                        if (kind_of(c.receiver, c.source) != LinkKind::Surface)
+                            ext->Coupling(system_, c.receiver, c.source, d.visibility,
+                                          {blocks.data() + i * slot, record_size});
                     }
                 }
                 progress.Advance(range.size());
@@ -292,8 +301,7 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                         l.visibility = 0;
                         l.error = d.error;
                         l.flags = kLinkOccluded;
-                        l.kind =
-                            is_module(c.receiver, c.source) ? ext->link_kind() : LinkKind::Surface;
+                        l.kind = kind_of(c.receiver, c.source);
                         l.block = std::uint32_t(coupling.size());
                         coupling.insert(coupling.end(), size_of(l.kind), 0.0f);
                         links.push_back(l);
@@ -307,8 +315,7 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                         l.source = c.source;
                         l.visibility = d.visibility;
                         l.error = d.error;
-                        l.kind =
-                            is_module(c.receiver, c.source) ? ext->link_kind() : LinkKind::Surface;
+                        l.kind = kind_of(c.receiver, c.source);
                         l.block = std::uint32_t(coupling.size());
                         const float* src =
                             d.action == Action::Keep

@@ -184,7 +184,8 @@ IterationResult Iterate(RadiositySystem& system, const IterationSettings& settin
                 // Module receivers (clusters) are gathered Jacobi-style once per sweep.
                 GatherModuleReceivers(system);
                 for (NodeId r : roots) pp.Merge(PushPullTree(system, r, true));
-                if (TransportExtension* ext = system.extension()) ext->Pull(system);
+                if (TransportExtension* ext = system.extension())
+                    pp.change = std::max(pp.change, ext->Pull(system));
             }
             ++g_iterations;
             result.iterations = it + 1;

@@ -40,7 +40,10 @@ void RadiositySystem::ResetToEmission() {
         const Rgb& e = emitted_[hierarchy_.Surface(n)];
         for (int c = 0; c < 3; ++c) solution_.Bc(n, c)[0] = e[c];
     }
-    if (extension_) extension_->Pull(*this);
+    if (extension_) {
+        extension_->ResetToEmission(*this);
+        extension_->Pull(*this);
+    }
 }
 
 void RadiositySystem::SyncSolutionSize() {

@@ -21,9 +21,11 @@
 #include <utility>
 #include <vector>
 
+#include "geometry/vec.h"
 #include "hierarchy/node.h"
 #include "link/link.h"
 #include "oracle/oracle.h"
+#include "util/rgb.h"
 
 namespace wavelux {
 
@@ -38,6 +40,15 @@ class TransportExtension {
     virtual LinkKind link_kind() const = 0;
 
     // --- refinement -------------------------------------------------------------------------
+    // Element ← element pairs this module transports itself (e.g. links touching a glossy
+    // surface); they get link_kind() and a transfer record, and the refiner writes the basis
+    // coupling block into the first floats of the record before calling Coupling(). The
+    // default claims none.
+    virtual bool ClaimsElementLink(const RadiositySystem& system, NodeId receiver,
+                                   NodeId source) const {
+        (void)system, (void)receiver, (void)source;
+        return false;
+    }
     // Starting pairs of the initial linking (replacing all pairs of input surfaces), e.g. the
     // root cluster's self-link.
     virtual std::vector<std::pair<NodeId, NodeId>> InitialPairs(
@@ -73,8 +84,21 @@ class TransportExtension {
     // (the surface root's `down` in PushPull), written (not added) into `down`.
     virtual void ReceivedIrradiance(const RadiositySystem& system, std::uint32_t surface,
                                     std::span<float> down) const = 0;
-    // After the surface trees' push-pull: refreshes the module nodes' radiosity.
-    virtual void Pull(RadiositySystem& system) = 0;
+    // After the surface trees' push-pull: refreshes the module nodes' radiosity and returns
+    // the largest change of a radiosity the module solves for itself (π·L for directional
+    // radiance; 0 when it only aggregates the surfaces'), which joins the convergence test. Module
+    // storage written by Gather for receivers is written only between BeginGather() and
+    // Pull(); a Gather outside that bracket (the final gather's plan) only adds to `gathered`.
+    virtual double Pull(RadiositySystem& system) = 0;
+    // RadiositySystem::ResetToEmission(): drop whatever the module gathered (before Pull()).
+    virtual void ResetToEmission(RadiositySystem& system) { (void)system; }
+    // Directional radiance element `node` leaves toward unit world direction `direction`
+    // beyond the diffuse part B/π (W/(m² sr)); zero for modules without one.
+    virtual Rgb OutgoingRadiance(const RadiositySystem& system, NodeId node,
+                                 const Vec3& direction) const {
+        (void)system, (void)node, (void)direction;
+        return {};
+    }
 
     // --- accounting -------------------------------------------------------------------------
     virtual std::size_t MemoryBytes() const = 0;

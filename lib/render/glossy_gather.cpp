@@ -1,0 +1,142 @@
+#include "render/glossy_gather.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "render/solution_field.h"
+#include "scene/scene.h"
+#include "solver/system.h"
+#include "util/rng.h"
+#include "visibility/visibility.h"
+
+namespace wavelux {
+namespace {
+
+constexpr double kInvPi = 1.0 / std::numbers::pi;
+constexpr int kMaxGrid = 6;
+constexpr double kSkippedFraction = 0.002;
+
+// The direction within angle `radius` of unit `dir` that is closest to unit `target`.
+Vec3 ClosestInCone(const Vec3& dir, const Vec3& target, double radius) {
+    const double cos_a = std::clamp(Dot(dir, target), -1.0, 1.0);
+    const double a = std::acos(cos_a);
+    if (a <= radius) return target;
+    const Vec3 perp = target - dir * cos_a;
+    const double len = Length(perp);
+    if (!(len > 1e-12)) return dir;
+    return dir * std::cos(radius) + perp * (std::sin(radius) / len);
+}
+
+}  // namespace
+
+GlossyGather::GlossyGather(const RadiositySystem& system, const Visibility& visibility)
+    : system_(system), visibility_(visibility), field_(std::make_unique<SolutionField>(system)) {
+    const Scene& scene = system.scene();
+    for (const Surface& s : scene.surfaces) {
+        const Material& m = scene.materials[s.material];
+        brdf_.push_back(Brdf::FromMaterial(m));
+        frame_.push_back(ShadingFrame(s.normal, m));
+        glossy_.push_back(brdf_.back().IsDiffuse() ? 0 : 1);
+    }
+}
+
+GlossyGather::~GlossyGather() = default;
+
+Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, const Vec3& wo,
+                           Rng& rng, std::uint64_t* rays) const {
+    const Brdf& brdf = brdf_[surface];
+    const Frame& frame = frame_[surface];
+    const Vec3 wo_local = frame.ToLocal(wo);
+    if (!(wo_local.z > 0)) return {};
+    const Hierarchy& h = system_.hierarchy();
+    const Scene& scene = system_.scene();
+    const TransportExtension* ext = system_.extension();
+    const Vec3 ny = frame.n;
+    const Vec3 mirror = ny * (2 * Dot(wo, ny)) - wo;
+    const double lobe = brdf.LobeWidth();
+
+    // Every element source linked to the leaf or an ancestor, with its bound.
+    struct Entry {
+        NodeId source;
+        double bound;
+        double radius;
+    };
+    thread_local std::vector<Entry> entries;
+    entries.clear();
+    double total = 0;
+    for (NodeId node = leaf; node != kNoNode && h.IsElement(node); node = h.node(node).parent) {
+        for (const Link& l : system_.links().Into(node)) {
+            if (!h.IsElement(l.source) || h.Surface(l.source) == surface) continue;
+            const Polygon q = h.shape(l.source).ToPolygon();
+            const Vec3 d = q.Centroid() - y;
+            const double r2 = LengthSquared(d);
+            if (!(r2 > 0)) continue;
+            const double area = h.node(l.source).area;
+            const double radius = std::min(std::numbers::pi, std::sqrt(area / r2));
+            const Vec3 dir = d / std::sqrt(r2);
+            const Vec3 best = ClosestInCone(dir, mirror, radius);
+            Vec3 best_local = frame.ToLocal(best);
+            best_local.z = std::max(best_local.z, 1e-4);
+            const double f = brdf.EvaluateGlossy(Normalize(best_local), wo_local).Max();
+            Rgb l_max = system_.solution().Average(l.source) * float(kInvPi);
+            if (ext) l_max += ext->OutgoingRadiance(system_, l.source, -dir);
+            const double omega = std::min(2 * std::numbers::pi, area / r2);
+            const double bound = f * omega * l_max.Max();
+            if (!(bound > 0)) continue;
+            entries.push_back({l.source, bound, radius});
+            total += bound;
+        }
+    }
+    if (!(total > 0)) return {};
+    std::sort(entries.begin(), entries.end(),
+              [](const Entry& a, const Entry& b) { return a.bound < b.bound; });
+    std::size_t first = 0;
+    for (double skipped = 0; first < entries.size(); ++first) {
+        if (skipped + entries[first].bound > kSkippedFraction * total) break;
+        skipped += entries[first].bound;
+    }
+
+    Rgb sum;
+    thread_local std::vector<Segment> segments;
+    thread_local std::vector<Rgb> values;
+    thread_local std::vector<std::uint8_t> visible;
+    segments.clear();
+    values.clear();
+    for (std::size_t e = first; e < entries.size(); ++e) {
+        const NodeId q = entries[e].source;
+        const std::uint32_t qs = h.Surface(q);
+        const Surface& qsurf = scene.surfaces[qs];
+        const Polygon poly = h.shape(q).ToPolygon();
+        const Vec3 nq(h.shape(q).normal);
+        const int n = std::clamp(int(std::ceil(2 * entries[e].radius / lobe)), 1, kMaxGrid);
+        const double weight = h.node(q).area / double(n * n);
+        for (int j = 0; j < n; ++j) {
+            for (int i = 0; i < n; ++i) {
+                const double u = (i + rng.Uniform()) / n, v = (j + rng.Uniform()) / n;
+                const Vec3 x = poly.Sample(u, std::min(v, 0.999999));
+                const Vec3 d = x - y;
+                const double r2 = LengthSquared(d);
+                if (!(r2 > 0)) continue;
+                const Vec3 dir = d / std::sqrt(r2);
+                const double cy = Dot(ny, dir), cx = -Dot(nq, dir);
+                if (!(cy > 0) || !(cx > 0)) continue;
+                const Rgb f = brdf.EvaluateGlossy(frame.ToLocal(dir), wo_local);
+                if (f.IsBlack()) continue;
+                const Vec2 uv = qsurf.shape.ParameterOf(x);
+                Rgb lq = field_->RadiosityAt(qs, uv.x, uv.y) * float(kInvPi);
+                if (ext) lq += ext->OutgoingRadiance(system_, q, -dir);
+                values.push_back(f * lq * float(cy * cx / r2 * weight));
+                segments.push_back({Vec3f(y), Vec3f(x)});
+            }
+        }
+    }
+    visible.resize(segments.size());
+    if (!segments.empty()) visibility_.VisibleBatch(segments, visible);
+    *rays += segments.size();
+    for (std::size_t k = 0; k < segments.size(); ++k)
+        if (visible[k]) sum += values[k];
+    return sum;
+}
+
+}  // namespace wavelux

@@ -1,0 +1,52 @@
+#pragma once
+// GlossyGather: the glossy half of the final gather (ALGORITHMS.md §7). At a point y of a
+// surface with a glossy lobe, seen along ω_o, it re-evaluates
+//
+//   L_g(y, ω_o) = Σ_{links p' ← q, p' = the leaf at y or an ancestor}
+//                 ∫_q f_g(ω_yx, ω_o) cosθ_y cosθ_x / r² · V(x, y) · L_q(x, ω_xy) dA_x
+//
+// with fresh shadow rays, where L_q = B_q(x)/π (the solved radiosity, reconstructed smoothly as
+// in direct display) plus the source's directional radiance from the transport extension (a
+// glossy source). Each link is integrated on an n × n jittered grid of source points, n from
+// the source's angular size against the lobe width (1 … 6), after links whose bound
+// f̂·Ω·L̂ is negligible (together below 0.2% of the total bound) are skipped. The
+// diffuse part ρ_d/π · B stays with RenderFinalGather.
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "bsdf/brdf.h"
+#include "geometry/vec.h"
+#include "hierarchy/node.h"
+#include "util/rgb.h"
+
+namespace wavelux {
+
+class RadiositySystem;
+class Visibility;
+class SolutionField;
+class Rng;
+
+class GlossyGather {
+  public:
+    GlossyGather(const RadiositySystem& system, const Visibility& visibility);
+    ~GlossyGather();
+
+    // True when `surface` has a glossy lobe.
+    bool IsGlossy(std::uint32_t surface) const { return glossy_[surface] != 0; }
+    // L_g at point y of `surface` (leaf element `leaf`) toward unit world direction `wo`;
+    // adds the shadow rays it cast to `*rays`.
+    Rgb Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, const Vec3& wo, Rng& rng,
+                 std::uint64_t* rays) const;
+
+  private:
+    const RadiositySystem& system_;
+    const Visibility& visibility_;
+    std::unique_ptr<SolutionField> field_;
+    std::vector<Brdf> brdf_;
+    std::vector<Frame> frame_;
+    std::vector<char> glossy_;
+};
+
+}  // namespace wavelux

@@ -1,0 +1,418 @@
+#include "radiance/glossy_transport.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "bsdf/hemisphere_map.h"
+#include "scene/scene.h"
+#include "solver/system.h"
+#include "util/check.h"
+#include "util/error.h"
+
+namespace wavelux {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+int Bins(int resolution) {
+    return resolution * resolution;
+}
+
+// Centre direction (local frame) of bin `b` of an n × n grid, jittered to sub-cell (sx, sy) of
+// a `sub` × `sub` stratification.
+Vec3 BinDirection(int b, int n, int sx = 0, int sy = 0, int sub = 1) {
+    const int i = b % n, j = b / n;
+    const double u = (i + (sx + 0.5) / sub) / n, v = (j + (sy + 0.5) / sub) / n;
+    return UnitSquareToHemisphere({u, v});
+}
+
+// Bilinear weights of the four incoming-bin centres around local direction `local` (rows of the
+// BRDF table); false below the horizon.
+bool IncomingRows(const Vec3& local, int n, int rows[4], float weights[4]) {
+    if (!(local.z > 0)) return false;
+    const Vec2 uv = HemisphereToUnitSquare(local);
+    const double x = std::clamp(uv.x * n - 0.5, 0.0, n - 1.0);
+    const double y = std::clamp(uv.y * n - 0.5, 0.0, n - 1.0);
+    const int i0 = std::min(int(x), n - 1), j0 = std::min(int(y), n - 1);
+    const int i1 = std::min(i0 + 1, n - 1), j1 = std::min(j0 + 1, n - 1);
+    const float tx = float(x - i0), ty = float(y - j0);
+    rows[0] = j0 * n + i0;
+    rows[1] = j0 * n + i1;
+    rows[2] = j1 * n + i0;
+    rows[3] = j1 * n + i1;
+    weights[0] = (1 - tx) * (1 - ty);
+    weights[1] = tx * (1 - ty);
+    weights[2] = (1 - tx) * ty;
+    weights[3] = tx * ty;
+    return true;
+}
+
+int LocalBin(const Vec3& local, int n) {
+    if (!(local.z > 0)) return -1;
+    const Vec2 uv = HemisphereToUnitSquare(local);
+    const int i = std::clamp(int(uv.x * n), 0, n - 1), j = std::clamp(int(uv.y * n), 0, n - 1);
+    return j * n + i;
+}
+
+class GlossyOracle final : public Oracle {
+  public:
+    GlossyOracle(std::unique_ptr<Oracle> base, const GlossyTransport& transport, ErrorNorm norm)
+        : base_(std::move(base)), transport_(transport), norm_(norm) {}
+    std::string_view name() const override { return "glossy"; }
+
+    OracleEstimate Estimate(const RadiositySystem& system, NodeId r, NodeId s) const override {
+        OracleEstimate est = base_->Estimate(system, r, s);
+        const Hierarchy& h = system.hierarchy();
+        if (!transport_.ClaimsElementLink(system, r, s)) return est;
+        const std::uint32_t sr = h.Surface(r), ss = h.Surface(s);
+        const Polygon rp = h.shape(r).ToPolygon(), sp = h.shape(s).ToPolygon();
+        const double d2 = std::max(1e-30, LengthSquared(rp.Centroid() - sp.Centroid()));
+        const double ar = h.node(r).area, as = h.node(s).area;
+        const double spread = (std::sqrt(ar) + std::sqrt(as)) / std::sqrt(d2);
+        const double ff = std::min(1.0, as / (kPi * d2));
+        const double bs = system.solution().Average(s).Max();
+        const double ls = kPi * transport_.MaxRadiance(s);  // as a radiosity
+        double error = 0;
+        if (transport_.IsGlossy(sr))
+            error += transport_.PeakReflectance(sr) * (bs + ls) * ff *
+                     std::min(1.0, spread / transport_.brdf(sr).LobeWidth());
+        if (transport_.IsGlossy(ss))
+            error += system.Reflectance(sr).Max() * ls * ff *
+                     std::min(1.0, spread / transport_.brdf(ss).LobeWidth());
+        const double normalized = NormalizeError(system, r, error, norm_);
+        if (normalized > est.error) {
+            est.error = normalized;
+            est.preferred = ar >= as ? SplitEnd::Receiver : SplitEnd::Source;
+        }
+        return est;
+    }
+    double PartiallyVisibleError(const RadiositySystem& system, NodeId r, NodeId s,
+                                 const OracleEstimate& estimate, double visibility) const override {
+        return base_->PartiallyVisibleError(system, r, s, estimate, visibility);
+    }
+
+  private:
+    std::unique_ptr<Oracle> base_;
+    const GlossyTransport& transport_;
+    ErrorNorm norm_;
+};
+
+}  // namespace
+
+GlossyTransport::GlossyTransport(const RadiositySystem& system, const GlossySettings& settings) {
+    const Scene& scene = system.scene();
+    surfaces_.resize(scene.surfaces.size());
+    for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
+        const Surface& surf = scene.surfaces[i];
+        const Material& m = scene.materials[surf.material];
+        SurfaceData& sd = surfaces_[i];
+        sd.brdf = Brdf::FromMaterial(m);
+        sd.frame = ShadingFrame(surf.normal, m);
+        if (sd.brdf.IsDiffuse()) continue;
+        sd.lobe_width = sd.brdf.LobeWidth();
+        // A bin spans about π/n of polar angle; aim for half the lobe width.
+        int n = settings.min_resolution;
+        while (n < settings.max_resolution && kPi / n > 0.5 * sd.lobe_width) n *= 2;
+        sd.resolution = n;
+        const Rgb peak = sd.brdf.EvaluateGlossy({0, 0, 1}, {0, 0, 1});
+        sd.peak = kPi * peak.Max();
+    }
+    // Tabulate f_g(incoming direction at a bin centre, outgoing bin), averaged over 2 × 2
+    // stratified directions of the outgoing bin (its Haar projection).
+    tbb::parallel_for(std::size_t(0), surfaces_.size(), [&](std::size_t i) {
+        SurfaceData& sd = surfaces_[i];
+        if (sd.resolution == 0) return;
+        const int n = sd.resolution, bins = Bins(n);
+        // Solid angle and projected solid angle of each bin, by the map's Jacobian on an
+        // 8 × 8 midpoint rule per bin.
+        sd.solid_angle.assign(std::size_t(bins), 0.0f);
+        sd.projected.assign(std::size_t(bins), 0.0f);
+        constexpr int kRule = 8;
+        for (int b = 0; b < bins; ++b) {
+            double omega = 0, projected = 0;
+            for (int sy = 0; sy < kRule; ++sy) {
+                for (int sx = 0; sx < kRule; ++sx) {
+                    const Vec2 uv{(b % n + (sx + 0.5) / kRule) / n,
+                                  (b / n + (sy + 0.5) / kRule) / n};
+                    const double dw =
+                        UnitSquareToHemisphereJacobian(uv) / (double(n) * n) / (kRule * kRule);
+                    omega += dw;
+                    projected += dw * UnitSquareToHemisphere(uv).z;
+                }
+            }
+            sd.solid_angle[std::size_t(b)] = float(omega);
+            sd.projected[std::size_t(b)] = float(projected);
+        }
+        sd.table.assign(std::size_t(bins) * bins * 3, 0.0f);
+        constexpr int kSub = 2;
+        for (int in = 0; in < bins; ++in) {
+            const Vec3 wi = BinDirection(in, n);
+            for (int out = 0; out < bins; ++out) {
+                Rgb f;
+                for (int sy = 0; sy < kSub; ++sy)
+                    for (int sx = 0; sx < kSub; ++sx)
+                        f += sd.brdf.EvaluateGlossy(wi, BinDirection(out, n, sx, sy, kSub));
+                f = f / float(kSub * kSub);
+                float* t = sd.table.data() + (std::size_t(in) * bins + std::size_t(out)) * 3;
+                for (int c = 0; c < 3; ++c) t[c] = f[c];
+            }
+        }
+    });
+}
+
+GlossyTransport& GlossyTransport::Attach(RadiositySystem& system, const GlossySettings& settings) {
+    if (system.basis().size() != 1)
+        throw SettingsError("glossy radiance needs the haar basis (got " +
+                            std::string(system.basis().name()) + ")");
+    if (system.scene().flatland) throw SettingsError("glossy radiance needs a 3D scene");
+    if (system.hierarchy().size() != system.hierarchy().surface_count())
+        throw SettingsError("glossy radiance must be attached before any subdivision");
+    auto pow2 = [](int v) { return v > 0 && (v & (v - 1)) == 0; };
+    if (!pow2(settings.min_resolution) || !pow2(settings.max_resolution) ||
+        settings.min_resolution > settings.max_resolution || settings.max_resolution > 64)
+        throw SettingsError("glossy resolutions must be powers of two with min ≤ max ≤ 64");
+    std::unique_ptr<GlossyTransport> t(new GlossyTransport(system, settings));
+    bool any = false;
+    for (const SurfaceData& sd : t->surfaces_) any = any || sd.resolution > 0;
+    if (!any) throw SettingsError("glossy radiance: the scene has no glossy surface");
+    GlossyTransport& ref = *t;
+    system.AttachExtension(std::move(t));
+    return ref;
+}
+
+bool GlossyTransport::ClaimsElementLink(const RadiositySystem& system, NodeId receiver,
+                                        NodeId source) const {
+    const Hierarchy& h = system.hierarchy();
+    return h.IsElement(receiver) && h.IsElement(source) &&
+           (IsGlossy(h.Surface(receiver)) || IsGlossy(h.Surface(source)));
+}
+
+std::vector<std::pair<NodeId, NodeId>> GlossyTransport::InitialPairs(
+    const RadiositySystem& system) const {
+    std::vector<std::pair<NodeId, NodeId>> pairs;
+    const NodeId k = NodeId(system.hierarchy().surface_count());
+    for (NodeId r = 0; r < k; ++r)
+        for (NodeId s = 0; s < k; ++s)
+            if (r != s) pairs.emplace_back(r, s);
+    return pairs;
+}
+
+std::unique_ptr<Oracle> GlossyTransport::WrapOracle(std::unique_ptr<Oracle> element_oracle,
+                                                    ErrorNorm norm) const {
+    return std::make_unique<GlossyOracle>(std::move(element_oracle), *this, norm);
+}
+
+int GlossyTransport::Bin(std::uint32_t surface, const Vec3& direction) const {
+    const SurfaceData& sd = surfaces_[surface];
+    if (sd.resolution == 0) return -1;
+    return LocalBin(sd.frame.ToLocal(direction), sd.resolution);
+}
+
+void GlossyTransport::Coupling(const RadiositySystem& system, NodeId receiver, NodeId source,
+                               float visibility, std::span<float> record) const {
+    (void)visibility;  // already in the Haar coupling record[0]
+    const Hierarchy& h = system.hierarchy();
+    const Vec3 d = Normalize(h.shape(source).ToPolygon().Centroid() -
+                             h.shape(receiver).ToPolygon().Centroid());
+    record[1] = float(d.x);
+    record[2] = float(d.y);
+    record[3] = float(d.z);
+    record[4] = float(Bin(h.Surface(source), -d));
+}
+
+void GlossyTransport::SyncSlots(const RadiositySystem& system) {
+    const Hierarchy& h = system.hierarchy();
+    const std::size_t old = slot_.size();
+    if (old >= h.size()) return;
+    slot_.resize(h.size(), kNoSlot);
+    for (NodeId node = NodeId(old); node < h.size(); ++node) {
+        if (!h.IsElement(node)) continue;
+        const SurfaceData& sd = surfaces_[h.Surface(node)];
+        if (sd.resolution == 0) continue;
+        const std::size_t size = std::size_t(Bins(sd.resolution)) * 3;
+        slot_[node] = std::uint32_t(offset_.size());
+        offset_.push_back(radiance_.size());
+        slot_node_.push_back(node);
+        // A new element starts from its parent's radiance (pushed down unchanged).
+        const NodeId parent = h.node(node).parent;
+        if (parent != kNoNode && slot_[parent] != kNoSlot) {
+            const std::size_t from = offset_[slot_[parent]];
+            const std::vector<float> copy(radiance_.begin() + std::ptrdiff_t(from),
+                                          radiance_.begin() + std::ptrdiff_t(from + size));
+            radiance_.insert(radiance_.end(), copy.begin(), copy.end());
+        } else {
+            radiance_.insert(radiance_.end(), size, 0.0f);
+        }
+    }
+    gathered_.resize(radiance_.size(), 0.0f);
+}
+
+std::uint32_t GlossyTransport::SlotOf(const RadiositySystem& system, NodeId node) const {
+    const Hierarchy& h = system.hierarchy();
+    while (node != kNoNode) {
+        if (node < slot_.size()) return slot_[node];
+        node = h.node(node).parent;
+    }
+    return kNoSlot;
+}
+
+float GlossyTransport::MaxRadiance(NodeId node) const {
+    if (node >= slot_.size() || slot_[node] == kNoSlot) return 0;
+    const std::uint32_t slot = slot_[node];
+    const std::size_t begin = offset_[slot];
+    const std::size_t end = slot + 1 < offset_.size() ? offset_[slot + 1] : radiance_.size();
+    float m = 0;
+    for (std::size_t k = begin; k < end; ++k) m = std::max(m, radiance_[k]);
+    return m;
+}
+
+void GlossyTransport::BeginGather(const RadiositySystem& system) {
+    SyncSlots(system);
+    std::fill(gathered_.begin(), gathered_.end(), 0.0f);
+    gathering_ = true;
+}
+
+void GlossyTransport::Gather(const RadiositySystem& system, std::size_t link_index,
+                             std::span<float> gathered) const {
+    const LinkStore& store = system.links();
+    const Link& l = store.links()[link_index];
+    const std::span<const float> rec = store.Block(l, kRecordSize);
+    const float k = rec[0];
+    if (!(k > 0)) return;
+    const Hierarchy& h = system.hierarchy();
+    // Radiance the source sends toward the receiver, as a radiosity π L_s.
+    Rgb sent = system.solution().Average(l.source);
+    const int source_bin = int(rec[4]);
+    if (source_bin >= 0) {
+        const std::uint32_t slot = SlotOf(system, l.source);
+        if (slot != kNoSlot) {
+            const float* L = RadianceOf(slot) + std::size_t(source_bin) * 3;
+            for (int c = 0; c < 3; ++c) sent[c] += float(kPi) * L[c];
+        }
+    }
+    const Rgb irradiance = sent * k;
+    for (int c = 0; c < 3; ++c) gathered[std::size_t(c)] += irradiance[c];
+
+    const std::uint32_t surface = h.Surface(l.receiver);
+    const SurfaceData& sd = surfaces_[surface];
+    if (!gathering_ || sd.resolution == 0 || l.receiver >= slot_.size()) return;
+    const std::uint32_t slot = slot_[l.receiver];
+    if (slot == kNoSlot) return;
+    const int n = sd.resolution, bins = Bins(n);
+    float* g = gathered_.data() + offset_[slot];
+    // Gauss–Seidel gathers one receiver's links in one go: the first one starts afresh.
+    if (link_index == store.Offset(l.receiver)) std::fill(g, g + std::size_t(bins) * 3, 0.0f);
+    // The BRDF row of the link's incoming direction, bilinear between bin centres.
+    int rows[4];
+    float w[4];
+    if (!IncomingRows(sd.frame.ToLocal(Vec3(rec[1], rec[2], rec[3])), n, rows, w)) return;
+    for (int q = 0; q < 4; ++q) {
+        if (w[q] <= 0) continue;
+        const float* t = sd.table.data() + std::size_t(rows[q]) * std::size_t(bins) * 3;
+        const float h0 = w[q] * irradiance[0], h1 = w[q] * irradiance[1], h2 = w[q] * irradiance[2];
+        for (int b = 0; b < bins * 3; b += 3) {
+            g[b] += t[b] * h0;
+            g[b + 1] += t[b + 1] * h1;
+            g[b + 2] += t[b + 2] * h2;
+        }
+    }
+}
+
+void GlossyTransport::ReceivedIrradiance(const RadiositySystem& system, std::uint32_t surface,
+                                         std::span<float> down) const {
+    (void)system, (void)surface;
+    std::fill(down.begin(), down.end(), 0.0f);
+}
+
+double GlossyTransport::Pull(RadiositySystem& system) {
+    SyncSlots(system);
+    const Hierarchy& h = system.hierarchy();
+    if (!gathering_) return 0;
+    gathering_ = false;
+    std::vector<double> change(surfaces_.size(), 0.0);
+    std::vector<NodeId> roots;
+    for (std::uint32_t s = 0; s < surfaces_.size(); ++s)
+        if (surfaces_[s].resolution > 0) roots.push_back(NodeId(s));
+    tbb::parallel_for(std::size_t(0), roots.size(), [&](std::size_t i) {
+        const std::size_t size = std::size_t(Bins(surfaces_[roots[i]].resolution)) * 3;
+        std::vector<float> down(size, 0.0f);
+        // Recursive push (gathered radiance passes down unchanged) and area-weighted pull.
+        auto visit = [&](auto&& self, NodeId node, const std::vector<float>& above) -> void {
+            const std::uint32_t slot = slot_[node];
+            float* L = radiance_.data() + offset_[slot];
+            const float* g = gathered_.data() + offset_[slot];
+            std::vector<float> total(size);
+            for (std::size_t k = 0; k < size; ++k) total[k] = above[k] + g[k];
+            if (h.node(node).IsLeaf()) {
+                for (std::size_t k = 0; k < size; ++k)
+                    change[i] = std::max(change[i], double(std::abs(total[k] - L[k])));
+                std::copy(total.begin(), total.end(), L);
+                return;
+            }
+            std::fill(L, L + size, 0.0f);
+            const float area = h.node(node).area;
+            for (NodeId child : h.Children(node)) {
+                self(self, child, total);
+                const float w = area > 0 ? h.node(child).area / area : 0.25f;
+                const float* lc = radiance_.data() + offset_[slot_[child]];
+                for (std::size_t k = 0; k < size; ++k) L[k] += w * lc[k];
+            }
+        };
+        visit(visit, roots[i], down);
+    });
+    // As a radiosity, like the core's B changes.
+    return kPi * *std::max_element(change.begin(), change.end());
+}
+
+void GlossyTransport::ResetToEmission(RadiositySystem& system) {
+    SyncSlots(system);
+    std::fill(radiance_.begin(), radiance_.end(), 0.0f);
+    std::fill(gathered_.begin(), gathered_.end(), 0.0f);
+    gathering_ = false;
+}
+
+Rgb GlossyTransport::OutgoingRadiance(const RadiositySystem& system, NodeId node,
+                                      const Vec3& direction) const {
+    const Hierarchy& h = system.hierarchy();
+    if (!h.IsElement(node)) return {};
+    const int bin = Bin(h.Surface(node), direction);
+    if (bin < 0) return {};
+    const std::uint32_t slot = SlotOf(system, node);
+    if (slot == kNoSlot) return {};
+    const float* L = RadianceOf(slot) + std::size_t(bin) * 3;
+    return {L[0], L[1], L[2]};
+}
+
+Rgb GlossyTransport::Weighted(const RadiositySystem& system, NodeId node,
+                              const std::vector<float> SurfaceData::*weights) const {
+    const std::uint32_t slot = SlotOf(system, node);
+    if (slot == kNoSlot) return {};
+    const std::vector<float>& w = surfaces_[system.hierarchy().Surface(node)].*weights;
+    const float* L = RadianceOf(slot);
+    double sum[3] = {0, 0, 0};
+    for (std::size_t b = 0; b < w.size(); ++b)
+        for (int c = 0; c < 3; ++c) sum[c] += double(w[b]) * L[b * 3 + std::size_t(c)];
+    return {float(sum[0]), float(sum[1]), float(sum[2])};
+}
+
+Rgb GlossyTransport::AverageRadiance(const RadiositySystem& system, NodeId node) const {
+    return Weighted(system, node, &SurfaceData::solid_angle) * float(1 / (2 * kPi));
+}
+
+Rgb GlossyTransport::ReflectedRadiosity(const RadiositySystem& system, NodeId node) const {
+    return Weighted(system, node, &SurfaceData::projected);
+}
+
+std::size_t GlossyTransport::MemoryBytes() const {
+    std::size_t bytes = (radiance_.size() + gathered_.size()) * sizeof(float) +
+                        slot_.size() * sizeof(std::uint32_t) +
+                        offset_.size() * sizeof(std::size_t) + slot_node_.size() * sizeof(NodeId);
+    for (const SurfaceData& sd : surfaces_)
+        bytes += (sd.table.size() + sd.solid_angle.size() + sd.projected.size()) * sizeof(float);
+    return bytes;
+}
+
+}  // namespace wavelux

@@ -1,0 +1,125 @@
+#pragma once
+// GlossyTransport: directional radiance on glossy surfaces (ALGORITHMS §5), plugged into the
+// core refiner and solver as a TransportExtension.
+//
+// Representation. Every element of a glossy input surface carries, besides the core's diffuse
+// radiosity B, the glossy part of its outgoing radiance L_g(ω) as a piecewise-constant
+// function on an N × N grid over Christensen's hemisphere square (bsdf/hemisphere_map.h) in the
+// surface's shading frame. Space is refined by the core's quadtree; direction by the per-surface
+// grid, whose resolution N (a power of two) follows the lobe: bins about half the lobe's width,
+// between `min_resolution` and `max_resolution`. Elements of one surface share its grid, so
+// the directional grid is the product form of 2D Haar scaling functions at a fixed level, not an
+// adaptive 4D tree (documented deviation from Christensen's non-standard 4D decomposition).
+// Diffuse surfaces keep the scalar B.
+//
+// Transport. The module claims every element link with a glossy end. Its record is the Haar
+// coupling K = F·V of the link followed by the centre direction d (receiver → source) and the
+// source's direction bin toward the receiver. Across a link r ← s the source sends radiance
+// L_s = B_s/π + L_g,s(bin(−d)); the receiver gathers irradiance H = K·π·L_s (its diffuse part
+// B_r = B_e + ρ_d H is the core's) and, when glossy, glossy radiance
+//     L_g,r(k) += f_g(d, ω_k) · H         for every outgoing bin k,
+// with f_g averaged over a 2 × 2 stratified set of incoming directions within d's bin (a table
+// per surface, bins × bins × RGB). Push-pull: gathered glossy radiance is pushed down unchanged
+// and pulled up area-weighted, as the Haar scaling coefficients of B are.
+//
+// Oracle. Claimed links are judged by the element oracle and by a glossy bound
+//     π f_peak,r · (B_s + π L̂_g,s) · F̂ · min(1, Θ / w_r)
+// (+ the same for a glossy source's lobe), F̂ = A_s/(π d²), Θ the angular size of the pair and
+// w the lobe width: the error of treating the BRDF as constant across the link.
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "bsdf/brdf.h"
+#include "solver/transport_extension.h"
+
+namespace wavelux {
+
+struct GlossySettings {
+    int min_resolution = 8;   // directional bins per side, a power of two
+    int max_resolution = 32;  // a power of two ≥ min_resolution
+};
+
+class GlossyTransport final : public TransportExtension {
+  public:
+    // Attaches a GlossyTransport to `system` and returns it. Throws SettingsError when the
+    // basis is not Haar, the scene is flatland, or no surface is glossy.
+    static GlossyTransport& Attach(RadiositySystem& system, const GlossySettings& settings = {});
+
+    std::string_view name() const override { return "glossy radiance"; }
+    LinkKind link_kind() const override { return LinkKind::Radiance; }
+
+    bool ClaimsElementLink(const RadiositySystem& system, NodeId receiver,
+                           NodeId source) const override;
+    std::vector<std::pair<NodeId, NodeId>> InitialPairs(
+        const RadiositySystem& system) const override;
+    std::unique_ptr<Oracle> WrapOracle(std::unique_ptr<Oracle> element_oracle,
+                                       ErrorNorm norm) const override;
+    bool CanExchange(const RadiositySystem&, NodeId, NodeId) const override { return true; }
+    float EstimateVisibility(const RadiositySystem&, const Visibility&, NodeId, NodeId, int,
+                             std::uint64_t, std::uint64_t*) const override {
+        return 1;  // only element links are claimed: the core measures their visibility
+    }
+    std::size_t RecordSize() const override { return kRecordSize; }
+    void Coupling(const RadiositySystem& system, NodeId receiver, NodeId source, float visibility,
+                  std::span<float> record) const override;
+
+    void BeginGather(const RadiositySystem& system) override;
+    void Gather(const RadiositySystem& system, std::size_t link_index,
+                std::span<float> gathered) const override;
+    void ReceivedIrradiance(const RadiositySystem& system, std::uint32_t surface,
+                            std::span<float> down) const override;
+    double Pull(RadiositySystem& system) override;
+    void ResetToEmission(RadiositySystem& system) override;
+    Rgb OutgoingRadiance(const RadiositySystem& system, NodeId node,
+                         const Vec3& direction) const override;
+    std::size_t MemoryBytes() const override;
+
+    // --- queries ----------------------------------------------------------------------------
+    bool IsGlossy(std::uint32_t surface) const { return surfaces_[surface].resolution > 0; }
+    int Resolution(std::uint32_t surface) const { return surfaces_[surface].resolution; }
+    const Brdf& brdf(std::uint32_t surface) const { return surfaces_[surface].brdf; }
+    // Directional bin of world direction `direction` leaving `surface`, or −1 below it.
+    int Bin(std::uint32_t surface, const Vec3& direction) const;
+    // Largest glossy radiance channel over the bins of `node` (0 when not glossy).
+    float MaxRadiance(NodeId node) const;
+    // π × the glossy lobe's largest value (its peak "reflectance"), largest channel.
+    double PeakReflectance(std::uint32_t surface) const { return surfaces_[surface].peak; }
+    // Hemispherical average (1/2π)∫ L_g dω of the glossy radiance of `node`.
+    Rgb AverageRadiance(const RadiositySystem& system, NodeId node) const;
+    // The glossy radiosity ∫ L_g cosθ dω of `node`: the power per area its lobe reflects.
+    Rgb ReflectedRadiosity(const RadiositySystem& system, NodeId node) const;
+    std::size_t coefficient_count() const { return radiance_.size(); }
+
+  private:
+    static constexpr std::size_t kRecordSize = 5;  // K, d (3), source bin
+    struct SurfaceData {
+        Brdf brdf;
+        Frame frame;
+        int resolution = 0;  // 0: diffuse
+        double peak = 0, lobe_width = 0;
+        std::vector<float> table;                   // [incoming bin][outgoing bin][channel]
+        std::vector<float> solid_angle, projected;  // per bin: ∫ dω and ∫ cosθ dω
+    };
+
+    explicit GlossyTransport(const RadiositySystem& system, const GlossySettings& settings);
+    void SyncSlots(const RadiositySystem& system);
+    // Slot of `node` or of its nearest ancestor with one; kNoSlot for diffuse surfaces.
+    std::uint32_t SlotOf(const RadiositySystem& system, NodeId node) const;
+    const float* RadianceOf(std::uint32_t slot) const { return radiance_.data() + offset_[slot]; }
+    // Σ_bins weight[bin] · L_g of `node`.
+    Rgb Weighted(const RadiositySystem& system, NodeId node,
+                 const std::vector<float> SurfaceData::*weights) const;
+
+    static constexpr std::uint32_t kNoSlot = 0xffffffffu;
+    std::vector<SurfaceData> surfaces_;
+    std::vector<std::uint32_t> slot_;      // per node
+    std::vector<std::size_t> offset_;      // per slot: first float in radiance_/gathered_
+    std::vector<NodeId> slot_node_;        // per slot
+    std::vector<float> radiance_;          // per slot: bins × 3, the solution L_g
+    mutable std::vector<float> gathered_;  // per slot: bins × 3, gathered this iteration
+    bool gathering_ = false;
+};
+
+}  // namespace wavelux

@@ -1,0 +1,274 @@
+// Glossy radiance transport (radiance/glossy_transport.h): closed-form three-patch transfer,
+// a glossy furnace (bounds from the directional albedo and power closure), refused requests.
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <catch2/catch.hpp>
+
+#include "basis/basis.h"
+#include "bsdf/brdf.h"
+#include "bsdf/hemisphere_map.h"
+#include "radiance/glossy_transport.h"
+#include "scene/scene.h"
+#include "solver/solver.h"
+#include "solver/system.h"
+#include "test_util.h"
+#include "visibility/visibility.h"
+
+namespace wavelux {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// A square of side `a` centred at `c` whose front faces along unit `n`.
+void AddSquare(Scene& scene, const Vec3& c, const Vec3& n, double a, std::uint32_t material,
+               const char* name) {
+    const Frame f = Frame::FromNormal(n);
+    const double h = a / 2;
+    scene.AddPolygon({c - f.s * h - f.t * h, c + f.s * h - f.t * h, c + f.s * h + f.t * h,
+                      c - f.s * h + f.t * h},
+                     material, name, {"test", 0, {}});
+}
+
+struct GlossySolve {
+    std::unique_ptr<Visibility> visibility;
+    std::unique_ptr<RadiositySystem> system;
+    GlossyTransport* glossy = nullptr;
+    HierarchicalResult result;
+};
+
+GlossySolve Solve(const Scene& scene, double eps, ErrorNorm norm, int levels = 1) {
+    GlossySolve s;
+    s.visibility = std::make_unique<Visibility>(scene);
+    s.system = std::make_unique<RadiositySystem>(scene, MakeBasis("haar"));
+    s.glossy = &GlossyTransport::Attach(*s.system);
+    HierarchicalSettings hs;
+    hs.norm = norm;
+    hs.refine.eps = eps;
+    hs.refine.min_area = 1e-3 * scene.TotalArea();
+    hs.refine.min_visibility_area = hs.refine.min_area;
+    hs.refine.visibility_rays = 16;
+    hs.iteration.tolerance = 1e-7;
+    hs.iteration.max_iterations = 500;
+    hs.multigrid_levels = levels;
+    s.result = SolveHierarchical(*s.system, *s.visibility, hs, nullptr);
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("glossy: three-patch transfer against the midpoint closed form", "[glossy]") {
+    // Christensen et al. §8.1: a small emitter E lights a small glossy patch G, which reflects
+    // toward a small diffuse patch D placed in the mirror direction; D sees E only at grazing
+    // angles from behind its plane (no direct light). For patches small against their
+    // distances the radiances follow from the midpoint approximation:
+    //   H_G = L_e A_E cosθ_E cosθ_G / r²_EG,  L_G(→D) = f_G(ω_E, ω_D) H_G,
+    //   H_D = L_G A_G cosθ'_G cosθ_D / r²_GD,  B_D = ρ_D H_D.
+    // The solver represents L_G per direction bin as the bin's average (its Haar projection),
+    // so the sharp value is compared with the same closed form projected onto the bin that
+    // holds ω_D: L̄_G = H_G · (1/Ω_bin) ∫_bin f(ω_E, ω) dω, tolerance 3% (sides 0.1 at
+    // distances 0.7 and 1.4: the spread of directions over the patches costs about 1–2%). The
+    // unprojected midpoint value is checked within 8%: here ω_D lies on a bin boundary, so the
+    // bin average sits half a bin (π/64 per axis) off the lobe's peak, which for cosⁿ with
+    // n = 10 lowers it by about n·δ²/2·(2/3) ≈ 3%, plus the patches' spread.
+    Scene scene;
+    Material emitter = test::MakeMaterial("emitter", 0, 1000);
+    Material glossy = test::MakeMaterial("glossy", 0);
+    glossy.phong = PhongLobe{Rgb(0.8f), 10.0f};
+    Material diffuse = test::MakeMaterial("diffuse", 0.5f);
+    const std::uint32_t me = scene.AddMaterial(emitter), mg = scene.AddMaterial(glossy),
+                        md = scene.AddMaterial(diffuse);
+    const Vec3 pe{-0.5, 0, 0.5}, pg{0, 0, 0}, pd{1, 0, 1};
+    const double a = 0.1;
+    AddSquare(scene, pe, {0, 0, -1}, a, me, "E");
+    AddSquare(scene, pg, {0, 0, 1}, a, mg, "G");
+    AddSquare(scene, pd, Normalize(Vec3(-1, 0, -1)), a, md, "D");
+    scene.Finalize();
+
+    const double area = a * a;
+    const Vec3 to_e = pe - pg, to_d = pd - pg;
+    const double cos_e = Dot(Normalize(-to_e), Vec3(0, 0, -1));
+    const double cos_g = Normalize(to_e).z, cos_g2 = Normalize(to_d).z;
+    const double cos_d = Dot(Normalize(-to_d), Normalize(Vec3(-1, 0, -1)));
+    const double h_g = 1000 * area * cos_e * cos_g / LengthSquared(to_e);
+    const Brdf brdf = Brdf::FromMaterial(scene.materials[mg]);
+    const double f = brdf.EvaluateGlossy(Normalize(to_e), Normalize(to_d)).Average();
+    const double l_g = f * h_g;
+    const double h_d = l_g * area * cos_g2 * cos_d / LengthSquared(to_d);
+    const double b_d = 0.5 * h_d;
+
+    for (double eps : {1.0, 1e-4}) {
+        GlossySolve s = Solve(scene, eps, ErrorNorm::Radiance);
+        const Rgb lg = s.glossy->OutgoingRadiance(*s.system, 1, Normalize(to_d));
+        const double bd = s.system->solution().Average(2).Average();
+        // The bin of ω_D and the lobe averaged over it (16 × 16 midpoint rule with the map's
+        // Jacobian).
+        const int n = s.glossy->Resolution(1), bin = s.glossy->Bin(1, Normalize(to_d));
+        REQUIRE(bin >= 0);
+        double fw = 0, w = 0;
+        for (int j = 0; j < 16; ++j) {
+            for (int i = 0; i < 16; ++i) {
+                const Vec2 uv{(bin % n + (i + 0.5) / 16) / n, (bin / n + (j + 0.5) / 16) / n};
+                const double dw = UnitSquareToHemisphereJacobian(uv);
+                fw +=
+                    dw * brdf.EvaluateGlossy(Normalize(to_e), UnitSquareToHemisphere(uv)).Average();
+                w += dw;
+            }
+        }
+        const double l_g_bin = fw / w * h_g;
+        const double b_d_bin = b_d * l_g_bin / l_g;
+        // Refined links integrate over the patches, so the refined solution is compared with
+        // the bin-projected radiance averaged over G with E integrated exactly (8 × 8 points on
+        // each patch and in the bin): L̄ = (1/A_G)(1/Ω)∫_G∫_bin∫_E f L_e cos cos / r².
+        double exact = 0;
+        {
+            const Polygon g = scene.surfaces[1].shape, e = scene.surfaces[0].shape;
+            double sum = 0, wsum = 0;
+            for (int gj = 0; gj < 8; ++gj) {
+                for (int gi = 0; gi < 8; ++gi) {
+                    const Vec3 y = g.At((gi + 0.5) / 8, (gj + 0.5) / 8);
+                    for (int bj = 0; bj < 8; ++bj) {
+                        for (int bi = 0; bi < 8; ++bi) {
+                            const Vec2 uv{(bin % n + (bi + 0.5) / 8) / n,
+                                          (bin / n + (bj + 0.5) / 8) / n};
+                            const double dw = UnitSquareToHemisphereJacobian(uv);
+                            const Vec3 wo = UnitSquareToHemisphere(uv);
+                            double h = 0;
+                            for (int ej = 0; ej < 8; ++ej) {
+                                for (int ei = 0; ei < 8; ++ei) {
+                                    const Vec3 x = e.At((ei + 0.5) / 8, (ej + 0.5) / 8);
+                                    const Vec3 d = x - y;
+                                    const double r2 = LengthSquared(d);
+                                    const Vec3 wi = d / std::sqrt(r2);
+                                    h += brdf.EvaluateGlossy(wi, wo).Average() * wi.z *
+                                         Dot(-wi, Vec3(0, 0, -1)) / r2 * area / 64;
+                                }
+                            }
+                            sum += dw * h * 1000;
+                            wsum += dw;
+                        }
+                    }
+                }
+            }
+            exact = sum / wsum;
+        }
+        const double expected_l = eps >= 1 ? l_g_bin : exact;
+        const double expected_b = b_d_bin * expected_l / l_g_bin;
+        INFO("eps " << eps << ": L_G " << lg.Average() << " vs " << l_g_bin << " (bin), " << l_g
+                    << " (midpoint); B_D " << bd << " vs " << b_d_bin << " (bin), " << b_d
+                    << " (midpoint); links " << s.system->links().size());
+        INFO("integrated over the patches: L_G " << exact << ", B_D " << expected_b);
+        CHECK(lg.Average() == Approx(expected_l).epsilon(0.03));
+        CHECK(bd == Approx(expected_b).epsilon(0.03));
+        CHECK(lg.Average() == Approx(l_g).epsilon(0.08));
+        CHECK(bd == Approx(b_d).epsilon(0.08));
+        // Nothing lights D directly: without G's lobe it would be black.
+        CHECK(s.glossy->IsGlossy(1));
+        CHECK_FALSE(s.glossy->IsGlossy(2));
+    }
+}
+
+TEST_CASE("glossy: furnace bounds and power closure", "[glossy]") {
+    // A closed unit box whose walls all emit L_e = 1 and reflect with ρ_d = 0.3 plus a Phong
+    // lobe K_s = 0.5, n = 8. The exact outgoing radiance satisfies L = L_e + ∫ f L cos dω, so
+    // with a(ω) the directional albedo, a_min ≤ a ≤ a_max, induction on the Neumann series
+    // gives L_e/(1 − a_min) ≤ L(x, ω) ≤ L_e/(1 − a_max) everywhere. The directional albedo is
+    // not constant for Phong (K_s at normal incidence, less toward grazing), so this is a
+    // bracket, not an equality; the discrete solution is checked against it with a 2% margin
+    // for the directional bins. Independently, the box is closed: every watt leaving a wall
+    // lands on a wall, so Σ A·H (gathered irradiance) equals Σ A·(B + ∫L_g cosθ dω) (diffuse
+    // plus glossy radiosity). A glossy part that was reflected but not transported (or
+    // transported twice) breaks the balance by its share, about 30% here. Tolerance 1.5% (the
+    // links' form-factor quadrature).
+    Scene scene;
+    Material wall = test::MakeMaterial("wall", 0.3f, 1.0f);
+    wall.phong = PhongLobe{Rgb(0.5f), 8.0f};
+    test::AddClosedBox(scene, {0, 0, 0}, {1, 1, 1}, scene.AddMaterial(wall));
+    scene.Finalize();
+
+    const Brdf brdf = Brdf::FromMaterial(scene.materials[0]);
+    double a_min = 1, a_max = 0;
+    for (int k = 0; k <= 18; ++k) {
+        const double theta = std::min(89.0, 5.0 * k) * kPi / 180;
+        const AlbedoEstimate e = brdf.EstimateDirectionalAlbedo(
+            {std::sin(theta), 0, std::cos(theta)}, 200000, 11 + std::uint64_t(k));
+        a_min = std::min(a_min, double(e.mean.Average() - 4 * e.standard_error.Average()));
+        a_max = std::max(a_max, double(e.mean.Average() + 4 * e.standard_error.Average()));
+    }
+    REQUIRE(a_max < 0.81);
+    const double lo = 1 / (1 - a_min), hi = 1 / (1 - a_max);
+
+    GlossySolve s = Solve(scene, 0.05, ErrorNorm::Power);
+    REQUIRE(s.result.converged);
+    const RadiositySystem& sys = *s.system;
+    const Hierarchy& h = sys.hierarchy();
+    double worst_low = 1e30, worst_high = 0;
+    for (NodeId n = 0; n < h.size(); ++n) {
+        if (!h.node(n).IsLeaf()) continue;
+        const double diffuse = sys.solution().Average(n).Average() / kPi;
+        // Sample the directional part on a grid of directions over the hemisphere.
+        const Vec3 normal(h.shape(n).normal);
+        const Frame frame = Frame::FromNormal(normal);
+        for (int j = 0; j < 8; ++j) {
+            for (int i = 0; i < 8; ++i) {
+                const Vec3 w =
+                    frame.FromLocal(UnitSquareToHemisphere({(i + 0.5) / 8, (j + 0.5) / 8}));
+                const double l = diffuse + s.glossy->OutgoingRadiance(sys, n, w).Average();
+                worst_low = std::min(worst_low, l);
+                worst_high = std::max(worst_high, l);
+            }
+        }
+    }
+    INFO("bracket [" << lo << ", " << hi << "], solution [" << worst_low << ", " << worst_high
+                     << "], links " << sys.links().size());
+    CHECK(worst_low >= lo * 0.98);
+    CHECK(worst_high <= hi * 1.02);
+    // The lobe matters: the solution must spread well above the diffuse-only value 1/(1−0.3).
+    CHECK(worst_high > 1.2 / 0.7);
+
+    double incident = 0, outgoing = 0, glossy_part = 0;
+    for (NodeId n = 0; n < h.size(); ++n) incident += h.node(n).area * sys.solution().Ec(n, 0)[0];
+    for (std::uint32_t i = 0; i < h.surface_count(); ++i) {
+        const double g = s.glossy->ReflectedRadiosity(sys, i)[0];
+        outgoing += h.node(i).area * (sys.solution().Bc(i, 0)[0] + g);
+        glossy_part += h.node(i).area * g;
+    }
+    INFO("incident " << incident << ", outgoing " << outgoing << ", glossy " << glossy_part);
+    CHECK(glossy_part > 0.2 * outgoing);
+    CHECK(incident == Approx(outgoing).epsilon(0.015));
+}
+
+TEST_CASE("glossy: refused requests", "[glossy]") {
+    Scene scene;
+    Material wall = test::MakeMaterial("wall", 0.5f, 1.0f);
+    test::AddClosedBox(scene, {0, 0, 0}, {1, 1, 1}, scene.AddMaterial(wall));
+    scene.Finalize();
+    {
+        RadiositySystem sys(scene, MakeBasis("haar"));
+        CHECK_THROWS_AS(GlossyTransport::Attach(sys), SettingsError);  // nothing glossy
+    }
+    Scene shiny;
+    Material m = test::MakeMaterial("shiny", 0.2f, 1.0f);
+    m.ward = WardLobe{Rgb(0.5f), 0.2f, 0.2f, {1, 0, 0}};
+    test::AddClosedBox(shiny, {0, 0, 0}, {1, 1, 1}, shiny.AddMaterial(m));
+    shiny.Finalize();
+    {
+        RadiositySystem sys(shiny, MakeBasis("m2"));
+        CHECK_THROWS_AS(GlossyTransport::Attach(sys), SettingsError);  // not haar
+    }
+    {
+        RadiositySystem sys(shiny, MakeBasis("haar"));
+        sys.hierarchy().Subdivide(0);
+        CHECK_THROWS_AS(GlossyTransport::Attach(sys), SettingsError);  // after subdivision
+    }
+    {
+        RadiositySystem sys(shiny, MakeBasis("haar"));
+        GlossySettings bad;
+        bad.max_resolution = 12;
+        CHECK_THROWS_AS(GlossyTransport::Attach(sys, bad), SettingsError);
+    }
+}
+
+}  // namespace wavelux
