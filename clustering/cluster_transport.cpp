@@ -502,7 +502,7 @@ void ClusterTransport::ReceivedIrradiance(const RadiositySystem& system, std::ui
     for (int c = 0; c < 3; ++c) down[std::size_t(c * m)] = float(e[c]);
 }
 
-void ClusterTransport::Pull(RadiositySystem& system) {
+double ClusterTransport::Pull(RadiositySystem& system) {
     Solution& sol = system.solution();
     const std::size_t k = order_.size();
     // Prefix sums of A·B over the depth-first order: each cluster is one range.
@@ -520,6 +520,7 @@ void ClusterTransport::Pull(RadiositySystem& system) {
             b[0] = c.area > 0 ? float(p / c.area) : 0.0f;
         }
     }
+    return 0;
 }
 
 std::size_t ClusterTransport::MemoryBytes() const {

@@ -125,7 +125,7 @@ class ClusterTransport final : public TransportExtension {
                 std::span<float> gathered) const override;
     void ReceivedIrradiance(const RadiositySystem& system, std::uint32_t surface,
                             std::span<float> down) const override;
-    void Pull(RadiositySystem& system) override;
+    double Pull(RadiositySystem& system) override;
     std::size_t MemoryBytes() const override;
 
   private:
