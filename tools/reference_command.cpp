@@ -56,23 +56,10 @@ int RunReference(const ReferenceOptions& opt) {
 
     // Check everything cheap before the render so a typo does not cost the whole run.
     CheckOutputPath(opt.out);
-    if (opt.width < 0 || opt.height < 0)
-        throw SettingsError("--width and --height must be positive");
+    WithImageSize(Camera{}, opt.width, opt.height);  // validates the sizes
 
     const Scene scene = LoadSceneVerbose(opt.scene);
-    Camera camera = scene.camera;
-    if (opt.width > 0 && opt.height > 0) {
-        camera.width = opt.width;
-        camera.height = opt.height;
-    } else if (opt.width > 0) {
-        camera.height =
-            std::max(1, int(std::lround(double(opt.width) * camera.height / camera.width)));
-        camera.width = opt.width;
-    } else if (opt.height > 0) {
-        camera.width =
-            std::max(1, int(std::lround(double(opt.height) * camera.width / camera.height)));
-        camera.height = opt.height;
-    }
+    const Camera camera = WithImageSize(scene.camera, opt.width, opt.height);
 
     const Visibility visibility(scene);
     Log::Info("scene    {}: {} surfaces, BVH built in {:.3f} s", scene.source,

@@ -39,6 +39,8 @@ void RegisterSolve(CLI::App& app, CommandRegistry& registry) {
     sub->add_option("--exposure", opt->exposure, "Exposure (stops) of the PNG preview")
         ->capture_default_str();
     sub->add_option("--spp", opt->spp, "Samples per pixel of the image")->capture_default_str();
+    sub->add_option("--width", opt->width, "Image width (default: the scene camera's)");
+    sub->add_option("--height", opt->height, "Image height (default: the scene camera's)");
     sub->add_option("--render", opt->render,
                     "Image: gather (final gather of the strong links at every pixel) or display "
                     "(direct display of the element solution)")
@@ -81,14 +83,15 @@ int RunSolve(const SolveCliOptions& opt) {
             throw IoError(*p, "output directory does not exist");
     }
 
+    WithImageSize(Camera{}, opt.width, opt.height);  // validates the sizes
     SolveRun run = RunSolvePipeline(opt, &progress);
+    const Camera camera = WithImageSize(run.scene.camera, opt.width, opt.height);
 
     Timer render_timer;
     DisplaySettings ds;
     ds.spp = opt.spp;
     ds.seed = run.settings.seed;
-    const Image display =
-        RenderDisplay(*run.system, *run.visibility, run.scene.camera, ds, &progress);
+    const Image display = RenderDisplay(*run.system, *run.visibility, camera, ds, &progress);
     FinalGatherImages gathered;
     if (opt.render == "gather") {
         FinalGatherSettings gs;
@@ -97,7 +100,7 @@ int RunSolve(const SolveCliOptions& opt) {
         gs.strong_fraction = opt.strong_fraction;
         gs.sources = opt.gather_sources == "all" ? GatherSources::All : GatherSources::Emitters;
         gs.seed = run.settings.seed;
-        gathered = RenderFinalGather(*run.system, *run.visibility, run.scene.camera, gs, &progress);
+        gathered = RenderFinalGather(*run.system, *run.visibility, camera, gs, &progress);
     }
     const Image& image = opt.render == "gather" ? gathered.image : display;
     run.times["render"] = render_timer.Seconds();

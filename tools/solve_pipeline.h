@@ -66,6 +66,7 @@ struct SolveCliOptions {
     std::string report, mesh;
     double exposure = 0;
     int spp = 4;
+    int width = 0, height = 0;  // image size; 0: the scene camera's
     std::string render = "gather";
     std::string gather_sources = "emitters";
     int gather_rays = 8;

@@ -273,4 +273,19 @@ SceneStats Scene::Stats() const {
     return st;
 }
 
+Camera WithImageSize(Camera camera, int width, int height) {
+    if (width < 0 || height < 0) throw SettingsError("--width and --height must be positive");
+    if (width > 0 && height > 0) {
+        camera.width = width;
+        camera.height = height;
+    } else if (width > 0) {
+        camera.height = std::max(1, int(std::lround(double(width) * camera.height / camera.width)));
+        camera.width = width;
+    } else if (height > 0) {
+        camera.width = std::max(1, int(std::lround(double(height) * camera.width / camera.height)));
+        camera.height = height;
+    }
+    return camera;
+}
+
 }  // namespace wavelux

@@ -29,6 +29,10 @@ struct Camera {
     int height = 512;
 };
 
+// `camera` rendering `width` × `height` pixels; a size of 0 keeps the aspect ratio from the
+// other (both 0: unchanged). Throws SettingsError for negative sizes.
+Camera WithImageSize(Camera camera, int width, int height);
+
 // Text shared by many surfaces (object names, source file names), interned in the scene's
 // TextPool: a surface holds one pointer instead of its own heap strings, so loading and
 // copying millions of surfaces allocates nothing per surface. Reads like a const string.
