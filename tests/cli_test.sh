@@ -160,5 +160,29 @@ expect_exit 2 "bench negative warmup" "$W" bench --suite clustering --warmup -1
 [ -e "$T/scf.exr" ] || [ -e "$T/scm.exr" ] && bad "rejected solve wrote an image" || ok
 expect_exit 2 "southwell with clusters" "$W" solve "$T/sc.json" --quiet --clustering oriented --solver southwell --out "$T/scs.exr"
 
+
+# Glossy radiance: the built-in glossy box and the shipped glossy scenes solve with the radiance
+# transport; a view-dependent solve; refused combinations exit 2 before any output.
+expect_exit 0 "solve builtin glossy" "$W" solve builtin:cornell-glossy --quiet --eps 1e-3 --width 48 --out "$T/gl.exr" --report "$T/gl.json"
+expect_in "$T/gl.json" '"transport": "radiance"' "glossy report transport"
+expect_in "$T/gl.json" '"radiance_to_camera"' "glossy report radiance toward the camera"
+expect_in "$T/gl.json" '"converged": true' "glossy solve converged"
+expect_exit 0 "solve shipped ggx" "$W" solve "$SRC/scenes/cornell_ggx.json" --quiet --eps 1e-3 --width 32 --out "$T/ggx.exr" --report "$T/ggx.json"
+expect_in "$T/ggx.json" '"glossy_surfaces": 10' "ggx scene has ten glossy faces"
+expect_exit 0 "solve shipped glossy" "$W" solve "$SRC/scenes/cornell_glossy.json" --quiet --eps 1e-3 --width 32 --render display --out "$T/glj.exr"
+expect_exit 0 "glossy as radiosity" "$W" solve builtin:cornell-glossy --quiet --eps 1e-3 --transport radiosity --width 32 --out "$T/glr.exr" --report "$T/glr.json"
+expect_in "$T/glr.json" '"transport": "radiosity"' "radiosity transport on request"
+expect_exit 0 "importance on" "$W" solve --quiet --eps 1e-3 --importance on --render display --width 32 --out "$T/imp.exr" --report "$T/imp.json"
+expect_in "$T/imp.json" '"importance": "on"' "importance in the report"
+expect_exit 2 "radiance without glossy" "$W" solve --quiet --transport radiance --out "$T/glx.exr"
+expect_in "$T/err" "no glossy material" "radiance without glossy message"
+expect_exit 2 "radiance with clusters" "$W" solve builtin:cornell-glossy --quiet --transport radiance --clustering oriented --out "$T/glc.exr"
+expect_in "$T/err" "Ω-links" "radiance with clusters message"
+expect_exit 2 "radiance with m2" "$W" solve builtin:cornell-glossy --quiet --transport radiance --basis m2 --out "$T/glm.exr"
+expect_exit 2 "bad transport" "$W" solve --quiet --transport photons --out "$T/glb.exr"
+expect_exit 2 "importance single pass" "$W" solve --quiet --importance on --multigrid 1 --out "$T/imq.exr"
+expect_exit 2 "bad importance" "$W" solve --quiet --importance maybe --out "$T/imb.exr"
+for f in glx glc glm glb imq imb; do [ -e "$T/$f.exr" ] && bad "rejected solve wrote $f.exr" || ok; done
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -23,4 +23,9 @@ std::vector<BenchCase> WaveletCases();
 // unclustered up to 4k): links, elements, phase times, memory, and fitted growth exponents.
 std::vector<BenchCase> ClusteringCases();
 
+// `glossy`: the glossy Cornell box at 256×256: the radiance solve (coefficients, links, phase
+// times, memory), final gathers from two views against path-traced references, and the path
+// tracer's time to the same error on the second view.
+std::vector<BenchCase> GlossyCases();
+
 }  // namespace wavelux::tools

@@ -358,6 +358,10 @@ std::vector<Suite> Suites() {
          "generated city scenes k = 1k..256k with oriented clusters (unclustered up to 4k): "
          "links, time per phase, memory, growth exponents",
          ClusteringCases},
+        {"glossy",
+         "glossy Cornell box at 256x256: radiance solve, final gather from two views vs the path "
+         "tracer, path-tracer time to equal error",
+         GlossyCases},
         {"io",
          "scene loading: example MGF scenes (../shared or WAVELUX_SHARED_DIR), generated "
          "10^6-face MGF and glTF (plain and textured .glb) files",

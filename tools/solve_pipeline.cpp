@@ -1,5 +1,7 @@
 #include "solve_pipeline.h"
 
+#include "render/importance.h"
+
 #include <fmt/format.h>
 
 #include <numbers>
@@ -77,6 +79,11 @@ void AddSolveOptions(CLI::App& sub, SolveCliOptions& opt) {
                        "transport, glossy lobes only in the final gather) or auto (radiance "
                        "when a material is glossy and the solve is unclustered haar)")
             ->capture_default_str();
+    opt.o_importance =
+        sub.add_option("--importance", f.importance,
+                       "on: refine where the scene camera's image needs it (importance from the "
+                       "camera, solved on the same links after each multigrid pass); off")
+            ->capture_default_str();
     sub.add_option("--export-density", opt.export_density,
                    "Write the clusters' extinction grid (OpenVDB, grid \"density\") to FILE.vdb");
     sub.add_option("--threads", opt.threads, "Worker threads (0: all cores)")
@@ -132,11 +139,14 @@ SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
             s.cluster_visibility = str();
         else if (k == "transport")
             s.transport = str();
+        else if (k == "importance")
+            s.importance = str();
         else
             fail(k,
                  "unknown solver setting (expected basis, oracle, norm, eps, min_area, solver, "
                  "tolerance, max_iterations, visibility_rays, multigrid, seed, max_links, "
-                 "memory_budget, clustering, cluster_visibility, transport)");
+                 "memory_budget, clustering, cluster_visibility, transport, "
+                 "importance)");
     }
     const SolveSettings& f = opt.flags;
     auto given = [](const CLI::Option* o) { return o && o->count() > 0; };
@@ -156,6 +166,11 @@ SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
     if (given(opt.o_clustering)) s.clustering = f.clustering;
     if (given(opt.o_cluster_vis)) s.cluster_visibility = f.cluster_visibility;
     if (given(opt.o_transport)) s.transport = f.transport;
+    if (given(opt.o_importance)) s.importance = f.importance;
+    if (s.importance != "on" && s.importance != "off")
+        throw SettingsError("--importance must be on or off (got '" + s.importance + "')");
+    if (s.importance == "on" && s.multigrid_levels < 2)
+        throw SettingsError("--importance on needs --multigrid 2 or more");
     if (s.transport != "auto" && s.transport != "radiance" && s.transport != "radiosity")
         throw SettingsError("unknown transport '" + s.transport +
                             "' (expected radiance, radiosity or auto)");
@@ -265,11 +280,19 @@ SolveRun RunSolveOnScene(Scene scene, const SolveSettings& settings, Interrupter
     hs.iteration.tolerance = settings.tolerance;
     hs.iteration.max_iterations = settings.max_iterations;
     hs.multigrid_levels = settings.multigrid_levels;
+    if (settings.importance == "on") {
+        const Visibility* vis = run.visibility.get();
+        const Camera camera = run.scene.camera;
+        hs.importance = [vis, camera, interrupter](const RadiositySystem& system) {
+            return SolveImportance(system, *vis, camera, ImportanceSettings{}, interrupter);
+        };
+    }
     run.result = SolveHierarchical(*run.system, *run.visibility, hs, interrupter);
     const auto& refs = run.result.refinements;
     run.times["linking"] = refs.empty() ? 0 : refs.front().seconds;
     run.times["refinement"] = run.result.refine_seconds - run.times["linking"];
     run.times["solve"] = run.result.solve_seconds;
+    if (settings.importance == "on") run.times["importance"] = run.result.importance_seconds;
     return run;
 }
 
@@ -328,7 +351,8 @@ nlohmann::json SettingsJson(const SolveSettings& s) {
             {"memory_budget_gb", s.memory_budget_gb},
             {"clustering", s.clustering},
             {"cluster_visibility", s.cluster_visibility},
-            {"transport", s.transport}};
+            {"transport", s.transport},
+            {"importance", s.importance}};
 }
 
 nlohmann::json SurfacesJson(const SolveRun& run) {

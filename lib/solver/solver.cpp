@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "oracle/importance_oracle.h"
 #include "oracle/oracle.h"
 #include "solver/gather_push_pull.h"
 #include "solver/system.h"
@@ -214,10 +215,19 @@ HierarchicalResult SolveHierarchical(RadiositySystem& system, const Visibility& 
         oracle = ext->WrapOracle(std::move(oracle), settings.norm);
     HierarchicalResult out;
     const int levels = std::max(1, settings.multigrid_levels);
+    if (settings.importance && levels < 2)
+        throw SettingsError(
+            "importance needs at least two multigrid passes (the first finds what to weight)");
+    std::unique_ptr<Oracle> weighted;
     for (int level = 0; level < levels; ++level) {
         RefineSettings rs = settings.refine;
         rs.eps = settings.refine.eps * std::pow(4.0, levels - 1 - level);
-        Refiner refiner(system, visibility, *oracle, rs);
+        if (level > 0 && settings.importance) {
+            Timer t;
+            weighted = std::make_unique<ImportanceOracle>(*oracle, settings.importance(system));
+            out.importance_seconds += t.Seconds();
+        }
+        Refiner refiner(system, visibility, weighted ? *weighted : *oracle, rs);
         RefineStats st =
             level == 0 ? refiner.LinkSurfaces(interrupter) : refiner.Rerefine(interrupter);
         Log::Info("refine   eps {:.3g}: {} links ({} kept, {} new), {} nodes, {:.2f} s", rs.eps,

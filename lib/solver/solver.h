@@ -3,6 +3,7 @@
 // hierarchical radiosity driver: initial linking, solve, and re-refinement with a
 // multigridding schedule of decreasing ε.
 
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -51,13 +52,17 @@ struct HierarchicalSettings {
     // Multigridding: the first pass uses eps × 4^(levels−1), each next pass divides it by 4,
     // re-refining the existing links with the current solution; 1 disables it.
     int multigrid_levels = 3;
+    // View-dependent refinement: when set, called after each pass but the last with the
+    // solved system; its per-node weights (render/importance.h) scale the oracle's errors by
+    // the receiver's importance in the next pass. Needs multigrid_levels ≥ 2.
+    std::function<std::vector<float>(const RadiositySystem&)> importance;
 };
 
 struct HierarchicalResult {
     IterationResult last;
     int total_iterations = 0;
     std::vector<RefineStats> refinements;
-    double refine_seconds = 0, solve_seconds = 0;
+    double refine_seconds = 0, solve_seconds = 0, importance_seconds = 0;
     bool converged = false;
     bool budget_reached = false;
 };

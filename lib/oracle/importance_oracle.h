@@ -1,0 +1,31 @@
+#pragma once
+// ImportanceOracle: view-dependent refinement (ALGORITHMS.md §6). Wraps another oracle and
+// scales its errors by per-node importance weights ψ/ψ̄ (render/importance.h computes them for
+// a camera), so the refiner spends links where the image needs them.
+
+#include <utility>
+#include <vector>
+
+#include "oracle/oracle.h"
+
+namespace wavelux {
+
+// Wraps an oracle, scaling its errors by the importance weight of the receiver (nodes created
+// after the weights were computed use their nearest ancestor's; non-element receivers 1).
+class ImportanceOracle final : public Oracle {
+  public:
+    ImportanceOracle(const Oracle& base, std::vector<float> weights)
+        : base_(base), weights_(std::move(weights)) {}
+    std::string_view name() const override { return "importance"; }
+    OracleEstimate Estimate(const RadiositySystem& system, NodeId receiver,
+                            NodeId source) const override;
+    double PartiallyVisibleError(const RadiositySystem& system, NodeId receiver, NodeId source,
+                                 const OracleEstimate& estimate, double visibility) const override;
+    float Weight(const RadiositySystem& system, NodeId node) const;
+
+  private:
+    const Oracle& base_;
+    std::vector<float> weights_;
+};
+
+}  // namespace wavelux

@@ -1,0 +1,43 @@
+#pragma once
+// Importance: how much each element's radiosity matters for one camera's image (ALGORITHMS.md
+// §6), for view-dependent refinement.
+//
+// The camera emits importance: the direct importance of a leaf is the fraction of the image's
+// pixels (an n × n grid of primary rays) that see it, as a density per unit area,
+// w = hits / (n² A). Importance then flows backward along the links of the current solution,
+// solving the adjoint of the radiosity system
+//     ψ_s = w_s + Σ_{links r ← s} ρ_r K_rs (A_r / A_s) ψ_r
+// (K the link's coupling, the form factor from r to s; A_r K_rs = A_s K_sr makes this the
+// radiosity equation with the links reversed), with the same push-pull over the element trees:
+// gathered importance passes down unchanged and is pulled up area-weighted. Glossy receivers
+// pass importance on with ρ_d plus their lobe's reflectance (a diffuse proxy for the
+// directional adjoint). Module links (clusters) are not followed.
+//
+// The result is a per-node weight ψ / ψ̄ (ψ̄ the area-weighted mean density over all input
+// surfaces) clamped to [floor, 1/floor]; ImportanceOracle (oracle/importance_oracle.h) multiplies
+// link errors by the receiver's weight, so links into what the camera sees (directly or by
+// reflection) refine further and links into what it never sees stop early.
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace wavelux {
+
+class RadiositySystem;
+class Visibility;
+class Interrupter;
+struct Camera;
+
+struct ImportanceSettings {
+    int rays_per_side = 128;  // primary rays: an n × n grid over the image
+    int iterations = 30;      // Jacobi sweeps of the adjoint system (stops early at 1e-4)
+    double floor = 0.05;      // weights are clamped to [floor, 1 / floor]
+};
+
+// Per-node weights ψ/ψ̄ of `system`'s current hierarchy and links for `camera`.
+std::vector<float> SolveImportance(const RadiositySystem& system, const Visibility& visibility,
+                                   const Camera& camera, const ImportanceSettings& settings,
+                                   Interrupter* interrupter);
+
+}  // namespace wavelux

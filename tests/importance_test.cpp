@@ -1,0 +1,132 @@
+// Importance (render/importance.h, oracle/importance_oracle.h): the adjoint solve on a closed-
+// form two-patch case, and view-dependent refinement beating uniform refinement at equal links.
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <memory>
+#include <numbers>
+
+#include "oracle/importance_oracle.h"
+#include "render/display.h"
+#include "render/image_metrics.h"
+#include "render/importance.h"
+#include "render/path_tracer.h"
+#include "scene/loader.h"
+#include "solver/solver.h"
+#include "solver/system.h"
+#include "test_util.h"
+#include "visibility/visibility.h"
+
+using namespace wavelux;
+
+TEST_CASE("importance: weights follow the camera and flow back along links", "[importance]") {
+    // Two facing unit squares 1 apart; the camera sees only square A (ρ = 0.5). B is never
+    // seen, but it lights A, so its importance is the adjoint transfer of A's:
+    //   ψ_B = ρ_A F_AB (A_A / A_B) ψ_A = ρ_A F_AB ψ_A     (equal areas, one link each way)
+    // and ψ_A = w_A + ρ_B F_BA ψ_B. With one link per direction the fixed point is
+    //   ψ_A = w_A / (1 − ρ_A ρ_B F²),  ψ_B = ρ_A F ψ_A,
+    // F = 0.1998 (unit squares at distance 1). Weights are ψ / ψ̄ with ψ̄ = (ψ_A + ψ_B)/2.
+    Scene scene;
+    const std::uint32_t a = scene.AddMaterial(test::MakeMaterial("a", 0.5f, 1));
+    const std::uint32_t b = scene.AddMaterial(test::MakeMaterial("b", 0.8f));
+    scene.AddPolygon({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, a, "A", {"test", 0, {}});
+    scene.AddPolygon({{0, 0, 1}, {0, 1, 1}, {1, 1, 1}, {1, 0, 1}}, b, "B", {"test", 0, {}});
+    // The camera sits between the squares looking down at the middle of A: every primary
+    // ray hits A, so w_A = 1/A_A = 1 and w_B = 0.
+    scene.camera.eye = {0.5, 0.5, 0.9};
+    scene.camera.target = {0.5, 0.5, 0};
+    scene.camera.up = {0, 1, 0};
+    scene.camera.fov_deg = 30;  // sees only the middle of A
+    scene.camera.width = scene.camera.height = 64;
+    scene.Finalize();
+    const Visibility vis(scene);
+    RadiositySystem sys(scene, MakeBasis("haar"));
+    HierarchicalSettings hs;
+    hs.refine.eps = 1e6;  // one link each way, no subdivision
+    hs.multigrid_levels = 1;
+    SolveHierarchical(sys, vis, hs, nullptr);
+    REQUIRE(sys.links().size() == 2);
+    const double f = sys.links().Block(sys.links().Into(0)[0], 1)[0];
+    REQUIRE(f == Approx(0.1998).epsilon(0.01));
+    ImportanceSettings is;
+    is.iterations = 200;
+    is.floor = 1e-6;
+    const std::vector<float> w = SolveImportance(sys, vis, scene.camera, is, nullptr);
+    const double psi_a = 1 / (1 - 0.5 * 0.8 * f * f), psi_b = 0.5 * f * psi_a;
+    const double mean = (psi_a + psi_b) / 2;
+    CHECK(w[0] == Approx(psi_a / mean).epsilon(1e-3));
+    CHECK(w[1] == Approx(psi_b / mean).epsilon(1e-3));
+    // The oracle scales errors by the receiver's weight (children inherit it).
+    const std::unique_ptr<Oracle> bf = MakeOracle("bf");
+    const ImportanceOracle oracle(*bf, w);
+    CHECK(oracle.Weight(sys, 1) == Approx(w[1]));
+}
+
+TEST_CASE("importance: lower image error at equal links", "[importance]") {
+    // The camera looks down at the short block and the floor around it: most of the box is out
+    // of view. Uniform refinement spends links everywhere; importance spends them on what the
+    // image shows and what lights it. Both sweep ε; the displayed element solution (no final
+    // gather, so the image error is the solution's) is compared with a path-traced reference,
+    // and the importance curve must lie below the uniform one where their link counts overlap
+    // (log–log interpolation of the uniform curve at each importance run's link count).
+    Scene scene = BuiltinCornellBox();
+    scene.camera.eye = {186, 330, -20};
+    scene.camera.target = {186, 100, 170};
+    scene.camera.fov_deg = 45;
+    scene.camera.width = scene.camera.height = 40;
+    const Visibility vis(scene);
+    ReferenceSettings rs;
+    rs.spp = 2048;
+    rs.seed = 3;
+    Image ref_err;
+    const Image reference = RenderReference(scene, vis, scene.camera, rs, nullptr, &ref_err);
+    const std::vector<std::uint8_t> interior = InteriorPixelMask(scene, vis, scene.camera);
+
+    struct Point {
+        double links, error;
+    };
+    auto sweep = [&](bool importance) {
+        std::vector<Point> points;
+        for (double eps : {1e-3, 3e-4, 1e-4}) {
+            RadiositySystem sys(scene, MakeBasis("haar"));
+            HierarchicalSettings hs;
+            hs.refine.eps = eps;
+            hs.refine.min_area = 1e-4 * scene.TotalArea();
+            hs.refine.min_visibility_area = hs.refine.min_area;
+            hs.multigrid_levels = 2;
+            if (importance)
+                hs.importance = [&](const RadiositySystem& s) {
+                    return SolveImportance(s, vis, scene.camera, ImportanceSettings{}, nullptr);
+                };
+            SolveHierarchical(sys, vis, hs, nullptr);
+            DisplaySettings ds;
+            ds.spp = 4;
+            const Image image = RenderDisplay(sys, vis, scene.camera, ds, nullptr);
+            points.push_back({double(sys.links().size()),
+                              NoiseCorrectedRelativeRmse(image, reference, ref_err, &interior)});
+        }
+        return points;
+    };
+    const std::vector<Point> off = sweep(false), on = sweep(true);
+    int compared = 0, better = 0;
+    for (const Point& p : on) {
+        for (std::size_t i = 0; i + 1 < off.size(); ++i) {
+            const double lo = std::min(off[i].links, off[i + 1].links),
+                         hi = std::max(off[i].links, off[i + 1].links);
+            if (p.links < lo || p.links > hi) continue;
+            const double t =
+                std::log(p.links / off[i].links) / std::log(off[i + 1].links / off[i].links);
+            const double uniform = std::exp(
+                std::log(off[i].error) + t * (std::log(off[i + 1].error) - std::log(off[i].error)));
+            ++compared;
+            better += p.error < uniform;
+            WARN("importance on: " << p.links << " links, error " << p.error
+                                   << "; uniform at equal links " << uniform);
+            break;
+        }
+    }
+    for (const Point& p : off) WARN("importance off: " << p.links << " links, error " << p.error);
+    REQUIRE(compared >= 1);
+    CHECK(better == compared);
+}
