@@ -248,6 +248,14 @@ void GlossyTransport::SyncSlots(const RadiositySystem& system) {
         }
     }
     gathered_.resize(radiance_.size(), 0.0f);
+    incoming_.resize(radiance_.size(), 0.0f);
+    max_.resize(offset_.size(), 0.0f);
+    // New slots inherit their parent's bound with its radiance.
+    for (std::size_t slot = 0; slot < slot_node_.size(); ++slot) {
+        const NodeId parent = h.node(slot_node_[slot]).parent;
+        if (slot_node_[slot] >= old && parent != kNoNode && slot_[parent] != kNoSlot)
+            max_[slot] = max_[slot_[parent]];
+    }
 }
 
 std::uint32_t GlossyTransport::SlotOf(const RadiositySystem& system, NodeId node) const {
@@ -261,17 +269,12 @@ std::uint32_t GlossyTransport::SlotOf(const RadiositySystem& system, NodeId node
 
 float GlossyTransport::MaxRadiance(NodeId node) const {
     if (node >= slot_.size() || slot_[node] == kNoSlot) return 0;
-    const std::uint32_t slot = slot_[node];
-    const std::size_t begin = offset_[slot];
-    const std::size_t end = slot + 1 < offset_.size() ? offset_[slot + 1] : radiance_.size();
-    float m = 0;
-    for (std::size_t k = begin; k < end; ++k) m = std::max(m, radiance_[k]);
-    return m;
+    return max_[slot_[node]];
 }
 
 void GlossyTransport::BeginGather(const RadiositySystem& system) {
     SyncSlots(system);
-    std::fill(gathered_.begin(), gathered_.end(), 0.0f);
+    std::fill(incoming_.begin(), incoming_.end(), 0.0f);
     gathering_ = true;
 }
 
@@ -302,23 +305,17 @@ void GlossyTransport::Gather(const RadiositySystem& system, std::size_t link_ind
     const std::uint32_t slot = slot_[l.receiver];
     if (slot == kNoSlot) return;
     const int n = sd.resolution, bins = Bins(n);
-    float* g = gathered_.data() + offset_[slot];
+    float* in = incoming_.data() + offset_[slot];
     // Gauss–Seidel gathers one receiver's links in one go: the first one starts afresh.
-    if (link_index == store.Offset(l.receiver)) std::fill(g, g + std::size_t(bins) * 3, 0.0f);
-    // The BRDF row of the link's incoming direction, bilinear between bin centres.
+    if (link_index == store.Offset(l.receiver)) std::fill(in, in + std::size_t(bins) * 3, 0.0f);
+    // Irradiance by incoming direction, bilinear between the bin centres of the BRDF table's
+    // rows; Pull() applies the table once per receiver, not once per link.
     int rows[4];
     float w[4];
     if (!IncomingRows(sd.frame.ToLocal(Vec3(rec[1], rec[2], rec[3])), n, rows, w)) return;
-    for (int q = 0; q < 4; ++q) {
-        if (w[q] <= 0) continue;
-        const float* t = sd.table.data() + std::size_t(rows[q]) * std::size_t(bins) * 3;
-        const float h0 = w[q] * irradiance[0], h1 = w[q] * irradiance[1], h2 = w[q] * irradiance[2];
-        for (int b = 0; b < bins * 3; b += 3) {
-            g[b] += t[b] * h0;
-            g[b + 1] += t[b + 1] * h1;
-            g[b + 2] += t[b + 2] * h2;
-        }
-    }
+    for (int q = 0; q < 4; ++q)
+        for (int c = 0; c < 3; ++c)
+            in[std::size_t(rows[q]) * 3 + std::size_t(c)] += w[q] * irradiance[c];
 }
 
 void GlossyTransport::ReceivedIrradiance(const RadiositySystem& system, std::uint32_t surface,
@@ -333,6 +330,24 @@ double GlossyTransport::Pull(RadiositySystem& system) {
     if (!gathering_) return 0;
     gathering_ = false;
     std::vector<double> change(surfaces_.size(), 0.0);
+    // Glossy radiance gathered at each node: the BRDF table applied to its incoming irradiance.
+    tbb::parallel_for(std::size_t(0), slot_node_.size(), [&](std::size_t slot) {
+        const SurfaceData& sd = surfaces_[h.Surface(slot_node_[slot])];
+        const std::size_t bins = std::size_t(Bins(sd.resolution));
+        const float* in = incoming_.data() + offset_[slot];
+        float* g = gathered_.data() + offset_[slot];
+        std::fill(g, g + bins * 3, 0.0f);
+        for (std::size_t row = 0; row < bins; ++row) {
+            const float h0 = in[row * 3], h1 = in[row * 3 + 1], h2 = in[row * 3 + 2];
+            if (h0 == 0 && h1 == 0 && h2 == 0) continue;
+            const float* t = sd.table.data() + row * bins * 3;
+            for (std::size_t b = 0; b < bins * 3; b += 3) {
+                g[b] += t[b] * h0;
+                g[b + 1] += t[b + 1] * h1;
+                g[b + 2] += t[b + 2] * h2;
+            }
+        }
+    });
     std::vector<NodeId> roots;
     for (std::uint32_t s = 0; s < surfaces_.size(); ++s)
         if (surfaces_[s].resolution > 0) roots.push_back(NodeId(s));
@@ -350,16 +365,20 @@ double GlossyTransport::Pull(RadiositySystem& system) {
                 for (std::size_t k = 0; k < size; ++k)
                     change[i] = std::max(change[i], double(std::abs(total[k] - L[k])));
                 std::copy(total.begin(), total.end(), L);
+                max_[slot] = *std::max_element(L, L + size);
                 return;
             }
             std::fill(L, L + size, 0.0f);
             const float area = h.node(node).area;
+            float largest = 0;
             for (NodeId child : h.Children(node)) {
                 self(self, child, total);
                 const float w = area > 0 ? h.node(child).area / area : 0.25f;
                 const float* lc = radiance_.data() + offset_[slot_[child]];
                 for (std::size_t k = 0; k < size; ++k) L[k] += w * lc[k];
+                largest = std::max(largest, max_[slot_[child]]);
             }
+            max_[slot] = largest;  // a bound for the oracle: the largest bin below
         };
         visit(visit, roots[i], down);
     });
@@ -371,6 +390,8 @@ void GlossyTransport::ResetToEmission(RadiositySystem& system) {
     SyncSlots(system);
     std::fill(radiance_.begin(), radiance_.end(), 0.0f);
     std::fill(gathered_.begin(), gathered_.end(), 0.0f);
+    std::fill(incoming_.begin(), incoming_.end(), 0.0f);
+    std::fill(max_.begin(), max_.end(), 0.0f);
     gathering_ = false;
 }
 
@@ -407,9 +428,10 @@ Rgb GlossyTransport::ReflectedRadiosity(const RadiositySystem& system, NodeId no
 }
 
 std::size_t GlossyTransport::MemoryBytes() const {
-    std::size_t bytes = (radiance_.size() + gathered_.size()) * sizeof(float) +
-                        slot_.size() * sizeof(std::uint32_t) +
-                        offset_.size() * sizeof(std::size_t) + slot_node_.size() * sizeof(NodeId);
+    std::size_t bytes =
+        (radiance_.size() + gathered_.size() + incoming_.size() + max_.size()) * sizeof(float) +
+        slot_.size() * sizeof(std::uint32_t) + offset_.size() * sizeof(std::size_t) +
+        slot_node_.size() * sizeof(NodeId);
     for (const SurfaceData& sd : surfaces_)
         bytes += (sd.table.size() + sd.solid_angle.size() + sd.projected.size()) * sizeof(float);
     return bytes;

@@ -118,7 +118,9 @@ class GlossyTransport final : public TransportExtension {
     std::vector<std::size_t> offset_;      // per slot: first float in radiance_/gathered_
     std::vector<NodeId> slot_node_;        // per slot
     std::vector<float> radiance_;          // per slot: bins × 3, the solution L_g
-    mutable std::vector<float> gathered_;  // per slot: bins × 3, gathered this iteration
+    std::vector<float> gathered_;          // per slot: bins × 3, glossy radiance gathered
+    mutable std::vector<float> incoming_;  // per slot: bins × 3, irradiance by incoming bin
+    std::vector<float> max_;               // per slot: largest bin value at or below the node
     bool gathering_ = false;
 };
 

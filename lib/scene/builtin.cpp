@@ -67,8 +67,8 @@ Scene BuiltinCornellBox(bool glossy) {
     // test materials are of this kind: ρd = ρs = 0.5, α = 0.2; these are a little sharper).
     std::uint32_t floor_material = white, tall_material = white;
     if (glossy) {
-        Material floor = Diffuse("phong_floor", {0.4f, 0.4f, 0.4f});
-        floor.phong = PhongLobe{{0.4f, 0.4f, 0.4f}, 60.0f};
+        Material floor = Diffuse("phong_floor", {0.25f, 0.25f, 0.25f});
+        floor.phong = PhongLobe{{0.65f, 0.65f, 0.65f}, 80.0f};
         floor_material = s.AddMaterial(std::move(floor));
         Material ward = Diffuse("ward_block", {0.35f, 0.35f, 0.35f});
         ward.ward = WardLobe{{0.45f, 0.45f, 0.45f}, 0.1f, 0.1f, {1, 0, 0}};
