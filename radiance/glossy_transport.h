@@ -18,8 +18,10 @@
 // L_s = B_s/π + L_g,s(bin(−d)); the receiver gathers irradiance H = K·π·L_s (its diffuse part
 // B_r = B_e + ρ_d H is the core's) and, when glossy, glossy radiance
 //     L_g,r(k) += f_g(d, ω_k) · H         for every outgoing bin k,
-// with f_g averaged over a 2 × 2 stratified set of incoming directions within d's bin (a table
-// per surface, bins × bins × RGB). Push-pull: gathered glossy radiance is pushed down unchanged
+// with f_g from a table per surface (bins × bins × RGB): rows at the incoming bins' centre
+// directions, interpolated bilinearly to d; each outgoing entry averaged over 2 × 2
+// directions of its bin. Gather bins the irradiance by incoming direction and Pull() applies
+// the table once per receiver. Push-pull: gathered glossy radiance is pushed down unchanged
 // and pulled up area-weighted, as the Haar scaling coefficients of B are.
 //
 // Oracle. Claimed links are judged by the element oracle and by a glossy bound

@@ -39,6 +39,10 @@ GlossyGather::GlossyGather(const RadiositySystem& system, const Visibility& visi
         frame_.push_back(ShadingFrame(s.normal, m));
         glossy_.push_back(brdf_.back().IsDiffuse() ? 0 : 1);
     }
+    const Hierarchy& h = system.hierarchy();
+    centre_.resize(h.size());
+    for (NodeId n = 0; n < h.size(); ++n)
+        if (h.IsElement(n)) centre_[n] = h.shape(n).ToPolygon().Centroid();
 }
 
 GlossyGather::~GlossyGather() = default;
@@ -68,8 +72,7 @@ Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, co
     for (NodeId node = leaf; node != kNoNode && h.IsElement(node); node = h.node(node).parent) {
         for (const Link& l : system_.links().Into(node)) {
             if (!h.IsElement(l.source) || h.Surface(l.source) == surface) continue;
-            const Polygon q = h.shape(l.source).ToPolygon();
-            const Vec3 d = q.Centroid() - y;
+            const Vec3 d = centre_[l.source] - y;
             const double r2 = LengthSquared(d);
             if (!(r2 > 0)) continue;
             const double area = h.node(l.source).area;

@@ -47,6 +47,7 @@ class GlossyGather {
     std::vector<Brdf> brdf_;
     std::vector<Frame> frame_;
     std::vector<char> glossy_;
+    std::vector<Vec3> centre_;  // per node: area centroid of an element (unused for modules)
 };
 
 }  // namespace wavelux
