@@ -1,6 +1,7 @@
 #include "clustering/cluster_oracle.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numbers>
 
 #include "clustering/cluster_transport.h"
@@ -26,6 +27,19 @@ ClusterOracle::ClusterOracle(const ClusterTransport& transport,
       element_(std::move(element_oracle)),
       norm_(norm),
       name_("cluster+" + std::string(element_->name())) {}
+
+double CosineBound(const Vec3& normal, const Bounds3& from, const Bounds3& to) {
+    // Every direction from a point of `from` to a point of `to` lies within angle
+    // asin(R/|c|) of c = centre(to) − centre(from), R the sum of the boxes' half diagonals.
+    const Vec3 c = to.Center() - from.Center();
+    const double len = Length(c);
+    const double radius = 0.5 * (Length(to.Diagonal()) + Length(from.Diagonal()));
+    if (!(len > radius)) return 1;
+    const double theta = std::acos(std::clamp(Dot(normal, c) / len, -1.0, 1.0));
+    const double slack = std::asin(radius / len);
+    if (theta <= slack) return 1;
+    return std::max(0.0, std::cos(theta - slack));
+}
 
 OracleEstimate ClusterOracle::Estimate(const RadiositySystem& system, NodeId receiver,
                                        NodeId source) const {
@@ -58,7 +72,13 @@ OracleEstimate ClusterOracle::Estimate(const RadiositySystem& system, NodeId rec
     const double dc2 = LengthSquared(transport_.NodeCentre(system, receiver) -
                                      transport_.NodeCentre(system, source));
     const double spread = size * size / std::max(dc2, 1e-300) / (kSpreadAngle * kSpreadAngle);
-    e.error = NormalizeError(system, receiver, rho * intensity / d2 * (1 + spread), norm_);
+    // α-type orientation bound: an element end contributes at most the largest cosine between
+    // its normal and the directions to the other end's box (a cluster end's stays 1).
+    double cosines = 1;
+    if (re) cosines *= CosineBound(Vec3(h.shape(receiver).normal), br, bs);
+    if (se) cosines *= CosineBound(Vec3(h.shape(source).normal), bs, br);
+    e.error =
+        NormalizeError(system, receiver, rho * intensity * cosines / d2 * (1 + spread), norm_);
     return e;
 }
 

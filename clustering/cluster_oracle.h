@@ -51,5 +51,8 @@ class ClusterOracle final : public Oracle {
 
 // Squared distance between two boxes (0 when they overlap or touch).
 double BoxDistanceSquared(const Bounds3& a, const Bounds3& b);
+// Largest cosine between unit `normal` and any direction from a point of `from` to a point of
+// `to` (1 when the boxes are close enough to surround each other's directions; conservative).
+double CosineBound(const Vec3& normal, const Bounds3& from, const Bounds3& to);
 
 }  // namespace wavelux

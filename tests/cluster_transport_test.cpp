@@ -352,3 +352,39 @@ TEST_CASE("clusters: box distance", "[clustering]") {
     CHECK(BoxDistanceSquared(a, b) == Approx(9 + 16));
     CHECK(BoxDistanceSquared(a, a) == 0);
 }
+
+TEST_CASE("clusters: the α cosine bound is conservative", "[clustering]") {
+    // Closed forms for point-like boxes, then random boxes: no sampled pair of points may see
+    // a larger cosine than the bound (it covers every direction between the boxes).
+    auto box = [](const Vec3& c, double h) {
+        Bounds3 b;
+        b.Extend(c - Vec3(h, h, h));
+        b.Extend(c + Vec3(h, h, h));
+        return b;
+    };
+    const Vec3 up{0, 0, 1};
+    CHECK(CosineBound(up, box({0, 0, 0}, 1e-9), box({1, 0, 1}, 1e-9)) ==
+          Approx(std::sqrt(0.5)).epsilon(1e-6));
+    CHECK(CosineBound(up, box({0, 0, 0}, 1e-9), box({0, 0, -2}, 1e-9)) == 0);
+    CHECK(CosineBound(up, box({0, 0, 0}, 1), box({0.5, 0, 0}, 1)) == 1);  // overlapping
+    Rng rng(17);
+    for (int trial = 0; trial < 200; ++trial) {
+        const Vec3 n =
+            Normalize(Vec3(rng.Uniform() - 0.5, rng.Uniform() - 0.5, rng.Uniform() - 0.5));
+        const Bounds3 a = box({rng.Uniform() * 4, rng.Uniform() * 4, rng.Uniform() * 4},
+                              0.05 + 0.5 * rng.Uniform());
+        const Bounds3 b = box({rng.Uniform() * 4, rng.Uniform() * 4, rng.Uniform() * 4},
+                              0.05 + 0.5 * rng.Uniform());
+        const double bound = CosineBound(n, a, b);
+        for (int k = 0; k < 50; ++k) {
+            auto inside = [&](const Bounds3& bx) {
+                return Vec3(bx.lo.x + (bx.hi.x - bx.lo.x) * rng.Uniform(),
+                            bx.lo.y + (bx.hi.y - bx.lo.y) * rng.Uniform(),
+                            bx.lo.z + (bx.hi.z - bx.lo.z) * rng.Uniform());
+            };
+            const Vec3 p = inside(a), q = inside(b);
+            const Vec3 d = q - p;
+            if (LengthSquared(d) > 0) REQUIRE(Dot(n, Normalize(d)) <= bound + 1e-9);
+        }
+    }
+}
