@@ -75,6 +75,27 @@ TEST_CASE("OBJ + MTL: materials, names, polygons", "[scene]") {
     CHECK(s.surfaces[0].normal.z == Approx(1.0));
 }
 
+TEST_CASE("OBJ + MTL: PBR metallic-roughness (Pm, Pr) becomes a GGX conductor", "[scene]") {
+    // As glTF: diffuse Kd·(1 − Pm), reflectance Kd·Pm, α = Pr².
+    TempDir dir;
+    dir.Write("pbr.mtl", "newmtl gold\nKd 0.8 0.6 0.2\nPm 0.75\nPr 0.4\n");
+    const std::string obj = dir.Write(
+        "pbr.obj", "mtllib pbr.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nusemtl gold\nf 1 2 3 4\n");
+    const Scene s = LoadScene(obj);
+    const Material& m = s.materials[std::size_t(s.FindMaterial("gold"))];
+    REQUIRE(m.ggx.has_value());
+    CHECK(m.ggx->roughness == Approx(0.16f));
+    CHECK(m.ggx->reflectance.r == Approx(0.6f));
+    CHECK(m.ggx->reflectance.b == Approx(0.15f));
+    CHECK(m.diffuse.g == Approx(0.15f));
+    CHECK(m.IsGlossy());
+    dir.Write("badpbr.mtl", "newmtl x\nKd 0.5 0.5 0.5\nPm 1.5\n");
+    const std::string bad = dir.Write(
+        "badpbr.obj", "mtllib badpbr.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl x\nf 1 2 3\n");
+    CHECK_THAT(SceneErrorOf([&] { LoadScene(bad); }),
+               Catch::Contains("badpbr.mtl:3") && Catch::Contains("Pm must be in [0, 1]"));
+}
+
 TEST_CASE("OBJ bad input gives located errors", "[scene][errors]") {
     TempDir dir;
     dir.Write("ok.mtl", kMtl);

@@ -65,7 +65,13 @@ void PrescanMtl(const std::string& path, ObjPrescan& pre) {
             if (t.size() < 2) throw SceneError(at, "newmtl without a name");
             pre.material_lines[t[1]] = number;
             pre.material_files[t[1]] = path;
-        } else if (t[0] == "Kd" || t[0] == "Ke" || t[0] == "Ks" || t[0] == "Ns") {
+        } else if (t[0] == "Kd" || t[0] == "Ke" || t[0] == "Ks" || t[0] == "Ns" || t[0] == "Pr" ||
+                   t[0] == "Pm") {
+            if ((t[0] == "Pr" || t[0] == "Pm") && t.size() >= 2) {
+                const double v = ParseNumber(t[1], at, t[0].c_str());
+                if (v < 0 || v > 1)
+                    throw SceneError(at, fmt::format("{} must be in [0, 1] (got {})", t[0], v));
+            }
             if (t.size() < 2) throw SceneError(at, fmt::format("{} needs a value", t[0]));
             for (std::size_t i = 1; i < t.size(); ++i) ParseNumber(t[i], at, t[0].c_str());
         }
@@ -157,6 +163,17 @@ void LoadObjInto(const std::string& path, Scene& scene) {
         m.emission = ToRgb(src.emission);
         const Rgb ks = ToRgb(src.specular);
         if (!ks.IsBlack()) m.phong = PhongLobe{ks, float(src.shininess)};
+        // PBR extension (Pm metallic, Pr roughness), mapped as glTF's metallic-roughness:
+        // diffuse Kd·(1 − Pm), GGX conductor with R = Kd·Pm and α = Pr² (at least 1e-3).
+        if (src.metallic > 0) {
+            const float metallic = float(src.metallic);
+            GgxLobe g;
+            g.reflectance = m.diffuse * metallic;
+            g.roughness = std::max(1e-3f, float(src.roughness * src.roughness));
+            m.diffuse = m.diffuse * (1.0f - metallic);
+            m.ggx = g;
+            m.phong.reset();
+        }
         auto it = pre.material_lines.find(src.name);
         m.origin = {it != pre.material_lines.end() ? pre.material_files.at(src.name) : path,
                     it != pre.material_lines.end() ? it->second : 0,
