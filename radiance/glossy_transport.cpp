@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include "bsdf/hemisphere_map.h"
 #include "scene/scene.h"
@@ -146,19 +147,43 @@ GlossyTransport::GlossyTransport(const RadiositySystem& system, const GlossySett
             sd.solid_angle[std::size_t(b)] = float(omega);
             sd.projected[std::size_t(b)] = float(projected);
         }
-        sd.table.assign(std::size_t(bins) * bins * 3, 0.0f);
+        // Rows are stored sparsely: a lobe covers few outgoing bins, so each row keeps its
+        // largest entries and drops the smallest ones whose reflected power (f · projected
+        // solid angle) adds up to at most kDroppedPower of the row's.
         constexpr int kSub = 2;
+        constexpr double kDroppedPower = 1e-3;
+        std::vector<Rgb> row(static_cast<std::size_t>(bins));
+        std::vector<std::pair<double, int>> order(static_cast<std::size_t>(bins));
+        std::vector<char> keep(static_cast<std::size_t>(bins));
+        sd.row_offset.assign(1, 0);
         for (int in = 0; in < bins; ++in) {
             const Vec3 wi = BinDirection(in, n);
+            double total = 0;
             for (int out = 0; out < bins; ++out) {
                 Rgb f;
                 for (int sy = 0; sy < kSub; ++sy)
                     for (int sx = 0; sx < kSub; ++sx)
                         f += sd.brdf.EvaluateGlossy(wi, BinDirection(out, n, sx, sy, kSub));
                 f = f / float(kSub * kSub);
-                float* t = sd.table.data() + (std::size_t(in) * bins + std::size_t(out)) * 3;
-                for (int c = 0; c < 3; ++c) t[c] = f[c];
+                row[std::size_t(out)] = f;
+                const double power = f.Max() * sd.projected[std::size_t(out)];
+                order[std::size_t(out)] = {power, out};
+                total += power;
             }
+            std::sort(order.begin(), order.end());
+            std::fill(keep.begin(), keep.end(), 1);
+            double dropped = 0;
+            for (const auto& [power, out] : order) {
+                if (dropped + power > kDroppedPower * total) break;
+                dropped += power;
+                keep[std::size_t(out)] = 0;
+            }
+            for (int out = 0; out < bins; ++out) {
+                if (!keep[std::size_t(out)]) continue;
+                sd.column.push_back(std::uint32_t(out));
+                for (int c = 0; c < 3; ++c) sd.value.push_back(row[std::size_t(out)][c]);
+            }
+            sd.row_offset.push_back(std::uint32_t(sd.column.size()));
         }
     });
 }
@@ -340,11 +365,12 @@ double GlossyTransport::Pull(RadiositySystem& system) {
         for (std::size_t row = 0; row < bins; ++row) {
             const float h0 = in[row * 3], h1 = in[row * 3 + 1], h2 = in[row * 3 + 2];
             if (h0 == 0 && h1 == 0 && h2 == 0) continue;
-            const float* t = sd.table.data() + row * bins * 3;
-            for (std::size_t b = 0; b < bins * 3; b += 3) {
-                g[b] += t[b] * h0;
-                g[b + 1] += t[b + 1] * h1;
-                g[b + 2] += t[b + 2] * h2;
+            for (std::uint32_t e = sd.row_offset[row]; e < sd.row_offset[row + 1]; ++e) {
+                float* out = g + std::size_t(sd.column[e]) * 3;
+                const float* t = sd.value.data() + std::size_t(e) * 3;
+                out[0] += t[0] * h0;
+                out[1] += t[1] * h1;
+                out[2] += t[2] * h2;
             }
         }
     });
@@ -433,7 +459,8 @@ std::size_t GlossyTransport::MemoryBytes() const {
         slot_.size() * sizeof(std::uint32_t) + offset_.size() * sizeof(std::size_t) +
         slot_node_.size() * sizeof(NodeId);
     for (const SurfaceData& sd : surfaces_)
-        bytes += (sd.table.size() + sd.solid_angle.size() + sd.projected.size()) * sizeof(float);
+        bytes += (sd.value.size() + sd.solid_angle.size() + sd.projected.size()) * sizeof(float) +
+                 (sd.column.size() + sd.row_offset.size()) * sizeof(std::uint32_t);
     return bytes;
 }
 

@@ -18,7 +18,8 @@
 // L_s = B_s/π + L_g,s(bin(−d)); the receiver gathers irradiance H = K·π·L_s (its diffuse part
 // B_r = B_e + ρ_d H is the core's) and, when glossy, glossy radiance
 //     L_g,r(k) += f_g(d, ω_k) · H         for every outgoing bin k,
-// with f_g from a table per surface (bins × bins × RGB): rows at the incoming bins' centre
+// with f_g from a sparse table per surface (bins × bins × RGB, each row dropping its smallest
+// entries up to 0.1% of the row's reflected power): rows at the incoming bins' centre
 // directions, interpolated bilinearly to d; each outgoing entry averaged over 2 × 2
 // directions of its bin. Gather bins the irradiance by incoming direction and Pull() applies
 // the table once per receiver. Push-pull: gathered glossy radiance is pushed down unchanged
@@ -101,7 +102,9 @@ class GlossyTransport final : public TransportExtension {
         Frame frame;
         int resolution = 0;  // 0: diffuse
         double peak = 0, lobe_width = 0;
-        std::vector<float> table;                   // [incoming bin][outgoing bin][channel]
+        // Sparse BRDF table, CSR over incoming bins: outgoing bin and RGB value per entry.
+        std::vector<std::uint32_t> row_offset, column;
+        std::vector<float> value;
         std::vector<float> solid_angle, projected;  // per bin: ∫ dω and ∫ cosθ dω
     };
 
