@@ -113,10 +113,10 @@ GlossyTransport::GlossyTransport(const RadiositySystem& system, const GlossySett
         sd.brdf = Brdf::FromMaterial(m);
         sd.frame = ShadingFrame(surf.normal, m);
         if (sd.brdf.IsDiffuse()) continue;
-        sd.lobe_width = sd.brdf.LobeWidth();
+        const double lobe_width = sd.brdf.LobeWidth();
         // A bin spans about π/n of polar angle; aim for half the lobe width.
         int n = settings.min_resolution;
-        while (n < settings.max_resolution && kPi / n > 0.5 * sd.lobe_width) n *= 2;
+        while (n < settings.max_resolution && kPi / n > 0.5 * lobe_width) n *= 2;
         sd.resolution = n;
         const Rgb peak = sd.brdf.EvaluateGlossy({0, 0, 1}, {0, 0, 1});
         sd.peak = kPi * peak.Max();
@@ -379,18 +379,22 @@ double GlossyTransport::Pull(RadiositySystem& system) {
         if (surfaces_[s].resolution > 0) roots.push_back(NodeId(s));
     tbb::parallel_for(std::size_t(0), roots.size(), [&](std::size_t i) {
         const std::size_t size = std::size_t(Bins(surfaces_[roots[i]].resolution)) * 3;
-        std::vector<float> down(size, 0.0f);
+        // One row per tree level: row 0 is zero (nothing above the root), row l + 1 holds what
+        // a node of level l passes to its children.
+        std::vector<float> pushed(std::size_t(h.MaxLevel(roots[i]) + 2) * size, 0.0f);
         // Recursive push (gathered radiance passes down unchanged) and area-weighted pull.
-        auto visit = [&](auto&& self, NodeId node, const std::vector<float>& above) -> void {
+        auto visit = [&](auto&& self, NodeId node) -> void {
             const std::uint32_t slot = slot_[node];
             float* L = radiance_.data() + offset_[slot];
             const float* g = gathered_.data() + offset_[slot];
-            std::vector<float> total(size);
+            const std::size_t level = h.node(node).level;
+            const float* above = pushed.data() + level * size;
+            float* total = pushed.data() + (level + 1) * size;
             for (std::size_t k = 0; k < size; ++k) total[k] = above[k] + g[k];
             if (h.node(node).IsLeaf()) {
                 for (std::size_t k = 0; k < size; ++k)
                     change[i] = std::max(change[i], double(std::abs(total[k] - L[k])));
-                std::copy(total.begin(), total.end(), L);
+                std::copy(total, total + size, L);
                 max_[slot] = *std::max_element(L, L + size);
                 return;
             }
@@ -398,7 +402,7 @@ double GlossyTransport::Pull(RadiositySystem& system) {
             const float area = h.node(node).area;
             float largest = 0;
             for (NodeId child : h.Children(node)) {
-                self(self, child, total);
+                self(self, child);
                 const float w = area > 0 ? h.node(child).area / area : 0.25f;
                 const float* lc = radiance_.data() + offset_[slot_[child]];
                 for (std::size_t k = 0; k < size; ++k) L[k] += w * lc[k];
@@ -406,7 +410,7 @@ double GlossyTransport::Pull(RadiositySystem& system) {
             }
             max_[slot] = largest;  // a bound for the oracle: the largest bin below
         };
-        visit(visit, roots[i], down);
+        visit(visit, roots[i]);
     });
     // As a radiosity, like the core's B changes.
     return kPi * *std::max_element(change.begin(), change.end());

@@ -101,7 +101,7 @@ class GlossyTransport final : public TransportExtension {
         Brdf brdf;
         Frame frame;
         int resolution = 0;  // 0: diffuse
-        double peak = 0, lobe_width = 0;
+        double peak = 0;
         // Sparse BRDF table, CSR over incoming bins: outgoing bin and RGB value per entry.
         std::vector<std::uint32_t> row_offset, column;
         std::vector<float> value;

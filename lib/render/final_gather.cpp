@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "basis/source_coupling.h"
+#include "bsdf/brdf.h"
 #include "kernel/kernel.h"
 #include "render/camera_rays.h"
 #include "render/display.h"
@@ -71,7 +72,8 @@ GatherPlan MakePlan(const RadiositySystem& system, const FinalGatherSettings& se
     std::vector<char> diffuse_surface(h.surface_count());
     for (std::uint32_t s = 0; s < h.surface_count(); ++s)
         diffuse_surface[s] =
-            !system.scene().materials[system.scene().surfaces[s].material].IsGlossy();
+            Brdf::FromMaterial(system.scene().materials[system.scene().surfaces[s].material])
+                .IsDiffuse();
     auto is_gathered = [&](const Link& l) {
         if (!h.IsElement(l.source) || !gathered_surface[h.Surface(l.source)]) return false;
         return l.kind == LinkKind::Surface ||

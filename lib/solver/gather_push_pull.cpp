@@ -154,7 +154,7 @@ std::vector<NodeId> Roots(const RadiositySystem& system) {
 
 PushPullResult PushPullAll(RadiositySystem& system) {
     const std::vector<NodeId> roots = Roots(system);
-    const PushPullResult result = tbb::parallel_reduce(
+    PushPullResult result = tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, roots.size(), 8), PushPullResult{},
         [&](const auto& r, PushPullResult best) {
             for (std::size_t i = r.begin(); i != r.end(); ++i)
@@ -165,10 +165,9 @@ PushPullResult PushPullAll(RadiositySystem& system) {
             a.Merge(b);
             return a;
         });
-    PushPullResult out = result;
     if (TransportExtension* ext = system.extension())
-        out.change = std::max(out.change, ext->Pull(system));
-    return out;
+        result.change = std::max(result.change, ext->Pull(system));
+    return result;
 }
 
 }  // namespace wavelux
