@@ -11,6 +11,7 @@
 #include "bsdf/brdf.h"
 #include "bsdf/hemisphere_map.h"
 #include "radiance/glossy_transport.h"
+#include "scene/loader.h"
 #include "scene/scene.h"
 #include "solver/solver.h"
 #include "solver/system.h"
@@ -262,6 +263,12 @@ TEST_CASE("glossy: refused requests", "[glossy]") {
         RadiositySystem sys(shiny, MakeBasis("haar"));
         sys.hierarchy().Subdivide(0);
         CHECK_THROWS_AS(GlossyTransport::Attach(sys), SettingsError);  // after subdivision
+    }
+    {
+        // A flatland scene is refused before its materials are looked at.
+        const Scene flat = LoadScene(std::string(WAVELUX_SOURCE_DIR) + "/scenes/flatland_box.json");
+        RadiositySystem sys(flat, MakeBasis("haar"));
+        CHECK_THROWS_AS(GlossyTransport::Attach(sys), SettingsError);
     }
     {
         RadiositySystem sys(shiny, MakeBasis("haar"));

@@ -130,3 +130,21 @@ TEST_CASE("importance: lower image error at equal links", "[importance]") {
     REQUIRE(compared >= 1);
     CHECK(better == compared);
 }
+
+TEST_CASE("importance: bad settings and a single pass are refused", "[importance]") {
+    const Scene scene = BuiltinCornellBox();
+    const Visibility vis(scene);
+    RadiositySystem sys(scene, MakeBasis("haar"));
+    ImportanceSettings bad;
+    bad.floor = 0;
+    CHECK_THROWS_AS(SolveImportance(sys, vis, scene.camera, bad, nullptr), SettingsError);
+    bad = ImportanceSettings{};
+    bad.rays_per_side = 0;
+    CHECK_THROWS_AS(SolveImportance(sys, vis, scene.camera, bad, nullptr), SettingsError);
+    HierarchicalSettings hs;
+    hs.multigrid_levels = 1;
+    hs.importance = [&](const RadiositySystem& s) {
+        return SolveImportance(s, vis, scene.camera, ImportanceSettings{}, nullptr);
+    };
+    CHECK_THROWS_AS(SolveHierarchical(sys, vis, hs, nullptr), SettingsError);
+}
