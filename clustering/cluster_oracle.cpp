@@ -54,11 +54,18 @@ OracleEstimate ClusterOracle::Estimate(const RadiositySystem& system, NodeId rec
         e.preferred = ar > as ? SplitEnd::Receiver : SplitEnd::Source;
     else
         e.preferred = as > ar ? SplitEnd::Source : SplitEnd::Receiver;
-    const double rho = transport_.ReflectanceBound(system, receiver);
-    const double intensity = transport_.PowerBound(system, source) / std::numbers::pi;
-    if (!(rho > 0) || !(intensity > 0)) return e;  // nothing to carry: error 0
     const Bounds3 br = transport_.NodeBounds(system, receiver);
     const Bounds3 bs = transport_.NodeBounds(system, source);
+    const double size = Length(br.Diagonal()) + Length(bs.Diagonal());
+    const double dc2 = LengthSquared(transport_.NodeCentre(system, receiver) -
+                                     transport_.NodeCentre(system, source));
+    // A glossy receiver reflects the link's light into a lobe: its peak reflectance counts
+    // as far as the lobe is narrower than the spread of directions the link lumps together.
+    const double rho =
+        transport_.ReflectanceBound(system, receiver) +
+        system.DirectionalReflectance(receiver, size / std::sqrt(std::max(dc2, 1e-300)));
+    const double intensity = transport_.PowerBound(system, source) / std::numbers::pi;
+    if (!(rho > 0) || !(intensity > 0)) return e;  // nothing to carry: error 0
     const double d2 = BoxDistanceSquared(br, bs);
     if (!(d2 > 0)) {
         e.error = 1e30;  // touching ends: always refine
@@ -68,9 +75,6 @@ OracleEstimate ClusterOracle::Estimate(const RadiositySystem& system, NodeId rec
     // is seen from each other, α = (diagonal_r + diagonal_s) / centre distance, so links
     // whose direction is ill-defined (a large source over a cluster, neighbours) refine even
     // when they carry little light.
-    const double size = Length(br.Diagonal()) + Length(bs.Diagonal());
-    const double dc2 = LengthSquared(transport_.NodeCentre(system, receiver) -
-                                     transport_.NodeCentre(system, source));
     const double spread = size * size / std::max(dc2, 1e-300) / (kSpreadAngle * kSpreadAngle);
     // α-type orientation bound: an element end contributes at most the largest cosine between
     // its normal and the directions to the other end's box (a cluster end's stays 1).

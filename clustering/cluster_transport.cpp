@@ -207,7 +207,9 @@ Vec3 ClusterTransport::NodeCentre(const RadiositySystem& system, NodeId n) const
 double ClusterTransport::PowerBound(const RadiositySystem& system, NodeId n) const {
     const Hierarchy& h = system.hierarchy();
     const Rgb b = system.solution().Average(n);
-    return double(h.node(n).area) * double(std::max(0.0f, b.Max()));
+    // Directional radiance (glossy surfaces) can send more toward one direction than B/π.
+    const double directional = std::numbers::pi * double(system.MaxOutgoingRadiance(n));
+    return double(h.node(n).area) * (double(std::max(0.0f, b.Max())) + directional);
 }
 
 float ClusterTransport::ReflectanceBound(const RadiositySystem& system, NodeId n) const {
@@ -426,10 +428,15 @@ Rgb ClusterTransport::Intensity(const RadiositySystem& system, NodeId source,
     const Solution& sol = system.solution();
     if (h.IsElement(source)) {
         const float c = std::max(0.0f, Dot(h.shape(source).normal, d));
-        return sol.Average(source) * float(double(h.node(source).area) * c * kInvPi);
+        if (!(c > 0)) return {};
+        const Rgb radiance =
+            sol.Average(source) * float(kInvPi) + system.OutgoingRadiance(source, Vec3(d));
+        return radiance * float(double(h.node(source).area) * c);
     }
+    const Rgb directional = system.DirectionalIntensity(source, Vec3(d));
     if (settings_.transfer == ClusterTransfer::Isotropic)
-        return sol.Average(source) * float(double(h.node(source).area) * 0.25 * kInvPi);
+        return sol.Average(source) * float(double(h.node(source).area) * 0.25 * kInvPi) +
+               directional;
     const ClusterNodeInfo& c = info(source);
     float r = 0, g = 0, b = 0;
     for (std::uint32_t j = c.first; j < c.first + c.count; ++j) {
@@ -439,7 +446,7 @@ Rgb ClusterTransport::Intensity(const RadiositySystem& system, NodeId source,
         g += w * power_[j][1];
         b += w * power_[j][2];
     }
-    return Rgb{r, g, b} * float(kInvPi);
+    return Rgb{r, g, b} * float(kInvPi) + directional;
 }
 
 void ClusterTransport::BeginGather(const RadiositySystem& system) {
@@ -462,7 +469,9 @@ void ClusterTransport::Gather(const RadiositySystem& system, std::size_t link_in
     if (h.IsElement(l.receiver)) {
         const float c = std::max(0.0f, -Dot(h.shape(l.receiver).normal, d));
         const int m = system.solution().basis_size;
-        for (int ch = 0; ch < 3; ++ch) gathered[std::size_t(ch * m)] += flux[ch] * c;
+        const Rgb irradiance = flux * c;
+        for (int ch = 0; ch < 3; ++ch) gathered[std::size_t(ch * m)] += irradiance[ch];
+        if (!irradiance.IsBlack()) system.ReceiveDirectional(l.receiver, -Vec3(d), irradiance);
         return;
     }
     WAVELUX_DCHECK(link_index >= received_first_);
@@ -471,23 +480,22 @@ void ClusterTransport::Gather(const RadiositySystem& system, std::size_t link_in
         for (int ch = 0; ch < 3; ++ch) received_[slot + std::size_t(ch)] = flux[ch];
 }
 
-void ClusterTransport::ReceivedIrradiance(const RadiositySystem& system, std::uint32_t surface,
-                                          std::span<float> down) const {
-    std::fill(down.begin(), down.end(), 0.0f);
+template <typename Fn>
+void ClusterTransport::ForEachReceived(const RadiositySystem& system, std::uint32_t surface,
+                                       Fn&& fn) const {
     const Hierarchy& h = system.hierarchy();
     const LinkStore& links = system.links();
     if (received_links_ != links.size()) return;  // not gathered since the last refine
     const Link* base = links.links().data();
     const Vec3f n = normal_[position_[surface]];
     const bool oriented = settings_.transfer == ClusterTransfer::Oriented;
-    double e[3] = {0, 0, 0};
     for (NodeId p = h.node(surface).parent; p != kNoNode; p = h.node(p).parent) {
         for (const Link& l : links.Into(p)) {
             const std::size_t i = std::size_t(&l - base);
+            const std::span<const float> rec = links.Block(l, kRecordSize);
             float w = 0.25f;
             if (oriented) {
                 // The link's ambient cube at this surface's normal.
-                const std::span<const float> rec = links.Block(l, kRecordSize);
                 w = 0;
                 for (int axis = 0; axis < 3; ++axis) {
                     const float c = n[axis];
@@ -495,11 +503,41 @@ void ClusterTransport::ReceivedIrradiance(const RadiositySystem& system, std::ui
                 }
             }
             const std::size_t slot = 3 * (i - received_first_);
-            for (int c = 0; c < 3; ++c) e[c] += double(w) * received_[slot + std::size_t(c)];
+            const Rgb flux{received_[slot], received_[slot + 1], received_[slot + 2]};
+            fn(-Vec3(rec[0], rec[1], rec[2]), flux * w);
         }
     }
+}
+
+void ClusterTransport::ReceivedIrradiance(const RadiositySystem& system, std::uint32_t surface,
+                                          std::span<float> down) const {
+    std::fill(down.begin(), down.end(), 0.0f);
+    double e[3] = {0, 0, 0};
+    ForEachReceived(system, surface, [&](const Vec3&, const Rgb& irradiance) {
+        for (int c = 0; c < 3; ++c) e[c] += double(irradiance[c]);
+    });
     const int m = system.solution().basis_size;
     for (int c = 0; c < 3; ++c) down[std::size_t(c * m)] = float(e[c]);
+}
+
+void ClusterTransport::DirectionalIrradiance(const RadiositySystem& system, std::uint32_t surface,
+                                             std::vector<IncomingIrradiance>& out) const {
+    ForEachReceived(system, surface, [&](const Vec3& toward_source, const Rgb& irradiance) {
+        if (!irradiance.IsBlack()) out.push_back({toward_source, irradiance});
+    });
+}
+
+bool ClusterTransport::LinkIrradiance(const RadiositySystem& system, std::size_t link_index,
+                                      IncomingIrradiance* out) const {
+    const Link& l = system.links().links()[link_index];
+    const Hierarchy& h = system.hierarchy();
+    if (!h.IsElement(l.receiver)) return false;
+    const std::span<const float> rec = system.links().Block(l, kRecordSize);
+    const Vec3f d{rec[0], rec[1], rec[2]};
+    const float c = std::max(0.0f, -Dot(h.shape(l.receiver).normal, d));
+    out->toward_source = -Vec3(d);
+    out->irradiance = Intensity(system, l.source, d) * (rec[3] * c);
+    return true;
 }
 
 double ClusterTransport::Pull(RadiositySystem& system) {

@@ -13,9 +13,12 @@
 // direction from c_s to c_r, at distance ℓ, and visibility V:
 //
 //   source intensity toward d (per channel, W/sr per unit area of radiosity):
-//     element      I = B_s A_s max(0, n_s·d) / π
-//     oriented     I = Σ_j A_j B_j max(0, n_j·d) / π       over the cluster's surfaces j
-//     isotropic    I = Σ_j A_j B_j / (4π)                   (projected area ΣA/4)
+//     element      I = B_s A_s max(0, n_s·d) / π  + A_s max(0, n_s·d) L_dir,s(d)
+//     oriented     I = Σ_j A_j B_j max(0, n_j·d) / π + I_dir(d)   over the cluster's surfaces j
+//     isotropic    I = Σ_j A_j B_j / (4π) + I_dir(d)       (projected area ΣA/4)
+//   where L_dir and I_dir are the directional (glossy) radiance and intensity other extensions
+//   keep (RadiositySystem::OutgoingRadiance, DirectionalIntensity): with glossy radiance
+//   attached these are Christensen's Ω-links.
 //   irradiance delivered (gathered E, radiosity units, before reflection):
 //     element      E_r += I V G max(0, −n_r·d)
 //     oriented     each contained surface i: E_i += I V Σ_a (n_i·a)₊² H_a   (ambient cube)
@@ -26,7 +29,9 @@
 //   model's 1/4 kept at isotropic ends.
 //
 // Cluster receivers pass their irradiance down to the contained input surfaces
-// (ReceivedIrradiance walks each surface's ancestor clusters); after push-pull a cluster's
+// (ReceivedIrradiance walks each surface's ancestor clusters; DirectionalIrradiance gives the
+// same by direction for glossy receivers, and light a link brings to an element receiver is
+// also handed to RadiositySystem::ReceiveDirectional); after push-pull a cluster's
 // radiosity is the area-weighted mean of its surfaces' (Pull). The approximations are one
 // emission direction per link, one visible fraction for all its surfaces, and the smooth
 // ambient-cube spread at receivers; the cluster oracle (ClusterOracle) keeps them small by
@@ -109,6 +114,7 @@ class ClusterTransport final : public TransportExtension {
     // TransportExtension
     std::string_view name() const override { return "clustering"; }
     LinkKind link_kind() const override { return LinkKind::Cluster; }
+    bool OwnsModuleNodes() const override { return true; }
     std::vector<std::pair<NodeId, NodeId>> InitialPairs(
         const RadiositySystem& system) const override;
     std::unique_ptr<Oracle> WrapOracle(std::unique_ptr<Oracle> element_oracle,
@@ -125,6 +131,10 @@ class ClusterTransport final : public TransportExtension {
                 std::span<float> gathered) const override;
     void ReceivedIrradiance(const RadiositySystem& system, std::uint32_t surface,
                             std::span<float> down) const override;
+    void DirectionalIrradiance(const RadiositySystem& system, std::uint32_t surface,
+                               std::vector<IncomingIrradiance>& out) const override;
+    bool LinkIrradiance(const RadiositySystem& system, std::size_t link_index,
+                        IncomingIrradiance* out) const override;
     double Pull(RadiositySystem& system) override;
     std::size_t MemoryBytes() const override;
 
@@ -133,6 +143,10 @@ class ClusterTransport final : public TransportExtension {
                      ClusterOctree octree);
     // Intensity (W/sr per channel) a node sends toward unit direction d.
     Rgb Intensity(const RadiositySystem& system, NodeId source, const Vec3f& d) const;
+    // Calls fn(direction from the receiver toward the source, irradiance) for every link into
+    // an ancestor cluster of `surface`, with that surface's share of the link's light.
+    template <typename Fn>
+    void ForEachReceived(const RadiositySystem& system, std::uint32_t surface, Fn&& fn) const;
     // A point on the node's surfaces (area-uniform) and its normal.
     void SamplePoint(const RadiositySystem& system, NodeId n, double u1, double u2, double u3,
                      Vec3& p, Vec3& normal, double* area = nullptr) const;

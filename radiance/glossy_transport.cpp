@@ -3,7 +3,9 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <utility>
 
@@ -12,6 +14,7 @@
 #include "solver/system.h"
 #include "util/check.h"
 #include "util/error.h"
+#include "util/log.h"
 
 namespace wavelux {
 namespace {
@@ -28,6 +31,29 @@ Vec3 BinDirection(int b, int n, int sx = 0, int sy = 0, int sub = 1) {
     const int i = b % n, j = b / n;
     const double u = (i + (sx + 0.5) / sub) / n, v = (j + (sy + 0.5) / sub) / n;
     return UnitSquareToHemisphere({u, v});
+}
+
+// Solid angle and projected solid angle of each bin of an n × n grid, by the map's Jacobian on
+// an 8 × 8 midpoint rule per bin.
+void BinMeasures(int n, std::vector<float>& solid_angle, std::vector<float>& projected) {
+    const int bins = Bins(n);
+    solid_angle.assign(std::size_t(bins), 0.0f);
+    projected.assign(std::size_t(bins), 0.0f);
+    constexpr int kRule = 8;
+    for (int b = 0; b < bins; ++b) {
+        double omega = 0, cosine = 0;
+        for (int sy = 0; sy < kRule; ++sy) {
+            for (int sx = 0; sx < kRule; ++sx) {
+                const Vec2 uv{(b % n + (sx + 0.5) / kRule) / n, (b / n + (sy + 0.5) / kRule) / n};
+                const double dw =
+                    UnitSquareToHemisphereJacobian(uv) / (double(n) * n) / (kRule * kRule);
+                omega += dw;
+                cosine += dw * UnitSquareToHemisphere(uv).z;
+            }
+        }
+        solid_angle[std::size_t(b)] = float(omega);
+        projected[std::size_t(b)] = float(cosine);
+    }
 }
 
 // Bilinear weights of the four incoming-bin centres around local direction `local` (rows of the
@@ -49,6 +75,19 @@ bool IncomingRows(const Vec3& local, int n, int rows[4], float weights[4]) {
     weights[2] = (1 - tx) * ty;
     weights[3] = tx * ty;
     return true;
+}
+
+// Adds irradiance arriving from world direction `toward_source` to a receiver's incoming
+// bins, bilinear between the bin centres of the BRDF table's rows (Pull() applies the table
+// once per receiver, not once per link).
+template <typename Surface>
+void BinIncoming(const Surface& sd, float* in, const Vec3& toward_source, const Rgb& irradiance) {
+    int rows[4];
+    float w[4];
+    if (!IncomingRows(sd.frame.ToLocal(toward_source), sd.resolution, rows, w)) return;
+    for (int q = 0; q < 4; ++q)
+        for (int c = 0; c < 3; ++c)
+            in[std::size_t(rows[q]) * 3 + std::size_t(c)] += w[q] * irradiance[c];
 }
 
 int LocalBin(const Vec3& local, int n) {
@@ -104,6 +143,7 @@ class GlossyOracle final : public Oracle {
 }  // namespace
 
 GlossyTransport::GlossyTransport(const RadiositySystem& system, const GlossySettings& settings) {
+    sphere_n_ = settings.cluster_resolution;
     const Scene& scene = system.scene();
     surfaces_.resize(scene.surfaces.size());
     for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
@@ -127,26 +167,7 @@ GlossyTransport::GlossyTransport(const RadiositySystem& system, const GlossySett
         SurfaceData& sd = surfaces_[i];
         if (sd.resolution == 0) return;
         const int n = sd.resolution, bins = Bins(n);
-        // Solid angle and projected solid angle of each bin, by the map's Jacobian on an
-        // 8 × 8 midpoint rule per bin.
-        sd.solid_angle.assign(std::size_t(bins), 0.0f);
-        sd.projected.assign(std::size_t(bins), 0.0f);
-        constexpr int kRule = 8;
-        for (int b = 0; b < bins; ++b) {
-            double omega = 0, projected = 0;
-            for (int sy = 0; sy < kRule; ++sy) {
-                for (int sx = 0; sx < kRule; ++sx) {
-                    const Vec2 uv{(b % n + (sx + 0.5) / kRule) / n,
-                                  (b / n + (sy + 0.5) / kRule) / n};
-                    const double dw =
-                        UnitSquareToHemisphereJacobian(uv) / (double(n) * n) / (kRule * kRule);
-                    omega += dw;
-                    projected += dw * UnitSquareToHemisphere(uv).z;
-                }
-            }
-            sd.solid_angle[std::size_t(b)] = float(omega);
-            sd.projected[std::size_t(b)] = float(projected);
-        }
+        BinMeasures(n, sd.solid_angle, sd.projected);
         // Rows are stored sparsely: a lobe covers few outgoing bins, so each row keeps its
         // largest entries and drops the smallest ones whose reflected power (f · projected
         // solid angle) adds up to at most kDroppedPower of the row's.
@@ -193,12 +214,16 @@ GlossyTransport& GlossyTransport::Attach(RadiositySystem& system, const GlossySe
         throw SettingsError("glossy radiance needs the haar basis (got " +
                             std::string(system.basis().name()) + ")");
     if (system.scene().flatland) throw SettingsError("glossy radiance needs a 3D scene");
-    if (system.hierarchy().size() != system.hierarchy().surface_count())
-        throw SettingsError("glossy radiance must be attached before any subdivision");
+    const Hierarchy& h = system.hierarchy();
+    for (NodeId n = NodeId(h.surface_count()); n < h.size(); ++n)
+        if (h.IsElement(n))
+            throw SettingsError("glossy radiance must be attached before any subdivision");
     auto pow2 = [](int v) { return v > 0 && (v & (v - 1)) == 0; };
     if (!pow2(settings.min_resolution) || !pow2(settings.max_resolution) ||
         settings.min_resolution > settings.max_resolution || settings.max_resolution > 64)
         throw SettingsError("glossy resolutions must be powers of two with min ≤ max ≤ 64");
+    if (!pow2(settings.cluster_resolution) || settings.cluster_resolution > 64)
+        throw SettingsError("the glossy cluster resolution must be a power of two ≤ 64");
     std::unique_ptr<GlossyTransport> t(new GlossyTransport(system, settings));
     bool any = false;
     for (const SurfaceData& sd : t->surfaces_) any = any || sd.resolution > 0;
@@ -213,16 +238,6 @@ bool GlossyTransport::ClaimsElementLink(const RadiositySystem& system, NodeId re
     const Hierarchy& h = system.hierarchy();
     return h.IsElement(receiver) && h.IsElement(source) &&
            (IsGlossy(h.Surface(receiver)) || IsGlossy(h.Surface(source)));
-}
-
-std::vector<std::pair<NodeId, NodeId>> GlossyTransport::InitialPairs(
-    const RadiositySystem& system) const {
-    std::vector<std::pair<NodeId, NodeId>> pairs;
-    const NodeId k = NodeId(system.hierarchy().surface_count());
-    for (NodeId r = 0; r < k; ++r)
-        for (NodeId s = 0; s < k; ++s)
-            if (r != s) pairs.emplace_back(r, s);
-    return pairs;
 }
 
 std::unique_ptr<Oracle> GlossyTransport::WrapOracle(std::unique_ptr<Oracle> element_oracle,
@@ -329,31 +344,37 @@ void GlossyTransport::Gather(const RadiositySystem& system, std::size_t link_ind
     if (!gathering_ || sd.resolution == 0 || l.receiver >= slot_.size()) return;
     const std::uint32_t slot = slot_[l.receiver];
     if (slot == kNoSlot) return;
-    const int n = sd.resolution, bins = Bins(n);
-    float* in = incoming_.data() + offset_[slot];
-    // Gauss–Seidel gathers one receiver's links in one go: the first one starts afresh.
-    if (link_index == store.Offset(l.receiver)) std::fill(in, in + std::size_t(bins) * 3, 0.0f);
-    // Irradiance by incoming direction, bilinear between the bin centres of the BRDF table's
-    // rows; Pull() applies the table once per receiver, not once per link.
-    int rows[4];
-    float w[4];
-    if (!IncomingRows(sd.frame.ToLocal(Vec3(rec[1], rec[2], rec[3])), n, rows, w)) return;
-    for (int q = 0; q < 4; ++q)
-        for (int c = 0; c < 3; ++c)
-            in[std::size_t(rows[q]) * 3 + std::size_t(c)] += w[q] * irradiance[c];
+    BinIncoming(sd, incoming_.data() + offset_[slot], Vec3(rec[1], rec[2], rec[3]), irradiance);
 }
 
-void GlossyTransport::ReceivedIrradiance(const RadiositySystem& system, std::uint32_t surface,
-                                         std::span<float> down) const {
-    (void)system, (void)surface;
-    std::fill(down.begin(), down.end(), 0.0f);
+void GlossyTransport::ReceiveDirectional(const RadiositySystem& system, NodeId element,
+                                         const Vec3& toward_source, const Rgb& irradiance) const {
+    if (!gathering_ || element >= slot_.size() || slot_[element] == kNoSlot) return;
+    const SurfaceData& sd = surfaces_[system.hierarchy().Surface(element)];
+    BinIncoming(sd, incoming_.data() + offset_[slot_[element]], toward_source, irradiance);
 }
 
 double GlossyTransport::Pull(RadiositySystem& system) {
     SyncSlots(system);
     const Hierarchy& h = system.hierarchy();
+    if (!tables_built_ && h.size() > h.surface_count() && !h.IsElement(NodeId(h.surface_count())))
+        BuildClusterTables(system);
     if (!gathering_) return 0;
     gathering_ = false;
+    std::vector<NodeId> roots;
+    for (std::uint32_t s = 0; s < surfaces_.size(); ++s)
+        if (surfaces_[s].resolution > 0) roots.push_back(NodeId(s));
+    // What module receivers (clusters) above each glossy surface root pass down, by direction.
+    if (system.NodeExtension()) {
+        tbb::parallel_for(std::size_t(0), roots.size(), [&](std::size_t i) {
+            thread_local std::vector<IncomingIrradiance> arriving;
+            system.DirectionalIrradiance(std::uint32_t(roots[i]), arriving);
+            const SurfaceData& sd = surfaces_[roots[i]];
+            float* in = incoming_.data() + offset_[slot_[roots[i]]];
+            for (const IncomingIrradiance& a : arriving)
+                BinIncoming(sd, in, a.toward_source, a.irradiance);
+        });
+    }
     std::vector<double> change(surfaces_.size(), 0.0);
     // Glossy radiance gathered at each node: the BRDF table applied to its incoming irradiance.
     tbb::parallel_for(std::size_t(0), slot_node_.size(), [&](std::size_t slot) {
@@ -374,9 +395,6 @@ double GlossyTransport::Pull(RadiositySystem& system) {
             }
         }
     });
-    std::vector<NodeId> roots;
-    for (std::uint32_t s = 0; s < surfaces_.size(); ++s)
-        if (surfaces_[s].resolution > 0) roots.push_back(NodeId(s));
     tbb::parallel_for(std::size_t(0), roots.size(), [&](std::size_t i) {
         const std::size_t size = std::size_t(Bins(surfaces_[roots[i]].resolution)) * 3;
         // One row per tree level: row 0 is zero (nothing above the root), row l + 1 holds what
@@ -412,6 +430,7 @@ double GlossyTransport::Pull(RadiositySystem& system) {
         };
         visit(visit, roots[i]);
     });
+    UpdateClusterTables(system);
     // As a radiosity, like the core's B changes.
     return kPi * *std::max_element(change.begin(), change.end());
 }
@@ -422,7 +441,154 @@ void GlossyTransport::ResetToEmission(RadiositySystem& system) {
     std::fill(gathered_.begin(), gathered_.end(), 0.0f);
     std::fill(incoming_.begin(), incoming_.end(), 0.0f);
     std::fill(max_.begin(), max_.end(), 0.0f);
+    std::fill(cluster_intensity_.begin(), cluster_intensity_.end(), 0.0f);
+    std::fill(cluster_max_.begin(), cluster_max_.end(), 0.0f);
     gathering_ = false;
+}
+
+int GlossyTransport::SphereBin(const Vec3& direction) const {
+    const int m = sphere_n_;
+    const int hemisphere = direction.z >= 0 ? 0 : 1;
+    const Vec3 up{direction.x, direction.y, std::max(std::abs(direction.z), 1e-9)};
+    const Vec2 uv = HemisphereToUnitSquare(up);
+    const int i = std::clamp(int(uv.x * m), 0, m - 1), j = std::clamp(int(uv.y * m), 0, m - 1);
+    return hemisphere * m * m + j * m + i;
+}
+
+void GlossyTransport::BuildClusterTables(const RadiositySystem& system) {
+    tables_built_ = true;
+    const Hierarchy& h = system.hierarchy();
+    const int m = sphere_n_;
+    std::vector<float> unused;
+    BinMeasures(m, sphere_solid_angle_, unused);
+    // Which module nodes hold a table: those above a glossy surface (children come first).
+    cluster_table_.assign(h.size(), kNoSlot);
+    for (NodeId node = 0; node < h.size(); ++node) {
+        if (h.IsElement(node)) continue;
+        double peak = 0, lobe = kPi;
+        bool glossy = false;
+        for (NodeId child : h.Children(node)) {
+            if (h.IsElement(child)) {
+                const SurfaceData& sd = surfaces_[h.Surface(child)];
+                if (sd.resolution == 0) continue;
+                glossy = true;
+                peak = std::max(peak, sd.peak);
+                lobe = std::min(lobe, sd.brdf.LobeWidth());
+            } else if (cluster_table_[child] != kNoSlot) {
+                glossy = true;
+                peak = std::max(peak, double(cluster_peak_[cluster_table_[child]]));
+                lobe = std::min(lobe, double(cluster_lobe_[cluster_table_[child]]));
+            }
+        }
+        if (!glossy) continue;
+        cluster_table_[node] = std::uint32_t(cluster_node_.size());
+        cluster_node_.push_back(node);
+        cluster_peak_.push_back(float(peak));
+        cluster_lobe_.push_back(float(lobe));
+    }
+    cluster_intensity_.assign(cluster_node_.size() * std::size_t(2 * m * m) * 3, 0.0f);
+    cluster_max_.assign(cluster_node_.size(), 0.0f);
+    // Each glossy surface's bins on the sphere bins; surfaces with the same frame and grid
+    // (a tiled floor) share one projection.
+    surface_projection_.assign(surfaces_.size(), kNoSlot);
+    std::map<std::array<double, 7>, std::uint32_t> shared;
+    for (std::uint32_t i = 0; i < surfaces_.size(); ++i) {
+        const SurfaceData& sd = surfaces_[i];
+        if (sd.resolution == 0) continue;
+        const std::array<double, 7> key{double(sd.resolution), sd.frame.s.x, sd.frame.s.y,
+                                        sd.frame.s.z,          sd.frame.n.x, sd.frame.n.y,
+                                        sd.frame.n.z};
+        const auto [it, added] = shared.emplace(key, std::uint32_t(projections_.size()));
+        surface_projection_[i] = it->second;
+        if (!added) continue;
+        SphereProjection p;
+        const int n = sd.resolution;
+        constexpr int kSub = 2;
+        for (int b = 0; b < Bins(n); ++b) {
+            for (int sy = 0; sy < kSub; ++sy) {
+                for (int sx = 0; sx < kSub; ++sx) {
+                    const Vec3 w = sd.frame.FromLocal(BinDirection(b, n, sx, sy, kSub));
+                    const int to = SphereBin(w);
+                    const float weight = sd.projected[std::size_t(b)] / (kSub * kSub) /
+                                         sphere_solid_angle_[std::size_t(to % (m * m))];
+                    if (!p.to.empty() && p.from.back() == std::uint32_t(b) &&
+                        p.to.back() == std::uint32_t(to)) {
+                        p.weight.back() += weight;
+                        continue;
+                    }
+                    p.from.push_back(std::uint32_t(b));
+                    p.to.push_back(std::uint32_t(to));
+                    p.weight.push_back(weight);
+                }
+            }
+        }
+        projections_.push_back(std::move(p));
+    }
+    Log::Info("glossy clusters: {} intensity tables of 2×{}² bins, {} surface projections",
+              cluster_node_.size(), m, projections_.size());
+}
+
+void GlossyTransport::UpdateClusterTables(const RadiositySystem& system) {
+    if (cluster_node_.empty()) return;
+    const Hierarchy& h = system.hierarchy();
+    const std::size_t size = std::size_t(2 * sphere_n_ * sphere_n_) * 3;
+    std::fill(cluster_intensity_.begin(), cluster_intensity_.end(), 0.0f);
+    // Tables in node order: a cluster's child clusters are done before it.
+    for (std::size_t t = 0; t < cluster_node_.size(); ++t) {
+        float* table = cluster_intensity_.data() + t * size;
+        for (NodeId child : h.Children(cluster_node_[t])) {
+            if (h.IsElement(child)) {
+                const std::uint32_t s = h.Surface(child);
+                if (surfaces_[s].resolution == 0) continue;
+                const SphereProjection& p = projections_[surface_projection_[s]];
+                const float* L = RadianceOf(slot_[child]);
+                const float area = h.node(child).area;
+                for (std::size_t e = 0; e < p.to.size(); ++e) {
+                    const float w = area * p.weight[e];
+                    const float* from = L + std::size_t(p.from[e]) * 3;
+                    float* to = table + std::size_t(p.to[e]) * 3;
+                    for (int c = 0; c < 3; ++c) to[c] += w * from[c];
+                }
+            } else if (cluster_table_[child] != kNoSlot) {
+                const float* from = cluster_intensity_.data() + cluster_table_[child] * size;
+                for (std::size_t k = 0; k < size; ++k) table[k] += from[k];
+            }
+        }
+        const float area = h.node(cluster_node_[t]).area;
+        cluster_max_[t] = area > 0 ? *std::max_element(table, table + size) / area : 0.0f;
+    }
+}
+
+Rgb GlossyTransport::DirectionalIntensity(const RadiositySystem& system, NodeId node,
+                                          const Vec3& direction) const {
+    (void)system;
+    if (node >= cluster_table_.size() || cluster_table_[node] == kNoSlot) return {};
+    const std::size_t size = std::size_t(2 * sphere_n_ * sphere_n_) * 3;
+    const float* v = cluster_intensity_.data() + cluster_table_[node] * size +
+                     std::size_t(SphereBin(direction)) * 3;
+    return {v[0], v[1], v[2]};
+}
+
+float GlossyTransport::MaxOutgoingRadiance(const RadiositySystem& system, NodeId node) const {
+    if (!system.hierarchy().IsElement(node))
+        return node < cluster_table_.size() && cluster_table_[node] != kNoSlot
+                   ? cluster_max_[cluster_table_[node]]
+                   : 0.0f;
+    const std::uint32_t slot = SlotOf(system, node);
+    return slot == kNoSlot ? 0.0f : max_[slot];
+}
+
+double GlossyTransport::DirectionalReflectance(const RadiositySystem& system, NodeId node,
+                                               double angular_size) const {
+    const Hierarchy& h = system.hierarchy();
+    if (h.IsElement(node)) {
+        const SurfaceData& sd = surfaces_[h.Surface(node)];
+        if (sd.resolution == 0) return 0;
+        return sd.peak * std::min(1.0, angular_size / sd.brdf.LobeWidth());
+    }
+    if (node >= cluster_table_.size() || cluster_table_[node] == kNoSlot) return 0;
+    const std::uint32_t t = cluster_table_[node];
+    return cluster_peak_[t] * std::min(1.0, angular_size / double(cluster_lobe_[t]));
 }
 
 Rgb GlossyTransport::OutgoingRadiance(const RadiositySystem& system, NodeId node,
@@ -465,6 +631,14 @@ std::size_t GlossyTransport::MemoryBytes() const {
     for (const SurfaceData& sd : surfaces_)
         bytes += (sd.value.size() + sd.solid_angle.size() + sd.projected.size()) * sizeof(float) +
                  (sd.column.size() + sd.row_offset.size()) * sizeof(std::uint32_t);
+    bytes += (cluster_intensity_.size() + cluster_max_.size() + cluster_peak_.size() +
+              cluster_lobe_.size() + sphere_solid_angle_.size()) *
+                 sizeof(float) +
+             (cluster_table_.size() + surface_projection_.size()) * sizeof(std::uint32_t) +
+             cluster_node_.size() * sizeof(NodeId);
+    for (const SphereProjection& p : projections_)
+        bytes +=
+            (p.from.size() + p.to.size()) * sizeof(std::uint32_t) + p.weight.size() * sizeof(float);
     return bytes;
 }
 

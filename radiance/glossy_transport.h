@@ -25,6 +25,17 @@
 // the table once per receiver. Push-pull: gathered glossy radiance is pushed down unchanged
 // and pulled up area-weighted, as the Haar scaling coefficients of B are.
 //
+// Glossy clusters (Ω-links). With clustering attached, each cluster above a glossy surface
+// keeps the glossy part of its surfaces' radiant intensity, I_g(ω) = Σ_j A_j cosθ_j L_g,j(ω),
+// piecewise constant on two hemisphere squares over the world sphere (z ≥ 0, z < 0; M × M
+// bins each): every surface root's bins are projected onto them (energy-conserving, each bin
+// split into 2 × 2 directions) and the tables summed up the cluster tree after each Pull.
+// Cluster links read it through DirectionalIntensity(); light cluster links bring to glossy
+// receivers arrives through ReceiveDirectional() (element receivers) and the clustering
+// module's DirectionalIrradiance() (cluster receivers above a surface root), binned by
+// direction like the module's own links. The cluster oracle adds DirectionalReflectance() (the
+// peak reflectance as far as the lobe is narrower than the link's spread) at glossy receivers.
+//
 // Oracle. Claimed links are judged by the element oracle and by a glossy bound
 //     π f_peak,r · (B_s + π L̂_g,s) · F̂ · min(1, Θ / w_r)
 // (+ the same for a glossy source's lobe), F̂ = A_s/(π d²), Θ the angular size of the pair and
@@ -42,6 +53,9 @@ namespace wavelux {
 struct GlossySettings {
     int min_resolution = 8;   // directional bins per side, a power of two
     int max_resolution = 32;  // a power of two ≥ min_resolution
+    // Bins per side of each of the two hemisphere squares (world z ≥ 0 and z < 0) on which a
+    // cluster keeps its glossy radiant intensity (Ω-links), a power of two.
+    int cluster_resolution = 16;
 };
 
 class GlossyTransport final : public TransportExtension {
@@ -55,8 +69,6 @@ class GlossyTransport final : public TransportExtension {
 
     bool ClaimsElementLink(const RadiositySystem& system, NodeId receiver,
                            NodeId source) const override;
-    std::vector<std::pair<NodeId, NodeId>> InitialPairs(
-        const RadiositySystem& system) const override;
     std::unique_ptr<Oracle> WrapOracle(std::unique_ptr<Oracle> element_oracle,
                                        ErrorNorm norm) const override;
     bool CanExchange(const RadiositySystem&, NodeId, NodeId) const override { return true; }
@@ -71,12 +83,17 @@ class GlossyTransport final : public TransportExtension {
     void BeginGather(const RadiositySystem& system) override;
     void Gather(const RadiositySystem& system, std::size_t link_index,
                 std::span<float> gathered) const override;
-    void ReceivedIrradiance(const RadiositySystem& system, std::uint32_t surface,
-                            std::span<float> down) const override;
+    void ReceiveDirectional(const RadiositySystem& system, NodeId element,
+                            const Vec3& toward_source, const Rgb& irradiance) const override;
     double Pull(RadiositySystem& system) override;
     void ResetToEmission(RadiositySystem& system) override;
     Rgb OutgoingRadiance(const RadiositySystem& system, NodeId node,
                          const Vec3& direction) const override;
+    float MaxOutgoingRadiance(const RadiositySystem& system, NodeId node) const override;
+    Rgb DirectionalIntensity(const RadiositySystem& system, NodeId node,
+                             const Vec3& direction) const override;
+    double DirectionalReflectance(const RadiositySystem& system, NodeId node,
+                                  double angular_size) const override;
     std::size_t MemoryBytes() const override;
 
     // --- queries ----------------------------------------------------------------------------
@@ -93,7 +110,9 @@ class GlossyTransport final : public TransportExtension {
     Rgb AverageRadiance(const RadiositySystem& system, NodeId node) const;
     // The glossy radiosity ∫ L_g cosθ dω of `node`: the power per area its lobe reflects.
     Rgb ReflectedRadiosity(const RadiositySystem& system, NodeId node) const;
-    std::size_t coefficient_count() const { return radiance_.size(); }
+    std::size_t coefficient_count() const { return radiance_.size() + cluster_intensity_.size(); }
+    // Module nodes (clusters) with a glossy radiant intensity table.
+    std::size_t cluster_table_count() const { return cluster_node_.size(); }
 
   private:
     static constexpr std::size_t kRecordSize = 5;  // K, d (3), source bin
@@ -108,8 +127,21 @@ class GlossyTransport final : public TransportExtension {
         std::vector<float> solid_angle, projected;  // per bin: ∫ dω and ∫ cosθ dω
     };
 
+    // A glossy surface's bins projected onto the cluster sphere bins: for each entry, the
+    // surface bin, the sphere bin and the weight ∫cosθ dω (over the part of the surface bin)
+    // / ∫dω (of the sphere bin), so that Σ A · weight · L_g is the sphere bin's mean intensity.
+    struct SphereProjection {
+        std::vector<std::uint32_t> from, to;
+        std::vector<float> weight;
+    };
+
     explicit GlossyTransport(const RadiositySystem& system, const GlossySettings& settings);
     void SyncSlots(const RadiositySystem& system);
+    // Glossy intensity tables of the module nodes above glossy surfaces (built once the
+    // module nodes exist) and their refresh from the surface roots' radiance.
+    void BuildClusterTables(const RadiositySystem& system);
+    void UpdateClusterTables(const RadiositySystem& system);
+    int SphereBin(const Vec3& direction) const;
     // Slot of `node` or of its nearest ancestor with one; kNoSlot for diffuse surfaces.
     std::uint32_t SlotOf(const RadiositySystem& system, NodeId node) const;
     const float* RadianceOf(std::uint32_t slot) const { return radiance_.data() + offset_[slot]; }
@@ -127,6 +159,19 @@ class GlossyTransport final : public TransportExtension {
     mutable std::vector<float> incoming_;  // per slot: bins × 3, irradiance by incoming bin
     std::vector<float> max_;               // per slot: largest bin value at or below the node
     bool gathering_ = false;
+
+    // Ω-links: per module node above a glossy surface, its glossy intensity on 2 · M² sphere
+    // bins (M = cluster_resolution) × 3, W/sr.
+    int sphere_n_ = 16;
+    std::vector<float> sphere_solid_angle_;          // per bin of one hemisphere square
+    std::vector<std::uint32_t> surface_projection_;  // per surface: index into projections_
+    std::vector<SphereProjection> projections_;
+    std::vector<std::uint32_t> cluster_table_;        // per node id below the first element child
+    std::vector<NodeId> cluster_node_;                // per table
+    std::vector<float> cluster_intensity_;            // per table: 2 · M² × 3
+    std::vector<float> cluster_max_;                  // per table: largest bin / node area
+    std::vector<float> cluster_peak_, cluster_lobe_;  // per table: largest peak, narrowest lobe
+    bool tables_built_ = false;
 };
 
 }  // namespace wavelux

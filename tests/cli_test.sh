@@ -176,8 +176,9 @@ expect_exit 0 "importance on" "$W" solve --quiet --eps 1e-3 --importance on --re
 expect_in "$T/imp.json" '"importance": "on"' "importance in the report"
 expect_exit 2 "radiance without glossy" "$W" solve --quiet --transport radiance --out "$T/glx.exr"
 expect_in "$T/err" "no glossy material" "radiance without glossy message"
-expect_exit 2 "radiance with clusters" "$W" solve builtin:cornell-glossy --quiet --transport radiance --clustering oriented --out "$T/glc.exr"
-expect_in "$T/err" "Ω-links" "radiance with clusters message"
+expect_exit 0 "radiance with clusters" "$W" solve builtin:cornell-glossy --quiet --eps 1e-3 --width 32 --transport radiance --clustering oriented --out "$T/glc.exr" --report "$T/glc.json"
+expect_in "$T/glc.json" "\"transport\": \"radiance\"" "radiance with clusters in the report"
+expect_in "$T/glc.json" "\"cluster_tables\": 1" "glossy cluster tables in the report"
 expect_exit 2 "radiance with m2" "$W" solve builtin:cornell-glossy --quiet --transport radiance --basis m2 --out "$T/glm.exr"
 expect_exit 2 "bad transport" "$W" solve --quiet --transport photons --out "$T/glb.exr"
 expect_exit 2 "radiance with southwell" "$W" solve builtin:cornell-glossy --quiet --transport radiance --solver southwell --clustering none --out "$T/gls.exr"
@@ -185,7 +186,7 @@ expect_exit 2 "negative width" "$W" solve --quiet --width -1 --out "$T/glw.exr"
 expect_in "$T/err" "--width and --height must be positive" "negative width message"
 expect_exit 2 "importance single pass" "$W" solve --quiet --importance on --multigrid 1 --out "$T/imq.exr"
 expect_exit 2 "bad importance" "$W" solve --quiet --importance maybe --out "$T/imb.exr"
-for f in glx glc glm glb gls glw imq imb; do [ -e "$T/$f.exr" ] && bad "rejected solve wrote $f.exr" || ok; done
+for f in glx glm glb gls glw imq imb; do [ -e "$T/$f.exr" ] && bad "rejected solve wrote $f.exr" || ok; done
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

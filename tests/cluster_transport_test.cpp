@@ -25,43 +25,6 @@ using namespace wavelux;
 
 namespace {
 
-// A wall of n × n quads spanning the rectangle o + s·u + t·v (s, t ∈ [0, 1]), facing u × v.
-void AddGridWall(Scene& scene, const Vec3& o, const Vec3& u, const Vec3& v, int n,
-                 std::uint32_t material, const std::string& name) {
-    for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) {
-            const Vec3 a = o + u * (double(i) / n) + v * (double(j) / n);
-            const Vec3 du = u / double(n), dv = v / double(n);
-            scene.AddPolygon({a, a + du, a + du + dv, a + dv}, material,
-                             name + std::to_string(i * n + j), {"test", 0, {}});
-        }
-}
-
-// A closed room [0, 4]³ of inward-facing walls, each an n × n grid, with `blocks` solid boxes
-// of random size inside. Returns the scene unfinalized.
-Scene Room(int n, int blocks, std::uint32_t wall_material, std::uint32_t block_material, Scene s,
-           std::uint64_t seed) {
-    const double L = 4;
-    const Vec3 X{L, 0, 0}, Y{0, L, 0}, Z{0, 0, L};
-    AddGridWall(s, {0, 0, 0}, Y, Z, n, wall_material, "x0_");  // faces +x
-    AddGridWall(s, {L, 0, 0}, Z, Y, n, wall_material, "x1_");  // faces −x
-    AddGridWall(s, {0, 0, 0}, Z, X, n, wall_material, "y0_");  // faces +y
-    AddGridWall(s, {0, L, 0}, X, Z, n, wall_material, "y1_");  // faces −y
-    AddGridWall(s, {0, 0, 0}, X, Y, n, wall_material, "z0_");  // faces +z
-    AddGridWall(s, {0, 0, L}, Y, X, n, wall_material, "z1_");  // faces −z
-    Rng rng(seed);
-    for (int b = 0; b < blocks; ++b) {
-        const Vec3 size{0.2 + 0.4 * rng.Uniform(), 0.2 + 0.4 * rng.Uniform(),
-                        0.2 + 0.4 * rng.Uniform()};
-        const Vec3 lo{0.3 + (L - 0.6 - size.x) * rng.Uniform(),
-                      0.0 + (L - 0.3 - size.y) * rng.Uniform(),
-                      0.3 + (L - 0.6 - size.z) * rng.Uniform()};
-        test::AddBlock(s, lo + Vec3{0, 0.05, 0}, lo + Vec3{0, 0.05, 0} + size, block_material,
-                       "block" + std::to_string(b) + "_");
-    }
-    return s;
-}
-
 HierarchicalSettings Settings(double eps, const Scene& scene, ErrorNorm norm) {
     HierarchicalSettings hs;
     hs.norm = norm;
@@ -247,7 +210,7 @@ TEST_CASE("clusters: furnace L = L_e / (1 − ρ) on every surface, both transfe
     const double expected = le / (1.0 - rho);
     Scene base;
     const auto mat = base.AddMaterial(test::MakeMaterial("wall", rho, le));
-    Scene scene = Room(6, 0, mat, mat, std::move(base), 5);
+    Scene scene = test::GridRoom(6, 0, mat, mat, std::move(base), 5);
     scene.Finalize();
     REQUIRE(scene.surfaces.size() == 216);
     for (const char* transfer : {"oriented", "isotropic"}) {
@@ -290,7 +253,7 @@ TEST_CASE("clusters: clustered and unclustered solutions agree per surface at a 
     Scene base;
     const auto wall = base.AddMaterial(test::MakeMaterial("wall", 0.6f));
     const auto block = base.AddMaterial(test::MakeMaterial("block", 0.4f));
-    Scene scene = Room(5, 8, wall, block, std::move(base), 9);
+    Scene scene = test::GridRoom(5, 8, wall, block, std::move(base), 9);
     const auto light = scene.AddMaterial(test::MakeMaterial("light", 0.0f, 10.0f));
     for (Surface& surface : scene.surfaces)
         if (surface.name.str() == "y1_12") surface.material = light;

@@ -1,5 +1,7 @@
 // Glossy radiance transport (radiance/glossy_transport.h): closed-form three-patch transfer,
-// a glossy furnace (bounds from the directional albedo and power closure), refused requests.
+// a glossy furnace (bounds from the directional albedo and power closure), glossy clusters
+// (Ω-links: power closure in a clustered glossy furnace, agreement of clustered and unclustered
+// glossy solutions), refused requests.
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +12,7 @@
 #include "basis/basis.h"
 #include "bsdf/brdf.h"
 #include "bsdf/hemisphere_map.h"
+#include "clustering/cluster_transport.h"
 #include "radiance/glossy_transport.h"
 #include "scene/loader.h"
 #include "scene/scene.h"
@@ -40,10 +43,17 @@ struct GlossySolve {
     HierarchicalResult result;
 };
 
-GlossySolve Solve(const Scene& scene, double eps, ErrorNorm norm, int levels = 1) {
+// `clustering`: "none" or a cluster transfer, attached before the glossy transport.
+GlossySolve Solve(const Scene& scene, double eps, ErrorNorm norm, int levels = 1,
+                  const char* clustering = "none") {
     GlossySolve s;
     s.visibility = std::make_unique<Visibility>(scene);
     s.system = std::make_unique<RadiositySystem>(scene, MakeBasis("haar"));
+    if (std::string(clustering) != "none") {
+        ClusterSettings cs;
+        cs.transfer = ParseClusterTransfer(clustering);
+        ClusterTransport::Attach(*s.system, cs, nullptr);
+    }
     s.glossy = &GlossyTransport::Attach(*s.system);
     HierarchicalSettings hs;
     hs.norm = norm;
@@ -56,6 +66,26 @@ GlossySolve Solve(const Scene& scene, double eps, ErrorNorm norm, int levels = 1
     hs.multigrid_levels = levels;
     s.result = SolveHierarchical(*s.system, *s.visibility, hs, nullptr);
     return s;
+}
+
+// Power balance of a solve in a closed scene: per input surface the irradiance it gathered,
+// H = (B − B_e)/ρ_d from its diffuse radiosity (this counts light from every link kind,
+// clusters included), against what it sends out, B + ∫L_g cosθ dω; Σ A·H and Σ A·(B + G).
+struct PowerBalance {
+    double incident = 0, outgoing = 0, glossy = 0;
+};
+PowerBalance Balance(const GlossySolve& s) {
+    const RadiositySystem& sys = *s.system;
+    const Hierarchy& h = sys.hierarchy();
+    PowerBalance p;
+    for (std::uint32_t i = 0; i < h.surface_count(); ++i) {
+        const double b = sys.solution().Bc(i, 0)[0], be = sys.EmittedRadiosity(i)[0];
+        const double g = s.glossy->ReflectedRadiosity(sys, i)[0];
+        p.incident += h.node(i).area * (b - be) / sys.Reflectance(i)[0];
+        p.outgoing += h.node(i).area * (b + g);
+        p.glossy += h.node(i).area * g;
+    }
+    return p;
 }
 
 }  // namespace
@@ -239,6 +269,127 @@ TEST_CASE("glossy: furnace bounds and power closure", "[glossy]") {
     INFO("incident " << incident << ", outgoing " << outgoing << ", glossy " << glossy_part);
     CHECK(glossy_part > 0.2 * outgoing);
     CHECK(incident == Approx(outgoing).epsilon(0.015));
+}
+
+TEST_CASE("glossy clusters: Ω-links keep a clustered glossy furnace in balance", "[glossy]") {
+    // A closed room of 216 wall patches (6 × 6 per wall), every one emitting L_e = 1 and
+    // reflecting ρ_d = 0.3 plus a Phong lobe K_s = 0.5, n = 8, solved with oriented clusters at
+    // a coarse ε, so a good share of the exchanges stay on cluster links (Ω-links). The room
+    // is closed: every watt a wall sends lands on a wall, so Σ A·H = Σ A·(B + G) (see
+    // Balance). A cluster link that carried only the diffuse B of its source, or whose glossy
+    // receivers reflected its light diffusely only, would break the balance by the glossy
+    // share of the light those links carry (over 30% of all light here is glossy). Tolerance
+    // 2%: the oriented cluster transfer's own accuracy (the diffuse clustered furnace is
+    // within 1%) plus the directional bins. The leaves must also stay inside the furnace
+    // bracket L_e/(1 − a_min) … L_e/(1 − a_max) (a_min ≥ 0.3 from ρ_d alone; a_max ≤ 0.81,
+    // checked on the single box above), with the same 2% margin.
+    Scene base;
+    Material wall = test::MakeMaterial("wall", 0.3f, 1.0f);
+    wall.phong = PhongLobe{Rgb(0.5f), 8.0f};
+    const auto mat = base.AddMaterial(wall);
+    Scene scene = test::GridRoom(6, 0, mat, mat, std::move(base), 5);
+    scene.Finalize();
+    REQUIRE(scene.surfaces.size() == 216);
+    GlossySolve s = Solve(scene, 0.5, ErrorNorm::Power, 1, "oriented");
+    REQUIRE(s.result.converged);
+    const LinkStore& links = s.system->links();
+    const std::size_t cluster_links = links.CountKind(LinkKind::Cluster);
+    const PowerBalance p = Balance(s);
+    INFO(links.size() << " links, " << cluster_links << " cluster links, "
+                      << s.glossy->cluster_table_count() << " cluster tables; incident "
+                      << p.incident << ", outgoing " << p.outgoing << ", glossy " << p.glossy);
+    CHECK(cluster_links * 20 > links.size());
+    CHECK(s.glossy->cluster_table_count() > 0);
+    CHECK(p.glossy > 0.2 * p.outgoing);
+    CHECK(p.incident == Approx(p.outgoing).epsilon(0.02));
+    const RadiositySystem& sys = *s.system;
+    const Hierarchy& h = sys.hierarchy();
+    double low = 1e30, high = 0;
+    for (NodeId n = 0; n < h.size(); ++n) {
+        if (!h.IsElement(n) || !h.node(n).IsLeaf()) continue;
+        const double diffuse = sys.solution().Average(n).Average() / kPi;
+        const Frame frame = Frame::FromNormal(Vec3(h.shape(n).normal));
+        for (int j = 0; j < 4; ++j)
+            for (int i = 0; i < 4; ++i) {
+                const Vec3 w =
+                    frame.FromLocal(UnitSquareToHemisphere({(i + 0.5) / 4, (j + 0.5) / 4}));
+                const double l = diffuse + s.glossy->OutgoingRadiance(sys, n, w).Average();
+                low = std::min(low, l);
+                high = std::max(high, l);
+            }
+    }
+    INFO("solution [" << low << ", " << high << "]");
+    CHECK(low >= 0.98 / (1 - 0.3));
+    CHECK(high <= 1.02 / (1 - 0.81));
+}
+
+TEST_CASE("glossy clusters: clustered and unclustered glossy solutions agree", "[glossy]") {
+    // A closed room of 216 patches (6 × 6 per wall) lit by four ceiling patches, with a Phong
+    // floor (ρ_d 0.2, K_s 0.6, n 30) and a Ward-glossy wall (ρ_d 0.3, ρ_s 0.3, α 0.15): glossy
+    // receivers and glossy sources at both ends of cluster links. The room is convex, so the
+    // two solves differ only by the transfer of the links, not by visibility estimates. The
+    // clustered solve starts from the root's self-link instead of all k² pairs; the cluster
+    // oracle (with the glossy receivers' peak reflectance) keeps a cluster link only where its
+    // transfer is bounded below ε, here a few dozen links between far corners of the room.
+    // Every surface's outgoing power — diffuse B plus glossy ∫L_g cosθ dω — must match the
+    // unclustered solve within 0.6%, and the radiance a camera looking along (0, −1, −1)/√2
+    // sees (B/π + L_g toward it) within 0.3% (measured: 0.27% and 0.13%). The bounds are tight
+    // because what they must catch is small: those links carrying only the diffuse B of their
+    // sources and reflecting only diffusely at glossy receivers gives 0.90% and 0.53%. (At a
+    // coarse ε, where many more links stay on clusters, the furnace above checks Ω-links by
+    // power balance; clustered against unclustered there measures the cluster approximation.)
+    Scene base;
+    Material wall = test::MakeMaterial("wall", 0.6f);
+    Material floor = test::MakeMaterial("floor", 0.2f);
+    floor.phong = PhongLobe{Rgb(0.6f), 30.0f};
+    Material shiny = test::MakeMaterial("shiny", 0.3f);
+    shiny.ward = WardLobe{Rgb(0.3f), 0.15f, 0.15f, {0, 1, 0}};
+    const auto mw = base.AddMaterial(wall);
+    Scene scene = test::GridRoom(6, 0, mw, mw, std::move(base), 9);
+    const auto mf = scene.AddMaterial(floor), ms = scene.AddMaterial(shiny);
+    const auto light = scene.AddMaterial(test::MakeMaterial("light", 0.0f, 10.0f));
+    for (Surface& surface : scene.surfaces) {
+        const std::string name = surface.name.str();
+        if (name == "y1_14" || name == "y1_15" || name == "y1_20" || name == "y1_21")
+            surface.material = light;
+        if (name.rfind("y0_", 0) == 0) surface.material = mf;
+        if (name.rfind("x0_", 0) == 0) surface.material = ms;
+    }
+    scene.Finalize();
+    REQUIRE(scene.surfaces.size() == 216);
+    const double eps = 2e-3;
+    GlossySolve reference = Solve(scene, eps, ErrorNorm::Radiance, 2);
+    GlossySolve clustered = Solve(scene, eps, ErrorNorm::Radiance, 2, "oriented");
+    REQUIRE(reference.result.converged);
+    REQUIRE(clustered.result.converged);
+    const Vec3 eye = Normalize(Vec3{0, 1, 1});  // direction from a surface toward the camera
+    double worst_power = 0, worst_view = 0;
+    std::string worst_name;
+    for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
+        if (scene.materials[scene.surfaces[i].material].emission.Max() > 0) continue;
+        auto power = [&](const GlossySolve& s) {
+            return s.system->solution().Average(i).Average() +
+                   s.glossy->ReflectedRadiosity(*s.system, i).Average();
+        };
+        const double d = std::abs(power(clustered) / power(reference) - 1);
+        if (d > worst_power) worst_power = d, worst_name = scene.surfaces[i].name.str();
+        if (Dot(scene.surfaces[i].normal, eye) <= 0) continue;
+        auto seen = [&](const GlossySolve& s) {
+            return s.system->solution().Average(i).Average() / kPi +
+                   s.glossy->OutgoingRadiance(*s.system, i, eye).Average();
+        };
+        worst_view = std::max(worst_view, std::abs(seen(clustered) / seen(reference) - 1));
+    }
+    const LinkStore& cl = clustered.system->links();
+    WARN("glossy room: clustered " << cl.size() << " links (" << cl.CountKind(LinkKind::Cluster)
+                                   << " cluster, " << clustered.glossy->cluster_table_count()
+                                   << " tables) vs " << reference.system->links().size()
+                                   << " unclustered; worst power " << worst_power << " ("
+                                   << worst_name << "), worst seen radiance " << worst_view);
+    CHECK(cl.CountKind(LinkKind::Cluster) > 0);
+    CHECK(clustered.glossy->cluster_table_count() > 0);
+    CHECK(worst_power < 0.006);
+    CHECK(worst_view < 0.003);
 }
 
 TEST_CASE("glossy: refused requests", "[glossy]") {

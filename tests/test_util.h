@@ -14,6 +14,7 @@
 #include <catch2/catch.hpp>
 
 #include "util/error.h"
+#include "util/rng.h"
 
 namespace wavelux::test {
 
@@ -108,6 +109,43 @@ inline void AddBlock(Scene& scene, const Vec3& lo, const Vec3& hi, std::uint32_t
     int i = 0;
     for (const auto& f : detail::BoxFaces(lo, hi))
         scene.AddPolygon(f, material, name + std::to_string(i++), {"test", 0, {}});
+}
+
+// A wall of n × n quads spanning the rectangle o + s·u + t·v (s, t ∈ [0, 1]), facing u × v.
+inline void AddGridWall(Scene& scene, const Vec3& o, const Vec3& u, const Vec3& v, int n,
+                        std::uint32_t material, const std::string& name) {
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            const Vec3 a = o + u * (double(i) / n) + v * (double(j) / n);
+            const Vec3 du = u / double(n), dv = v / double(n);
+            scene.AddPolygon({a, a + du, a + du + dv, a + dv}, material,
+                             name + std::to_string(i * n + j), {"test", 0, {}});
+        }
+}
+
+// A closed room [0, 4]³ of inward-facing walls, each an n × n grid, with `blocks` solid boxes
+// of random size inside. Returns the scene unfinalized.
+inline Scene GridRoom(int n, int blocks, std::uint32_t wall_material, std::uint32_t block_material,
+                      Scene s, std::uint64_t seed) {
+    const double L = 4;
+    const Vec3 X{L, 0, 0}, Y{0, L, 0}, Z{0, 0, L};
+    AddGridWall(s, {0, 0, 0}, Y, Z, n, wall_material, "x0_");  // faces +x
+    AddGridWall(s, {L, 0, 0}, Z, Y, n, wall_material, "x1_");  // faces −x
+    AddGridWall(s, {0, 0, 0}, Z, X, n, wall_material, "y0_");  // faces +y
+    AddGridWall(s, {0, L, 0}, X, Z, n, wall_material, "y1_");  // faces −y
+    AddGridWall(s, {0, 0, 0}, X, Y, n, wall_material, "z0_");  // faces +z
+    AddGridWall(s, {0, 0, L}, Y, X, n, wall_material, "z1_");  // faces −z
+    Rng rng(seed);
+    for (int b = 0; b < blocks; ++b) {
+        const Vec3 size{0.2 + 0.4 * rng.Uniform(), 0.2 + 0.4 * rng.Uniform(),
+                        0.2 + 0.4 * rng.Uniform()};
+        const Vec3 lo{0.3 + (L - 0.6 - size.x) * rng.Uniform(),
+                      0.0 + (L - 0.3 - size.y) * rng.Uniform(),
+                      0.3 + (L - 0.6 - size.z) * rng.Uniform()};
+        AddBlock(s, lo + Vec3{0, 0.05, 0}, lo + Vec3{0, 0.05, 0} + size, block_material,
+                 "block" + std::to_string(b) + "_");
+    }
+    return s;
 }
 
 }  // namespace wavelux::test

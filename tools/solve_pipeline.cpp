@@ -205,15 +205,10 @@ std::string ResolveClustering(const SolveSettings& s, std::size_t surfaces) {
 std::string ResolveTransport(const SolveSettings& s, const Scene& scene) {
     bool glossy = false;
     for (const Material& m : scene.materials) glossy = glossy || m.IsGlossy();
-    const bool clustered = ResolveClustering(s, scene.surfaces.size()) != "none";
     if (s.transport == "radiance") {
         if (!glossy)
             throw SettingsError("--transport radiance: " + scene.source +
                                 " has no glossy material");
-        if (clustered)
-            throw SettingsError(
-                "--transport radiance does not combine with clustering yet (glossy clusters, "
-                "Ω-links, are not implemented); add --clustering none");
         if (s.basis != "haar")
             throw SettingsError("--transport radiance needs --basis haar (got " + s.basis + ")");
         if (s.solver == "southwell")
@@ -221,11 +216,11 @@ std::string ResolveTransport(const SolveSettings& s, const Scene& scene) {
         return "radiance";
     }
     if (s.transport == "radiosity" || !glossy) return "radiosity";
-    if (clustered || s.basis != "haar" || s.solver == "southwell") {
+    if (s.basis != "haar" || s.solver == "southwell") {
         Log::Warning(
-            "{}: glossy materials solved with diffuse radiosity ({}); their lobes appear only "
-            "in the final gather",
-            scene.source, clustered ? "clustered solve" : "basis/solver");
+            "{}: glossy materials solved with diffuse radiosity (--basis {}, --solver {}); their "
+            "lobes appear only in the final gather",
+            scene.source, s.basis, s.solver);
         return "radiosity";
     }
     return "radiance";
@@ -421,6 +416,7 @@ nlohmann::json SolveReportJson(const SolveRun& run) {
             glossy_surfaces += run.glossy->IsGlossy(i);
         j["radiance"] = {{"glossy_surfaces", glossy_surfaces},
                          {"coefficients", run.glossy->coefficient_count()},
+                         {"cluster_tables", run.glossy->cluster_table_count()},
                          {"bytes", run.glossy->MemoryBytes()}};
     } else {
         j["radiance"] = nullptr;

@@ -88,8 +88,8 @@ GatherPlan MakePlan(const RadiositySystem& system, const FinalGatherSettings& se
             chain.resize(f.inherited);
             float* total = rest.data() + std::size_t(f.node) * std::size_t(stride);
             // What an extension's receivers (clusters) above the surface pass down to it.
-            if (f.node == root && system.extension())
-                system.extension()->ReceivedIrradiance(system, root, {total, std::size_t(stride)});
+            if (f.node == root && system.HasExtensions())
+                system.ReceivedIrradiance(root, {total, std::size_t(stride)});
             for (const Link& l : links.Into(f.node)) {
                 if (is_gathered(l))
                     chain.push_back(std::uint32_t(&l - base));

@@ -55,7 +55,6 @@ Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, co
     if (!(wo_local.z > 0)) return {};
     const Hierarchy& h = system_.hierarchy();
     const Scene& scene = system_.scene();
-    const TransportExtension* ext = system_.extension();
     const Vec3 ny = frame.n;
     const Vec3 mirror = ny * (2 * Dot(wo, ny)) - wo;
     const double lobe = brdf.LobeWidth();
@@ -69,9 +68,26 @@ Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, co
     thread_local std::vector<Entry> entries;
     entries.clear();
     double total = 0;
+    // Light a module lumps into one direction per link (cluster links) is reflected as it
+    // arrives, without re-integration: links from clusters into the element or its ancestors,
+    // and what the clusters above the surface pass down to it.
+    Rgb lumped;
+    thread_local std::vector<IncomingIrradiance> arriving;
+    arriving.clear();
+    auto reflect_lumped = [&](const IncomingIrradiance& a) {
+        const Vec3 wi = frame.ToLocal(a.toward_source);
+        if (wi.z > 0) lumped += brdf.EvaluateGlossy(wi, wo_local) * a.irradiance;
+    };
+    const Link* base = system_.links().links().data();
     for (NodeId node = leaf; node != kNoNode && h.IsElement(node); node = h.node(node).parent) {
         for (const Link& l : system_.links().Into(node)) {
-            if (!h.IsElement(l.source) || h.Surface(l.source) == surface) continue;
+            if (!h.IsElement(l.source)) {
+                IncomingIrradiance a;
+                if (const TransportExtension* ext = system_.ExtensionFor(l.kind))
+                    if (ext->LinkIrradiance(system_, std::size_t(&l - base), &a)) reflect_lumped(a);
+                continue;
+            }
+            if (h.Surface(l.source) == surface) continue;
             const Vec3 d = centre_[l.source] - y;
             const double r2 = LengthSquared(d);
             if (!(r2 > 0)) continue;
@@ -82,8 +98,8 @@ Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, co
             Vec3 best_local = frame.ToLocal(best);
             best_local.z = std::max(best_local.z, 1e-4);
             const double f = brdf.EvaluateGlossy(Normalize(best_local), wo_local).Max();
-            Rgb l_max = system_.solution().Average(l.source) * float(kInvPi);
-            if (ext) l_max += ext->OutgoingRadiance(system_, l.source, -dir);
+            const Rgb l_max = system_.solution().Average(l.source) * float(kInvPi) +
+                              system_.OutgoingRadiance(l.source, -dir);
             const double omega = std::min(2 * std::numbers::pi, area / r2);
             const double bound = f * omega * l_max.Max();
             if (!(bound > 0)) continue;
@@ -91,7 +107,11 @@ Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, co
             total += bound;
         }
     }
-    if (!(total > 0)) return {};
+    if (system_.NodeExtension()) {
+        system_.DirectionalIrradiance(surface, arriving);
+        for (const IncomingIrradiance& a : arriving) reflect_lumped(a);
+    }
+    if (!(total > 0)) return lumped;
     std::sort(entries.begin(), entries.end(),
               [](const Entry& a, const Entry& b) { return a.bound < b.bound; });
     std::size_t first = 0;
@@ -127,8 +147,8 @@ Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, co
                 const Rgb f = brdf.EvaluateGlossy(frame.ToLocal(dir), wo_local);
                 if (f.IsBlack()) continue;
                 const Vec2 uv = qsurf.shape.ParameterOf(x);
-                Rgb lq = field_->RadiosityAt(qs, uv.x, uv.y) * float(kInvPi);
-                if (ext) lq += ext->OutgoingRadiance(system_, q, -dir);
+                const Rgb lq = field_->RadiosityAt(qs, uv.x, uv.y) * float(kInvPi) +
+                               system_.OutgoingRadiance(q, -dir);
                 values.push_back(f * lq * float(cy * cx / r2 * weight));
                 segments.push_back({Vec3f(y), Vec3f(x)});
             }
@@ -139,7 +159,7 @@ Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, co
     *rays += segments.size();
     for (std::size_t k = 0; k < segments.size(); ++k)
         if (visible[k]) sum += values[k];
-    return sum;
+    return sum + lumped;
 }
 
 }  // namespace wavelux

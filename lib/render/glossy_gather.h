@@ -7,10 +7,12 @@
 //
 // with fresh shadow rays, where L_q = B_q(x)/π (the solved radiosity, reconstructed smoothly as
 // in direct display) plus the source's directional radiance from the transport extension (a
-// glossy source). Each link is integrated on an n × n jittered grid of source points, n from
-// the source's angular size against the lobe width (1 … 6), after links whose bound
-// f̂·Ω·L̂ is negligible (together below 0.2% of the total bound) are skipped. The
-// diffuse part ρ_d/π · B stays with RenderFinalGather.
+// glossy source). Links a module lumps into one direction (cluster links, and what clusters
+// above the surface pass down) are reflected as they arrive, f_g(ω_i, ω_o)·E_i, from the
+// module's LinkIrradiance()/DirectionalIrradiance(). Each element link is integrated on an n × n
+// jittered grid of source points, n from the source's angular size against the lobe width (1 … 6),
+// after links whose bound f̂·Ω·L̂ is negligible (together below 0.2% of the total bound) are skipped.
+// The diffuse part ρ_d/π · B stays with RenderFinalGather.
 
 #include <cstdint>
 #include <memory>

@@ -76,7 +76,7 @@ PushPullResult PushPullNode(RadiositySystem& system, NodeId node, const float* d
 
 void GatherLink(const RadiositySystem& system, const Link& link, std::span<float> gathered) {
     if (link.kind != LinkKind::Surface) {
-        const TransportExtension* ext = system.extension();
+        const TransportExtension* ext = system.ExtensionFor(link.kind);
         WAVELUX_CHECK(ext != nullptr);
         const Link* base = system.links().links().data();
         WAVELUX_DCHECK(&link >= base && &link < base + system.links().size());
@@ -118,27 +118,24 @@ void GatherReceivers(RadiositySystem& system, Keep keep) {
 void GatherAll(RadiositySystem& system) {
     Solution& sol = system.solution();
     std::fill(sol.E.begin(), sol.E.end(), 0.0f);
-    if (TransportExtension* ext = system.extension()) ext->BeginGather(system);
+    system.BeginGather();
     GatherReceivers(system, [](NodeId) { return true; });
     g_gathers += std::int64_t(system.links().size());
 }
 
 void GatherModuleReceivers(RadiositySystem& system) {
-    TransportExtension* ext = system.extension();
-    if (!ext) return;
-    ext->BeginGather(system);
+    if (!system.HasExtensions()) return;
+    system.BeginGather();
     const Hierarchy& h = system.hierarchy();
     GatherReceivers(system, [&](NodeId n) { return !h.IsElement(n); });
 }
 
 PushPullResult PushPullTree(RadiositySystem& system, NodeId root, bool gather_inline) {
-    const TransportExtension* ext = system.extension();
     const Hierarchy& h = system.hierarchy();
-    if (!ext || h.node(root).parent == kNoNode || !h.IsElement(root))
+    if (!system.HasExtensions() || h.node(root).parent == kNoNode || !h.IsElement(root))
         return PushPullNode(system, root, nullptr, gather_inline);
     float down[kMaxStride];
-    ext->ReceivedIrradiance(system, h.Surface(root),
-                            {down, std::size_t(system.solution().stride())});
+    system.ReceivedIrradiance(h.Surface(root), {down, std::size_t(system.solution().stride())});
     return PushPullNode(system, root, down, gather_inline);
 }
 
@@ -165,8 +162,7 @@ PushPullResult PushPullAll(RadiositySystem& system) {
             a.Merge(b);
             return a;
         });
-    if (TransportExtension* ext = system.extension())
-        result.change = std::max(result.change, ext->Pull(system));
+    result.change = std::max(result.change, system.PullExtensions());
     return result;
 }
 

@@ -55,7 +55,7 @@ Refiner::Refiner(RadiositySystem& system, const Visibility& visibility, const Or
 bool Refiner::CanExchange(const RadiositySystem& system, NodeId receiver, NodeId source) {
     const Hierarchy& h = system.hierarchy();
     if (!h.IsElement(receiver) || !h.IsElement(source)) {
-        const TransportExtension* ext = system.extension();
+        const TransportExtension* ext = system.NodeExtension();
         return ext ? ext->CanExchange(system, receiver, source) : true;
     }
     const ElementShape& r = h.shape(receiver);
@@ -75,8 +75,10 @@ bool Refiner::CanExchange(const RadiositySystem& system, NodeId receiver, NodeId
 }
 
 RefineStats Refiner::LinkSurfaces(Interrupter* interrupter) {
-    if (const TransportExtension* ext = system_.extension())
-        return RefinePairs(ext->InitialPairs(system_), interrupter);
+    for (const auto& ext : system_.extensions()) {
+        std::vector<std::pair<NodeId, NodeId>> initial = ext->InitialPairs(system_);
+        if (!initial.empty()) return RefinePairs(initial, interrupter);
+    }
     std::vector<Candidate> pairs;
     const std::size_t k = system_.hierarchy().surface_count();
     for (NodeId r = 0; r < k; ++r)
@@ -110,18 +112,21 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
     Hierarchy& h = system_.hierarchy();
     const Basis& basis = system_.basis();
     const std::size_t block_size = std::size_t(basis.size() * basis.size());
-    const TransportExtension* ext = system_.extension();
-    const std::size_t record_size = ext ? ext->RecordSize() : 0;
-    const std::size_t slot = std::max(block_size, record_size);
+    // Links with a module node at either end belong to the node module; element links an
+    // extension claims get its kind and record (after the basis block it starts with).
+    const TransportExtension* node_ext = system_.NodeExtension();
+    std::size_t slot = block_size;
+    for (const auto& e : system_.extensions()) slot = std::max(slot, e->RecordSize());
     auto is_module = [&](NodeId r, NodeId s) { return !h.IsElement(r) || !h.IsElement(s); };
-    // Module links and the element links the module claims get the module's kind and record.
+    auto owner = [&](NodeId r, NodeId s) -> const TransportExtension* {
+        return is_module(r, s) ? node_ext : system_.Claimant(r, s);
+    };
     auto kind_of = [&](NodeId r, NodeId s) {
-        return ext && (is_module(r, s) || ext->ClaimsElementLink(system_, r, s))
-                   ? ext->link_kind()
-                   : LinkKind::Surface;
+        const TransportExtension* e = owner(r, s);
+        return e ? e->link_kind() : LinkKind::Surface;
     };
     auto size_of = [&](LinkKind kind) {
-        return kind == LinkKind::Surface ? block_size : record_size;
+        return kind == LinkKind::Surface ? block_size : system_.ExtensionFor(kind)->RecordSize();
     };
     const double eps = settings_.eps;
     const double partial_eps = eps * settings_.partial_visibility_scale;
@@ -153,8 +158,9 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
     std::atomic<std::uint64_t> ray_count{0};
     auto module_visibility = [&](const Candidate& c, int rays, std::uint64_t seed) {
         std::uint64_t cast = 0;
-        const float v = ext->EstimateVisibility(system_, visibility_, c.receiver, c.source, rays,
-                                                HashSeed(seed, c.receiver, c.source), &cast);
+        const float v =
+            node_ext->EstimateVisibility(system_, visibility_, c.receiver, c.source, rays,
+                                         HashSeed(seed, c.receiver, c.source), &cast);
         ray_count += cast;
         return v;
     };
@@ -267,16 +273,17 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                         d.action = Action::Keep;
                     } else if (module) {
                         d.action = Action::Accept;
-                        ext->Coupling(system_, c.receiver, c.source, d.visibility,
-                                      {blocks.data() + i * slot, record_size});
+                        node_ext->Coupling(system_, c.receiver, c.source, d.visibility,
+                                           {blocks.data() + i * slot, node_ext->RecordSize()});
                     } else {
                         d.action = Action::Accept;
                         basis.Coupling(rp, Vec3(h.shape(c.receiver).normal), sp,
                                        Vec3(h.shape(c.source).normal), points, fractions,
                                        {blocks.data() + i * slot, block_size});
-                        if (kind_of(c.receiver, c.source) != LinkKind::Surface)
-                            ext->Coupling(system_, c.receiver, c.source, d.visibility,
-                                          {blocks.data() + i * slot, record_size});
+                        if (const TransportExtension* claim =
+                                system_.Claimant(c.receiver, c.source))
+                            claim->Coupling(system_, c.receiver, c.source, d.visibility,
+                                            {blocks.data() + i * slot, claim->RecordSize()});
                     }
                 }
                 progress.Advance(range.size());

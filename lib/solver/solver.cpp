@@ -168,9 +168,9 @@ IterationResult Iterate(RadiositySystem& system, const IterationSettings& settin
     ProgressTask progress(interrupter, "Solve",
                           std::uint64_t(std::max(1, settings.max_iterations)));
     IterationResult result;
-    if (settings.kind == SolverKind::Southwell && system.extension())
+    if (settings.kind == SolverKind::Southwell && system.HasExtensions())
         throw SettingsError("the southwell solver does not support " +
-                            std::string(system.extension()->name()) +
+                            std::string(system.extensions().front()->name()) +
                             " (use jacobi or gauss-seidel)");
     if (settings.kind == SolverKind::Southwell) {
         result = Southwell(system, settings, progress);
@@ -185,8 +185,7 @@ IterationResult Iterate(RadiositySystem& system, const IterationSettings& settin
                 // Module receivers (clusters) are gathered Jacobi-style once per sweep.
                 GatherModuleReceivers(system);
                 for (NodeId r : roots) pp.Merge(PushPullTree(system, r, true));
-                if (TransportExtension* ext = system.extension())
-                    pp.change = std::max(pp.change, ext->Pull(system));
+                pp.change = std::max(pp.change, system.PullExtensions());
             }
             ++g_iterations;
             result.iterations = it + 1;
@@ -211,7 +210,7 @@ HierarchicalResult SolveHierarchical(RadiositySystem& system, const Visibility& 
     if (settings.iteration.max_iterations < 1) throw SettingsError("max iterations must be ≥ 1");
     if (!(settings.iteration.tolerance > 0)) throw SettingsError("tolerance must be positive");
     std::unique_ptr<Oracle> oracle = MakeOracle(settings.oracle, settings.norm);
-    if (const TransportExtension* ext = system.extension())
+    for (const auto& ext : system.extensions())
         oracle = ext->WrapOracle(std::move(oracle), settings.norm);
     HierarchicalResult out;
     const int levels = std::max(1, settings.multigrid_levels);

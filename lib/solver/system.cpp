@@ -4,6 +4,8 @@
 #include <numbers>
 
 #include "scene/scene.h"
+#include "util/check.h"
+#include "util/error.h"
 
 namespace wavelux {
 
@@ -26,10 +28,96 @@ RadiositySystem::RadiositySystem(const Scene& scene, std::unique_ptr<Basis> basi
 RadiositySystem::~RadiositySystem() = default;
 
 void RadiositySystem::AttachExtension(std::unique_ptr<TransportExtension> extension) {
-    extension_ = std::move(extension);
+    WAVELUX_CHECK(extension != nullptr);
+    if (extension->OwnsModuleNodes() && NodeExtension())
+        throw SettingsError("only one extension may own module nodes (" +
+                            std::string(NodeExtension()->name()) + " is attached)");
+    for (const auto& e : extensions_)
+        if (e->link_kind() == extension->link_kind())
+            throw SettingsError(std::string(extension->name()) + " and " + std::string(e->name()) +
+                                " both claim " + ToString(e->link_kind()) + " links");
+    extensions_.push_back(std::move(extension));
     links_.Assign({}, {}, hierarchy_.size());
     SyncSolutionSize();
-    if (extension_) extension_->Pull(*this);
+    PullExtensions();
+}
+
+TransportExtension* RadiositySystem::ExtensionFor(LinkKind kind) const {
+    if (kind == LinkKind::ClusterSelf) kind = LinkKind::Cluster;
+    for (const auto& e : extensions_)
+        if (e->link_kind() == kind) return e.get();
+    return nullptr;
+}
+
+TransportExtension* RadiositySystem::NodeExtension() const {
+    for (const auto& e : extensions_)
+        if (e->OwnsModuleNodes()) return e.get();
+    return nullptr;
+}
+
+const TransportExtension* RadiositySystem::Claimant(NodeId receiver, NodeId source) const {
+    for (const auto& e : extensions_)
+        if (e->ClaimsElementLink(*this, receiver, source)) return e.get();
+    return nullptr;
+}
+
+void RadiositySystem::BeginGather() {
+    for (const auto& e : extensions_) e->BeginGather(*this);
+}
+
+double RadiositySystem::PullExtensions() {
+    // Later extensions refine the surfaces' own data (directional radiance) that an earlier
+    // node module aggregates into its clusters, so they pull first.
+    double change = 0;
+    for (auto it = extensions_.rbegin(); it != extensions_.rend(); ++it)
+        change = std::max(change, (*it)->Pull(*this));
+    return change;
+}
+
+void RadiositySystem::ReceivedIrradiance(std::uint32_t surface, std::span<float> down) const {
+    std::fill(down.begin(), down.end(), 0.0f);
+    thread_local std::vector<float> part;
+    part.resize(down.size());
+    for (const auto& e : extensions_) {
+        e->ReceivedIrradiance(*this, surface, part);
+        for (std::size_t k = 0; k < down.size(); ++k) down[k] += part[k];
+    }
+}
+
+Rgb RadiositySystem::OutgoingRadiance(NodeId node, const Vec3& direction) const {
+    Rgb sum;
+    for (const auto& e : extensions_) sum += e->OutgoingRadiance(*this, node, direction);
+    return sum;
+}
+
+float RadiositySystem::MaxOutgoingRadiance(NodeId node) const {
+    float sum = 0;
+    for (const auto& e : extensions_) sum += e->MaxOutgoingRadiance(*this, node);
+    return sum;
+}
+
+Rgb RadiositySystem::DirectionalIntensity(NodeId node, const Vec3& direction) const {
+    Rgb sum;
+    for (const auto& e : extensions_) sum += e->DirectionalIntensity(*this, node, direction);
+    return sum;
+}
+
+double RadiositySystem::DirectionalReflectance(NodeId node, double angular_size) const {
+    double sum = 0;
+    for (const auto& e : extensions_) sum += e->DirectionalReflectance(*this, node, angular_size);
+    return sum;
+}
+
+void RadiositySystem::ReceiveDirectional(NodeId element, const Vec3& toward_source,
+                                         const Rgb& irradiance) const {
+    for (const auto& e : extensions_)
+        e->ReceiveDirectional(*this, element, toward_source, irradiance);
+}
+
+void RadiositySystem::DirectionalIrradiance(std::uint32_t surface,
+                                            std::vector<IncomingIrradiance>& out) const {
+    out.clear();
+    for (const auto& e : extensions_) e->DirectionalIrradiance(*this, surface, out);
 }
 
 void RadiositySystem::ResetToEmission() {
@@ -40,10 +128,8 @@ void RadiositySystem::ResetToEmission() {
         const Rgb& e = emitted_[hierarchy_.Surface(n)];
         for (int c = 0; c < 3; ++c) solution_.Bc(n, c)[0] = e[c];
     }
-    if (extension_) {
-        extension_->ResetToEmission(*this);
-        extension_->Pull(*this);
-    }
+    for (const auto& e : extensions_) e->ResetToEmission(*this);
+    PullExtensions();
 }
 
 void RadiositySystem::SyncSolutionSize() {

@@ -83,11 +83,32 @@ class RadiositySystem {
     // Link memory per link in bytes for the current basis (Link plus its coupling block).
     std::size_t BytesPerLink() const;
 
-    // The module extension (clustering, radiance) handling non-element nodes and links, or
-    // null. Attaching one replaces any previous one and drops all links.
+    // Module extensions (clustering, radiance), in attachment order; attaching one adds it
+    // after the others and drops all links. At most one may own module nodes (clusters);
+    // each transports the links of its own kind.
     void AttachExtension(std::unique_ptr<TransportExtension> extension);
-    TransportExtension* extension() { return extension_.get(); }
-    const TransportExtension* extension() const { return extension_.get(); }
+    const std::vector<std::unique_ptr<TransportExtension>>& extensions() const {
+        return extensions_;
+    }
+    bool HasExtensions() const { return !extensions_.empty(); }
+    // The extension whose links have `kind` (null for LinkKind::Surface or when none has).
+    TransportExtension* ExtensionFor(LinkKind kind) const;
+    // The extension owning the module nodes (links with a module node at either end go to
+    // it), or null.
+    TransportExtension* NodeExtension() const;
+    // The extension claiming element link receiver ← source (ClaimsElementLink), or null.
+    const TransportExtension* Claimant(NodeId receiver, NodeId source) const;
+
+    // What the extensions add up to (each a sum over them; see TransportExtension).
+    void BeginGather();
+    double PullExtensions();
+    void ReceivedIrradiance(std::uint32_t surface, std::span<float> down) const;
+    Rgb OutgoingRadiance(NodeId node, const Vec3& direction) const;
+    float MaxOutgoingRadiance(NodeId node) const;
+    Rgb DirectionalIntensity(NodeId node, const Vec3& direction) const;
+    double DirectionalReflectance(NodeId node, double angular_size) const;
+    void ReceiveDirectional(NodeId element, const Vec3& toward_source, const Rgb& irradiance) const;
+    void DirectionalIrradiance(std::uint32_t surface, std::vector<IncomingIrradiance>& out) const;
 
   private:
     const Scene* scene_;
@@ -95,7 +116,7 @@ class RadiositySystem {
     Hierarchy hierarchy_;
     LinkStore links_;
     Solution solution_;
-    std::unique_ptr<TransportExtension> extension_;
+    std::vector<std::unique_ptr<TransportExtension>> extensions_;
     std::vector<Rgb> rho_, emitted_;
     float max_emitted_ = 0;
     double emitted_power_ = 0, total_area_ = 0;

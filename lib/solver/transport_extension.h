@@ -12,8 +12,13 @@
 // each non-element child's self-link, so every pair of input surfaces below it is covered
 // exactly once.
 //
-// Attach one with RadiositySystem::AttachExtension().
+// Attach them with RadiositySystem::AttachExtension(): several may be attached (clusters and
+// glossy radiance), each transporting the links of its own kind; at most one owns module nodes.
+// They meet through the system's sums: a module link's source sends B/π plus every extension's
+// OutgoingRadiance(), and a module delivering light to an element also hands it to
+// ReceiveDirectional() so an extension with directional receivers can bin it.
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -32,6 +37,12 @@ namespace wavelux {
 class RadiositySystem;
 class Visibility;
 
+// Irradiance (in radiosity units, before reflection) arriving from one direction.
+struct IncomingIrradiance {
+    Vec3 toward_source;  // unit world direction from the receiver toward the light
+    Rgb irradiance;
+};
+
 class TransportExtension {
   public:
     virtual ~TransportExtension() = default;
@@ -49,10 +60,16 @@ class TransportExtension {
         (void)system, (void)receiver, (void)source;
         return false;
     }
-    // Starting pairs of the initial linking (replacing all pairs of input surfaces), e.g. the
-    // root cluster's self-link.
+    // True for the module that adds nodes of its own (clusters): links with a module node at
+    // either end are its links.
+    virtual bool OwnsModuleNodes() const { return false; }
+    // Starting pairs of the initial linking replacing all pairs of input surfaces (e.g. the
+    // root cluster's self-link); empty (the default) keeps the core's pairs.
     virtual std::vector<std::pair<NodeId, NodeId>> InitialPairs(
-        const RadiositySystem& system) const = 0;
+        const RadiositySystem& system) const {
+        (void)system;
+        return {};
+    }
     // Wraps the element oracle into one that also judges module links, normalizing their
     // errors with `norm` as the element oracle does.
     virtual std::unique_ptr<Oracle> WrapOracle(std::unique_ptr<Oracle> element_oracle,
@@ -82,8 +99,25 @@ class TransportExtension {
                         std::span<float> gathered) const = 0;
     // Irradiance coefficients the module nodes above input surface `surface` pass down to it
     // (the surface root's `down` in PushPull), written (not added) into `down`.
+    // The default passes nothing.
     virtual void ReceivedIrradiance(const RadiositySystem& system, std::uint32_t surface,
-                                    std::span<float> down) const = 0;
+                                    std::span<float> down) const {
+        (void)system, (void)surface;
+        std::fill(down.begin(), down.end(), 0.0f);
+    }
+    // The same irradiance by direction (appended to `out`), for receivers that reflect
+    // directionally; the default has none.
+    virtual void DirectionalIrradiance(const RadiositySystem& system, std::uint32_t surface,
+                                       std::vector<IncomingIrradiance>& out) const {
+        (void)system, (void)surface, (void)out;
+    }
+    // Another module's Gather delivered `irradiance` from direction `toward_source` to element
+    // `element` (already added to its E): an extension with directional receivers bins it.
+    // Called between BeginGather() and Pull(); thread-safe for distinct elements.
+    virtual void ReceiveDirectional(const RadiositySystem& system, NodeId element,
+                                    const Vec3& toward_source, const Rgb& irradiance) const {
+        (void)system, (void)element, (void)toward_source, (void)irradiance;
+    }
     // After the surface trees' push-pull: refreshes the module nodes' radiosity and returns
     // the largest change of a radiosity the module solves for itself (π·L for directional
     // radiance; 0 when it only aggregates the surfaces'), which joins the convergence test. Module
@@ -98,6 +132,36 @@ class TransportExtension {
                                  const Vec3& direction) const {
         (void)system, (void)node, (void)direction;
         return {};
+    }
+    // A bound on OutgoingRadiance() of `node` over all directions (largest channel); for a
+    // module node, on DirectionalIntensity() per unit of its area.
+    virtual float MaxOutgoingRadiance(const RadiositySystem& system, NodeId node) const {
+        (void)system, (void)node;
+        return 0;
+    }
+    // Module node `node` (a cluster): the radiant intensity (W/sr per channel) its surfaces
+    // send toward unit world direction `direction` beyond their diffuse part, which the node
+    // module computes from B itself (the glossy part, aggregated by this extension).
+    virtual Rgb DirectionalIntensity(const RadiositySystem& system, NodeId node,
+                                     const Vec3& direction) const {
+        (void)system, (void)node, (void)direction;
+        return {};
+    }
+    // How much more than its diffuse ρ a node's surfaces may reflect into one direction, as a
+    // reflectance (π·f beyond ρ_d), for light spread over `angular_size` radians: 0 for
+    // diffuse surfaces. Oracles of other modules add it to ρ at glossy receivers.
+    virtual double DirectionalReflectance(const RadiositySystem& system, NodeId node,
+                                          double angular_size) const {
+        (void)system, (void)node, (void)angular_size;
+        return 0;
+    }
+    // The irradiance module link `links()[link_index]` delivers to its element receiver and the
+    // direction it comes from (the final gather's view of a link it does not re-integrate);
+    // false when the module cannot say.
+    virtual bool LinkIrradiance(const RadiositySystem& system, std::size_t link_index,
+                                IncomingIrradiance* out) const {
+        (void)system, (void)link_index, (void)out;
+        return false;
     }
 
     // --- accounting -------------------------------------------------------------------------
