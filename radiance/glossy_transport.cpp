@@ -161,12 +161,26 @@ GlossyTransport::GlossyTransport(const RadiositySystem& system, const GlossySett
         const Rgb peak = sd.brdf.EvaluateGlossy({0, 0, 1}, {0, 0, 1});
         sd.peak = kPi * peak.Max();
     }
+    // One table per glossy material, in the local frame, shared by its surfaces.
+    std::vector<std::uint32_t> first_of_material(scene.materials.size(), 0xffffffffu);
+    std::vector<std::uint32_t> owners;  // a surface per table, for its BRDF and resolution
+    for (std::uint32_t i = 0; i < surfaces_.size(); ++i) {
+        if (surfaces_[i].resolution == 0) continue;
+        std::uint32_t& first = first_of_material[scene.surfaces[i].material];
+        if (first == 0xffffffffu) {
+            first = std::uint32_t(tables_.size());
+            tables_.push_back(std::make_unique<BrdfTable>());
+            owners.push_back(i);
+        }
+        surfaces_[i].table = tables_[first].get();
+    }
     // Tabulate f_g(incoming direction at a bin centre, outgoing bin), averaged over 2 × 2
     // stratified directions of the outgoing bin (its Haar projection).
-    tbb::parallel_for(std::size_t(0), surfaces_.size(), [&](std::size_t i) {
-        SurfaceData& sd = surfaces_[i];
-        if (sd.resolution == 0) return;
-        const int n = sd.resolution, bins = Bins(n);
+    tbb::parallel_for(std::size_t(0), tables_.size(), [&](std::size_t t) {
+        const SurfaceData& owner = surfaces_[owners[t]];
+        BrdfTable& sd = *tables_[t];
+        const Brdf& brdf = owner.brdf;
+        const int n = owner.resolution, bins = Bins(n);
         BinMeasures(n, sd.solid_angle, sd.projected);
         // Rows are stored sparsely: a lobe covers few outgoing bins, so each row keeps its
         // largest entries and drops the smallest ones whose reflected power (f · projected
@@ -184,7 +198,7 @@ GlossyTransport::GlossyTransport(const RadiositySystem& system, const GlossySett
                 Rgb f;
                 for (int sy = 0; sy < kSub; ++sy)
                     for (int sx = 0; sx < kSub; ++sx)
-                        f += sd.brdf.EvaluateGlossy(wi, BinDirection(out, n, sx, sy, kSub));
+                        f += brdf.EvaluateGlossy(wi, BinDirection(out, n, sx, sy, kSub));
                 f = f / float(kSub * kSub);
                 row[std::size_t(out)] = f;
                 const double power = f.Max() * sd.projected[std::size_t(out)];
@@ -386,9 +400,10 @@ double GlossyTransport::Pull(RadiositySystem& system) {
         for (std::size_t row = 0; row < bins; ++row) {
             const float h0 = in[row * 3], h1 = in[row * 3 + 1], h2 = in[row * 3 + 2];
             if (h0 == 0 && h1 == 0 && h2 == 0) continue;
-            for (std::uint32_t e = sd.row_offset[row]; e < sd.row_offset[row + 1]; ++e) {
-                float* out = g + std::size_t(sd.column[e]) * 3;
-                const float* t = sd.value.data() + std::size_t(e) * 3;
+            const BrdfTable& table = *sd.table;
+            for (std::uint32_t e = table.row_offset[row]; e < table.row_offset[row + 1]; ++e) {
+                float* out = g + std::size_t(table.column[e]) * 3;
+                const float* t = table.value.data() + std::size_t(e) * 3;
                 out[0] += t[0] * h0;
                 out[1] += t[1] * h1;
                 out[2] += t[2] * h2;
@@ -509,7 +524,7 @@ void GlossyTransport::BuildClusterTables(const RadiositySystem& system) {
                 for (int sx = 0; sx < kSub; ++sx) {
                     const Vec3 w = sd.frame.FromLocal(BinDirection(b, n, sx, sy, kSub));
                     const int to = SphereBin(w);
-                    const float weight = sd.projected[std::size_t(b)] / (kSub * kSub) /
+                    const float weight = sd.table->projected[std::size_t(b)] / (kSub * kSub) /
                                          sphere_solid_angle_[std::size_t(to % (m * m))];
                     if (!p.to.empty() && p.from.back() == std::uint32_t(b) &&
                         p.to.back() == std::uint32_t(to)) {
@@ -604,10 +619,10 @@ Rgb GlossyTransport::OutgoingRadiance(const RadiositySystem& system, NodeId node
 }
 
 Rgb GlossyTransport::Weighted(const RadiositySystem& system, NodeId node,
-                              const std::vector<float> SurfaceData::*weights) const {
+                              const std::vector<float> BrdfTable::*weights) const {
     const std::uint32_t slot = SlotOf(system, node);
     if (slot == kNoSlot) return {};
-    const std::vector<float>& w = surfaces_[system.hierarchy().Surface(node)].*weights;
+    const std::vector<float>& w = surfaces_[system.hierarchy().Surface(node)].table->*weights;
     const float* L = RadianceOf(slot);
     double sum[3] = {0, 0, 0};
     for (std::size_t b = 0; b < w.size(); ++b)
@@ -616,11 +631,11 @@ Rgb GlossyTransport::Weighted(const RadiositySystem& system, NodeId node,
 }
 
 Rgb GlossyTransport::AverageRadiance(const RadiositySystem& system, NodeId node) const {
-    return Weighted(system, node, &SurfaceData::solid_angle) * float(1 / (2 * kPi));
+    return Weighted(system, node, &BrdfTable::solid_angle) * float(1 / (2 * kPi));
 }
 
 Rgb GlossyTransport::ReflectedRadiosity(const RadiositySystem& system, NodeId node) const {
-    return Weighted(system, node, &SurfaceData::projected);
+    return Weighted(system, node, &BrdfTable::projected);
 }
 
 std::size_t GlossyTransport::MemoryBytes() const {
@@ -628,9 +643,10 @@ std::size_t GlossyTransport::MemoryBytes() const {
         (radiance_.size() + gathered_.size() + incoming_.size() + max_.size()) * sizeof(float) +
         slot_.size() * sizeof(std::uint32_t) + offset_.size() * sizeof(std::size_t) +
         slot_node_.size() * sizeof(NodeId);
-    for (const SurfaceData& sd : surfaces_)
-        bytes += (sd.value.size() + sd.solid_angle.size() + sd.projected.size()) * sizeof(float) +
-                 (sd.column.size() + sd.row_offset.size()) * sizeof(std::uint32_t);
+    for (const auto& t : tables_)
+        bytes += (t->value.size() + t->solid_angle.size() + t->projected.size()) * sizeof(float) +
+                 (t->column.size() + t->row_offset.size()) * sizeof(std::uint32_t);
+    bytes += surfaces_.capacity() * sizeof(SurfaceData);
     bytes += (cluster_intensity_.size() + cluster_max_.size() + cluster_peak_.size() +
               cluster_lobe_.size() + sphere_solid_angle_.size()) *
                  sizeof(float) +

@@ -116,15 +116,20 @@ class GlossyTransport final : public TransportExtension {
 
   private:
     static constexpr std::size_t kRecordSize = 5;  // K, d (3), source bin
+    // A BRDF's glossy lobe on an n × n grid, in the local shading frame: one per material
+    // (surfaces of one material share it).
+    struct BrdfTable {
+        // Sparse, CSR over incoming bins: outgoing bin and RGB value per entry.
+        std::vector<std::uint32_t> row_offset, column;
+        std::vector<float> value;
+        std::vector<float> solid_angle, projected;  // per bin: ∫ dω and ∫ cosθ dω
+    };
     struct SurfaceData {
         Brdf brdf;
         Frame frame;
         int resolution = 0;  // 0: diffuse
         double peak = 0;
-        // Sparse BRDF table, CSR over incoming bins: outgoing bin and RGB value per entry.
-        std::vector<std::uint32_t> row_offset, column;
-        std::vector<float> value;
-        std::vector<float> solid_angle, projected;  // per bin: ∫ dω and ∫ cosθ dω
+        const BrdfTable* table = nullptr;  // in tables_
     };
 
     // A glossy surface's bins projected onto the cluster sphere bins: for each entry, the
@@ -147,9 +152,10 @@ class GlossyTransport final : public TransportExtension {
     const float* RadianceOf(std::uint32_t slot) const { return radiance_.data() + offset_[slot]; }
     // Σ_bins weight[bin] · L_g of `node`.
     Rgb Weighted(const RadiositySystem& system, NodeId node,
-                 const std::vector<float> SurfaceData::*weights) const;
+                 const std::vector<float> BrdfTable::*weights) const;
 
     static constexpr std::uint32_t kNoSlot = 0xffffffffu;
+    std::vector<std::unique_ptr<BrdfTable>> tables_;
     std::vector<SurfaceData> surfaces_;
     std::vector<std::uint32_t> slot_;      // per node
     std::vector<std::size_t> offset_;      // per slot: first float in radiance_/gathered_
