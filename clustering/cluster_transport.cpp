@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include <tbb/parallel_for.h>
+
 #include "clustering/cluster_oracle.h"
 #include "clustering/density_grid.h"
 #include "scene/scene.h"
@@ -171,6 +173,26 @@ ClusterTransport& ClusterTransport::Attach(RadiositySystem& system, const Cluste
         return add_range(rec.first_surface, rec.surface_count, kids, rec.depth);
     };
     ct.root_ = add_cluster(add_cluster, ClusterOctree::root());
+    ct.cube_area_.assign(ct.info_.size(), std::array<float, 6>{});
+    for (std::size_t i = 0; i < ct.info_.size(); ++i) {
+        const ClusterNodeInfo& c = ct.info_[i];
+        std::array<double, 6> sum{};
+        for (std::uint32_t j = c.first; j < c.first + c.count; ++j)
+            for (int axis = 0; axis < 3; ++axis) {
+                const double v = ct.normal_[j][axis];
+                sum[std::size_t(v > 0 ? 2 * axis : 2 * axis + 1)] += ct.area_[j] * v * v;
+            }
+        for (int a = 0; a < 6; ++a) ct.cube_area_[i][std::size_t(a)] = float(sum[std::size_t(a)]);
+    }
+    // Each cluster's fixed set of sample points: area-uniform, stratified over its surfaces.
+    ct.samples_.resize(ct.info_.size() * kClusterSamples);
+    tbb::parallel_for(std::size_t(0), ct.info_.size(), [&](std::size_t i) {
+        Rng rng(HashSeed(0x73616d70ULL, NodeId(i), 0));
+        for (std::size_t k = 0; k < kClusterSamples; ++k)
+            ct.DrawClusterPoint(ct.info_[i], rng.Uniform(), rng.Uniform(),
+                                (double(k) + rng.Uniform()) / kClusterSamples,
+                                ct.samples_[i * kClusterSamples + k]);
+    });
     if (settings.visibility == ClusterVisibility::Volume) ct.density(interrupter);
     Log::Info("clusters {} ({} transfer, {} visibility), octree depth {}", ct.info_.size(),
               ToString(settings.transfer), ToString(settings.visibility), ct.octree_.Depth());
@@ -262,7 +284,18 @@ void ClusterTransport::SamplePoint(const RadiositySystem& system, NodeId n, doub
         if (area) *area = h.node(n).area;
         return;
     }
-    const ClusterNodeInfo& c = info(n);
+    (void)u1, (void)u2;
+    const std::size_t index =
+        std::size_t(n - first_cluster_) * kClusterSamples +
+        std::min<std::size_t>(kClusterSamples - 1, std::size_t(u3 * kClusterSamples));
+    const ClusterSample& cs = samples_[index];
+    p = Vec3(cs.point);
+    normal = Vec3(cs.normal);
+    if (area) *area = cs.area;
+}
+
+void ClusterTransport::DrawClusterPoint(const ClusterNodeInfo& c, double u1, double u2, double u3,
+                                        ClusterSample& out) const {
     const double lo = area_prefix_[c.first], hi = area_prefix_[c.first + c.count];
     const double target = lo + u3 * (hi - lo);
     const auto begin = area_prefix_.begin() + std::ptrdiff_t(c.first) + 1;
@@ -270,9 +303,9 @@ void ClusterTransport::SamplePoint(const RadiositySystem& system, NodeId n, doub
     std::size_t j = std::size_t(std::upper_bound(begin, end, target) - area_prefix_.begin()) - 1;
     j = std::min<std::size_t>(std::max<std::size_t>(j, c.first), c.first + c.count - 1);
     const ElementShape& e = shape_[j];
-    p = SampleShape(e.v, e.count, split_[j], u1, u2);
-    normal = Vec3(normal_[j]);
-    if (area) *area = area_[j];
+    out.point = Vec3f(SampleShape(e.v, e.count, split_[j], u1, u2));
+    out.normal = normal_[j];
+    out.area = area_[j];
 }
 
 float ClusterTransport::EstimateVisibility(const RadiositySystem& system,
@@ -527,6 +560,34 @@ void ClusterTransport::DirectionalIrradiance(const RadiositySystem& system, std:
     });
 }
 
+double ClusterTransport::LinkCoupling(const RadiositySystem& system, std::size_t link_index) const {
+    const Link& l = system.links().links()[link_index];
+    const Hierarchy& h = system.hierarchy();
+    const std::span<const float> rec = system.links().Block(l, kRecordSize);
+    const Vec3f d{rec[0], rec[1], rec[2]};
+    // Intensity toward d per unit radiosity of every surface of the source.
+    double intensity = 0;
+    if (h.IsElement(l.source)) {
+        intensity = h.node(l.source).area * std::max(0.0f, Dot(h.shape(l.source).normal, d));
+    } else if (settings_.transfer == ClusterTransfer::Isotropic) {
+        intensity = 0.25 * h.node(l.source).area;
+    } else {
+        const ClusterNodeInfo& c = info(l.source);
+        for (std::uint32_t j = c.first; j < c.first + c.count; ++j)
+            intensity += area_[j] * std::max(0.0f, Dot(normal_[j], d));
+    }
+    const double flux = intensity * kInvPi * rec[3];
+    if (h.IsElement(l.receiver)) return flux * std::max(0.0f, -Dot(h.shape(l.receiver).normal, d));
+    const double area = h.node(l.receiver).area;
+    if (!(area > 0)) return 0;
+    if (settings_.transfer == ClusterTransfer::Isotropic) return flux * 0.25;
+    // Oriented: each surface i gets flux · Σ_a (n_i·a)₊² H_a; averaged over the area.
+    const std::array<float, 6>& cube = cube_area_[l.receiver - first_cluster_];
+    double spread = 0;
+    for (int a = 0; a < 6; ++a) spread += double(cube[std::size_t(a)]) * rec[std::size_t(4 + a)];
+    return spread / area * intensity * kInvPi;
+}
+
 bool ClusterTransport::LinkIrradiance(const RadiositySystem& system, std::size_t link_index,
                                       IncomingIrradiance* out) const {
     const Link& l = system.links().links()[link_index];
@@ -567,6 +628,8 @@ std::size_t ClusterTransport::MemoryBytes() const {
            normal_.capacity() * sizeof(Vec3f) + area_.capacity() * sizeof(float) +
            area_prefix_.capacity() * sizeof(double) + split_.capacity() * sizeof(float) +
            shape_.capacity() * sizeof(ElementShape) + power_.capacity() * sizeof(Rgb) +
+           samples_.capacity() * sizeof(ClusterSample) +
+           cube_area_.capacity() * sizeof(std::array<float, 6>) +
            received_.capacity() * sizeof(float);
 }
 

@@ -42,6 +42,7 @@
 // links longer than `exact_below_voxels` voxels, the mean transmittance exp(−∫κ) through the
 // DensityGrid along the same segments.
 
+#include <array>
 #include <memory>
 #include <span>
 #include <string_view>
@@ -135,6 +136,7 @@ class ClusterTransport final : public TransportExtension {
                                std::vector<IncomingIrradiance>& out) const override;
     bool LinkIrradiance(const RadiositySystem& system, std::size_t link_index,
                         IncomingIrradiance* out) const override;
+    double LinkCoupling(const RadiositySystem& system, std::size_t link_index) const override;
     double Pull(RadiositySystem& system) override;
     std::size_t MemoryBytes() const override;
 
@@ -147,9 +149,21 @@ class ClusterTransport final : public TransportExtension {
     // an ancestor cluster of `surface`, with that surface's share of the link's light.
     template <typename Fn>
     void ForEachReceived(const RadiositySystem& system, std::uint32_t surface, Fn&& fn) const;
-    // A point on the node's surfaces (area-uniform) and its normal.
+    // A point on a cluster's surfaces: position, normal and the area of its surface.
+    struct ClusterSample {
+        Vec3f point, normal;
+        float area = 0;
+    };
+    // Sample points kept per cluster: SamplePoint picks one of them by u3, so links reuse
+    // them instead of drawing fresh ones (the hot loop of cluster linking).
+    static constexpr std::size_t kClusterSamples = 64;
+    // A point on the node's surfaces (area-uniform) and its normal: an element's drawn from
+    // (u1, u2); a cluster's the one of its fixed points that u3 selects.
     void SamplePoint(const RadiositySystem& system, NodeId n, double u1, double u2, double u3,
                      Vec3& p, Vec3& normal, double* area = nullptr) const;
+    // Draws an area-uniform point of cluster `c` (u3 picks the surface, (u1, u2) the point).
+    void DrawClusterPoint(const ClusterNodeInfo& c, double u1, double u2, double u3,
+                          ClusterSample& out) const;
 
     const Scene* scene_;
     ClusterSettings settings_;
@@ -164,6 +178,10 @@ class ClusterTransport final : public TransportExtension {
     std::vector<float> split_;             // per position: quad triangle split (SampleShape)
     std::vector<ElementShape> shape_;      // per position: the surface, contiguous per cluster
     std::vector<Rgb> power_;               // A·B per position, refreshed by Pull
+    std::vector<ClusterSample> samples_;   // kClusterSamples per cluster, in info_ order
+    // Per cluster, Σ_i A_i (n_i·a)₊² over its surfaces for the six axes a = ±x, ±y, ±z: the
+    // receiver's ambient cube summed over its area (LinkCoupling).
+    std::vector<std::array<float, 6>> cube_area_;
     // Per link into a cluster (the store's range from received_first_): its flux I·G per
     // channel, filled by Gather; received_links_ is the link count it was sized for.
     mutable std::vector<float> received_;

@@ -7,6 +7,7 @@
 #include <memory>
 #include <numbers>
 
+#include "clustering/cluster_transport.h"
 #include "oracle/importance_oracle.h"
 #include "render/display.h"
 #include "render/image_metrics.h"
@@ -61,6 +62,69 @@ TEST_CASE("importance: weights follow the camera and flow back along links", "[i
     const std::unique_ptr<Oracle> bf = MakeOracle("bf");
     const ImportanceOracle oracle(*bf, w);
     CHECK(oracle.Weight(sys, 1) == Approx(w[1]));
+}
+
+TEST_CASE("importance: flows along cluster links as along element links", "[importance]") {
+    // A closed room of 216 grey patches (ρ 0.5) lit by a ceiling patch, the camera seeing only
+    // the floor. Every other wall matters only by lighting the floor, so all its importance
+    // arrives backward along links; in the clustered solve some of those are cluster links
+    // (far wall patches to floor clusters), followed with the coupling the clustering module
+    // reports. Each unseen surface must get the importance the unclustered solve's element
+    // links give it within a factor of 2 (measured −39% … +54%: a cluster link passes
+    // importance on evenly over its surfaces and the two solves refine differently), with an
+    // area-weighted RMS below 25% (measured 18%). Not following the cluster links gives an RMS
+    // of 71% and leaves the surfaces they alone connect at the floor weight.
+    Scene base;
+    const auto grey = base.AddMaterial(test::MakeMaterial("grey", 0.5f));
+    Scene scene = test::GridRoom(6, 0, grey, grey, std::move(base), 3);
+    const auto light = scene.AddMaterial(test::MakeMaterial("light", 0.0f, 10.0f));
+    for (Surface& surface : scene.surfaces)
+        if (surface.name.str() == "y1_14") surface.material = light;
+    scene.camera.eye = {2, 3.5, 2};
+    scene.camera.target = {2, 0, 2};
+    scene.camera.up = {0, 0, 1};
+    scene.camera.fov_deg = 60;  // the floor fills the view
+    scene.camera.width = scene.camera.height = 64;
+    scene.Finalize();
+    const Visibility vis(scene);
+    ImportanceSettings is;
+    is.iterations = 100;
+    is.floor = 1e-4;
+    auto weights = [&](bool clustered, std::size_t* cluster_links) {
+        RadiositySystem sys(scene, MakeBasis("haar"));
+        if (clustered) ClusterTransport::Attach(sys, ClusterSettings{}, nullptr);
+        HierarchicalSettings hs;
+        hs.norm = ErrorNorm::Power;
+        hs.refine.eps = 0.05;
+        hs.refine.min_area = 1e-3 * scene.TotalArea();
+        hs.refine.min_visibility_area = hs.refine.min_area;
+        hs.multigrid_levels = 1;
+        SolveHierarchical(sys, vis, hs, nullptr);
+        *cluster_links = sys.links().CountKind(LinkKind::Cluster);
+        std::vector<float> w = SolveImportance(sys, vis, scene.camera, is, nullptr);
+        w.resize(scene.surfaces.size());  // the input surfaces' weights
+        return w;
+    };
+    std::size_t none = 0, clustered_links = 0;
+    const std::vector<float> reference = weights(false, &none);
+    const std::vector<float> clustered = weights(true, &clustered_links);
+    double sq = 0, area = 0, lo = 0, hi = 0;
+    for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
+        if (scene.surfaces[i].name.str().rfind("y0_", 0) == 0) continue;  // seen directly
+        REQUIRE(reference[i] > 10 * is.floor);
+        const double d = clustered[i] / reference[i] - 1;
+        lo = std::min(lo, d);
+        hi = std::max(hi, d);
+        sq += scene.surfaces[i].area * d * d;
+        area += scene.surfaces[i].area;
+    }
+    const double rms = std::sqrt(sq / area);
+    WARN("importance over " << clustered_links << " cluster links: unseen surfaces " << lo << " … "
+                            << hi << ", rms " << rms);
+    CHECK(clustered_links > 0);
+    CHECK(lo > -0.5);
+    CHECK(hi < 1.0);
+    CHECK(rms < 0.25);
 }
 
 TEST_CASE("importance: lower image error at equal links", "[importance]") {

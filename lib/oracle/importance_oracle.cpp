@@ -7,7 +7,7 @@ namespace wavelux {
 float ImportanceOracle::Weight(const RadiositySystem& system, NodeId node) const {
     const Hierarchy& h = system.hierarchy();
     while (node != kNoNode && node >= weights_.size()) node = h.node(node).parent;
-    return node == kNoNode || !h.IsElement(node) ? 1.0f : weights_[node];
+    return node == kNoNode ? 1.0f : weights_[node];
 }
 
 OracleEstimate ImportanceOracle::Estimate(const RadiositySystem& system, NodeId receiver,

@@ -11,7 +11,7 @@
 namespace wavelux {
 
 // Wraps an oracle, scaling its errors by the importance weight of the receiver (nodes created
-// after the weights were computed use their nearest ancestor's; non-element receivers 1).
+// after the weights were computed use their nearest ancestor's).
 class ImportanceOracle final : public Oracle {
   public:
     ImportanceOracle(const Oracle& base, std::vector<float> weights)

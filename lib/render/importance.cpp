@@ -10,6 +10,7 @@
 #include "render/display.h"
 #include "scene/scene.h"
 #include "solver/system.h"
+#include "solver/transport_extension.h"
 #include "util/error.h"
 #include "util/interrupter.h"
 #include "visibility/visibility.h"
@@ -49,18 +50,42 @@ std::vector<float> SolveImportance(const RadiositySystem& system, const Visibili
         if (leaf != kNoNode && h.node(leaf).area > 0) direct[leaf] += per_ray / h.node(leaf).area;
     progress.Advance();
 
-    // Reflectance that passes importance on: diffuse plus the glossy lobe's.
+    // Reflectance that passes importance on: diffuse plus the glossy lobe's; a module node's
+    // (a cluster's) the area-weighted mean of its children's (children come first).
     std::vector<float> pass(h.surface_count());
     for (std::uint32_t s = 0; s < h.surface_count(); ++s) {
         const Material& m = scene.materials[scene.surfaces[s].material];
         const Brdf brdf = Brdf::FromMaterial(m);
         pass[s] = std::min(0.999f, m.diffuse.Max() + brdf.glossy().Max());
     }
+    std::vector<float> node_pass(n_nodes, 0.0f);
+    for (NodeId node = 0; node < n_nodes; ++node) {
+        if (h.IsElement(node)) {
+            node_pass[node] = pass[h.Surface(node)];
+            continue;
+        }
+        double sum = 0;
+        for (NodeId c : h.Children(node)) sum += double(node_pass[c]) * h.node(c).area;
+        node_pass[node] = h.node(node).area > 0 ? float(sum / h.node(node).area) : 0.0f;
+    }
+    std::vector<NodeId> tops;  // trees to push-pull: nodes without a parent
+    for (NodeId node = 0; node < n_nodes; ++node)
+        if (h.node(node).parent == kNoNode) tops.push_back(node);
 
     // Adjoint Jacobi sweeps: gather along reversed links, then push-pull over each tree.
     std::vector<double> psi(n_nodes, 0.0), gathered(n_nodes, 0.0);
     const std::vector<Link>& links = system.links().links();
-    const std::size_t block = std::size_t(system.basis().size() * system.basis().size());
+    // Each link's coupling for unit source radiosity (element links: the basis block's first
+    // coefficient; module links, clusters included, as their module reports it).
+    std::vector<float> coupling(links.size(), 0.0f);
+    tbb::parallel_for(std::size_t(0), links.size(), [&](std::size_t i) {
+        const Link& l = links[i];
+        if (l.kind == LinkKind::Surface) {
+            coupling[i] = system.links().Block(l, 1)[0];
+        } else if (const TransportExtension* ext = system.ExtensionFor(l.kind)) {
+            coupling[i] = float(ext->LinkCoupling(system, i));
+        }
+    });
     auto push_pull = [&](auto&& self, NodeId node, double above) -> void {
         const double total = above + gathered[node];
         const Node& nd = h.node(node);
@@ -77,18 +102,17 @@ std::vector<float> SolveImportance(const RadiositySystem& system, const Visibili
     };
     for (int it = 0; it < settings.iterations; ++it) {
         std::fill(gathered.begin(), gathered.end(), 0.0);
-        for (const Link& l : links) {
-            if (l.kind == LinkKind::Cluster || l.kind == LinkKind::ClusterSelf) continue;
-            if (!h.IsElement(l.receiver) || !h.IsElement(l.source)) continue;
-            const float k = system.links().Block(l, block)[0];
+        for (std::size_t i = 0; i < links.size(); ++i) {
+            const Link& l = links[i];
+            const float k = coupling[i];
             const double as = h.node(l.source).area;
-            if (!(k > 0) || !(as > 0)) continue;
+            if (!(k > 0) || !(as > 0) || l.receiver == l.source) continue;
             gathered[l.source] +=
-                pass[h.Surface(l.receiver)] * k * (h.node(l.receiver).area / as) * psi[l.receiver];
+                node_pass[l.receiver] * k * (h.node(l.receiver).area / as) * psi[l.receiver];
         }
         double change = 0, scale = 0;
         std::vector<double> before = psi;
-        for (NodeId root = 0; root < h.surface_count(); ++root) push_pull(push_pull, root, 0.0);
+        for (NodeId top : tops) push_pull(push_pull, top, 0.0);
         for (std::size_t i = 0; i < n_nodes; ++i) {
             change = std::max(change, std::abs(psi[i] - before[i]));
             scale = std::max(scale, psi[i]);
@@ -108,6 +132,14 @@ std::vector<float> SolveImportance(const RadiositySystem& system, const Visibili
     if (mean > 0)
         for (std::size_t i = 0; i < n_nodes; ++i)
             weights[i] = float(std::clamp(psi[i] / mean, settings.floor, 1 / settings.floor));
+    // A module node (cluster) receives for all its surfaces: it takes the largest weight
+    // among its children, so a link into it refines as far as its most important surface needs.
+    for (NodeId node = 0; node < n_nodes; ++node) {
+        if (h.IsElement(node)) continue;
+        float w = 0;
+        for (NodeId c : h.Children(node)) w = std::max(w, weights[c]);
+        weights[node] = w;
+    }
     return weights;
 }
 

@@ -11,7 +11,9 @@
 // radiosity equation with the links reversed), with the same push-pull over the element trees:
 // gathered importance passes down unchanged and is pulled up area-weighted. Glossy receivers
 // pass importance on with ρ_d plus their lobe's reflectance (a diffuse proxy for the
-// directional adjoint). Module links (clusters) are not followed.
+// directional adjoint). Module links (clusters) are followed with the coupling their module
+// reports (TransportExtension::LinkCoupling); a cluster's importance is the area-weighted mean
+// of its surfaces' for the adjoint, and its weight the largest of its children's.
 //
 // The result is a per-node weight ψ / ψ̄ (ψ̄ the area-weighted mean density over all input
 // surfaces) clamped to [floor, 1/floor]; ImportanceOracle (oracle/importance_oracle.h) multiplies

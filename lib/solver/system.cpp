@@ -42,6 +42,12 @@ void RadiositySystem::AttachExtension(std::unique_ptr<TransportExtension> extens
     PullExtensions();
 }
 
+double TransportExtension::LinkCoupling(const RadiositySystem& system,
+                                        std::size_t link_index) const {
+    const Link& l = system.links().links()[link_index];
+    return system.links().Block(l, 1)[0];
+}
+
 TransportExtension* RadiositySystem::ExtensionFor(LinkKind kind) const {
     if (kind == LinkKind::ClusterSelf) kind = LinkKind::Cluster;
     for (const auto& e : extensions_)

@@ -155,6 +155,11 @@ class TransportExtension {
         (void)system, (void)node, (void)angular_size;
         return 0;
     }
+    // The coupling of module link `links()[link_index]` for a uniform unit radiosity at its
+    // source: the irradiance its receiver gets, averaged over the receiver's area (the form
+    // factor from receiver to source), which the importance adjoint follows backward. The
+    // default reads the first float of the record (a claimed element link's basis block).
+    virtual double LinkCoupling(const RadiositySystem& system, std::size_t link_index) const;
     // The irradiance module link `links()[link_index]` delivers to its element receiver and the
     // direction it comes from (the final gather's view of a link it does not re-integrate);
     // false when the module cannot say.
