@@ -4,11 +4,14 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <initializer_list>
 #include <memory>
 #include <numbers>
+#include <utility>
 
 #include "clustering/cluster_transport.h"
 #include "oracle/importance_oracle.h"
+#include "radiance/glossy_transport.h"
 #include "render/display.h"
 #include "render/image_metrics.h"
 #include "render/importance.h"
@@ -127,18 +130,15 @@ TEST_CASE("importance: flows along cluster links as along element links", "[impo
     CHECK(rms < 0.25);
 }
 
-TEST_CASE("importance: lower image error at equal links", "[importance]") {
-    // The camera looks down at the short block and the floor around it: most of the box is out
-    // of view. Uniform refinement spends links everywhere; importance spends them on what the
-    // image shows and what lights it. Both sweep ε; the displayed element solution (no final
-    // gather, so the image error is the solution's) is compared with a path-traced reference,
-    // and the importance curve must lie below the uniform one where their link counts overlap
-    // (log–log interpolation of the uniform curve at each importance run's link count).
-    Scene scene = BuiltinCornellBox();
-    scene.camera.eye = {186, 330, -20};
-    scene.camera.target = {186, 100, 170};
-    scene.camera.fov_deg = 45;
-    scene.camera.width = scene.camera.height = 40;
+namespace {
+
+// Sweeps ε with importance off and on, renders the displayed element solution (no final
+// gather, so the image error is the solution's; glossy elements show their bins toward the
+// eye) and compares it with a path-traced reference; returns how many importance runs fell
+// inside the uniform sweep's link range and how many of those beat it at equal links
+// (log–log interpolation of the uniform curve at each importance run's link count).
+std::pair<int, int> CompareAtEqualLinks(const Scene& scene, bool glossy,
+                                        std::initializer_list<double> eps_list) {
     const Visibility vis(scene);
     ReferenceSettings rs;
     rs.spp = 2048;
@@ -146,14 +146,14 @@ TEST_CASE("importance: lower image error at equal links", "[importance]") {
     Image ref_err;
     const Image reference = RenderReference(scene, vis, scene.camera, rs, nullptr, &ref_err);
     const std::vector<std::uint8_t> interior = InteriorPixelMask(scene, vis, scene.camera);
-
     struct Point {
         double links, error;
     };
     auto sweep = [&](bool importance) {
         std::vector<Point> points;
-        for (double eps : {1e-3, 3e-4, 1e-4}) {
+        for (double eps : eps_list) {
             RadiositySystem sys(scene, MakeBasis("haar"));
+            if (glossy) GlossyTransport::Attach(sys);
             HierarchicalSettings hs;
             hs.refine.eps = eps;
             hs.refine.min_area = 1e-4 * scene.TotalArea();
@@ -185,12 +185,47 @@ TEST_CASE("importance: lower image error at equal links", "[importance]") {
                 std::log(off[i].error) + t * (std::log(off[i + 1].error) - std::log(off[i].error)));
             ++compared;
             better += p.error < uniform;
-            WARN("importance on: " << p.links << " links, error " << p.error
-                                   << "; uniform at equal links " << uniform);
+            WARN((glossy ? "glossy " : "") << "importance on: " << p.links << " links, error "
+                                           << p.error << "; uniform at equal links " << uniform);
             break;
         }
     }
-    for (const Point& p : off) WARN("importance off: " << p.links << " links, error " << p.error);
+    for (const Point& p : off)
+        WARN((glossy ? "glossy " : "")
+             << "importance off: " << p.links << " links, error " << p.error);
+    return {compared, better};
+}
+
+}  // namespace
+
+TEST_CASE("importance: lower image error at equal links", "[importance]") {
+    // The camera looks down at the short block and the floor around it: most of the box is out
+    // of view. Uniform refinement spends links everywhere; importance spends them on what the
+    // image shows and what lights it, so the importance curve must lie below the uniform one
+    // where their link counts overlap.
+    Scene scene = BuiltinCornellBox();
+    scene.camera.eye = {186, 330, -20};
+    scene.camera.target = {186, 100, 170};
+    scene.camera.fov_deg = 45;
+    scene.camera.width = scene.camera.height = 40;
+    const auto [compared, better] = CompareAtEqualLinks(scene, false, {1e-3, 3e-4, 1e-4});
+    REQUIRE(compared >= 1);
+    CHECK(better == compared);
+}
+
+TEST_CASE("importance: lower glossy image error at equal links", "[importance][glossy]") {
+    // The same comparison on the glossy Cornell box with the radiance transport, the camera on
+    // the Phong floor in front of the Ward tall block: the image shows the floor's reflection
+    // of the blocks and the light, so what matters is the glossy elements' bins toward the
+    // eye and what lights them. Importance passes on through glossy receivers with ρ_d plus
+    // the lobe's albedo (a diffuse proxy of the directional adjoint); it must still beat
+    // uniform refinement at equal links.
+    Scene scene = BuiltinCornellBox(true);
+    scene.camera.eye = {278, 250, -100};
+    scene.camera.target = {330, 40, 300};
+    scene.camera.fov_deg = 40;
+    scene.camera.width = scene.camera.height = 40;
+    const auto [compared, better] = CompareAtEqualLinks(scene, true, {1e-3, 4e-4, 1.6e-4});
     REQUIRE(compared >= 1);
     CHECK(better == compared);
 }

@@ -57,6 +57,12 @@ Image RenderDisplay(const RadiositySystem& system, const Visibility& visibility,
                         const Rgb b = settings.smooth ? field.RadiosityAt(s, uv.x, uv.y)
                                                       : field.LeafRadiosityAt(s, uv.x, uv.y);
                         sum += b;
+                        // The directional part (glossy bins) of the leaf toward the eye.
+                        if (system.HasExtensions()) {
+                            const NodeId leaf = system.hierarchy().Locate(s, uv.x, uv.y);
+                            sum += system.OutgoingRadiance(leaf, -rays.Direction(px, py)) *
+                                   float(std::numbers::pi);
+                        }
                     }
                 }
                 image.at(x, y) = sum * float(1.0 / (std::numbers::pi * grid * grid));

@@ -1,7 +1,8 @@
 #pragma once
 // Direct display of a solution: primary rays from the scene camera, radiance L = B/π from the
-// continuous reconstruction (SolutionField) at each hit. Fast; shows the element solution as
-// it is (used for previews, debugging, and as a layer beside the final gather).
+// continuous reconstruction (SolutionField) at each hit, plus the directional part the
+// transport extensions keep toward the eye (a glossy element's bins, as they are). Fast; shows the
+// element solution as it is (used for previews, debugging, and as a layer beside the final gather).
 
 #include <cstdint>
 
