@@ -81,8 +81,12 @@ OracleEstimate ClusterOracle::Estimate(const RadiositySystem& system, NodeId rec
     double cosines = 1;
     if (re) cosines *= CosineBound(Vec3(h.shape(receiver).normal), br, bs);
     if (se) cosines *= CosineBound(Vec3(h.shape(source).normal), bs, br);
-    e.error =
-        NormalizeError(system, receiver, rho * intensity * cosines / d2 * (1 + spread), norm_);
+    // The isotropic model's ΣA/4 misstates a cluster's projected area by up to its anisotropy
+    // (a flat cluster: from 0 behind it to 4× in front): that error scales the bound too.
+    const double model =
+        1 + transport_.ModelError(system, receiver) + transport_.ModelError(system, source);
+    e.error = NormalizeError(system, receiver,
+                             rho * intensity * cosines / d2 * (1 + spread) * model, norm_);
     return e;
 }
 

@@ -173,6 +173,23 @@ ClusterTransport& ClusterTransport::Attach(RadiositySystem& system, const Cluste
         return add_range(rec.first_surface, rec.surface_count, kids, rec.depth);
     };
     ct.root_ = add_cluster(add_cluster, ClusterOctree::root());
+    // Anisotropy of each cluster's contents, over the 26 directions of a 3 × 3 × 3 grid.
+    tbb::parallel_for(std::size_t(0), ct.info_.size(), [&](std::size_t i) {
+        ClusterNodeInfo& c = ct.info_[i];
+        if (!(c.area > 0)) return;
+        double worst = 0;
+        for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dz = -1; dz <= 1; ++dz) {
+                    if (dx == 0 && dy == 0 && dz == 0) continue;
+                    const Vec3f d = Vec3f(Normalize(Vec3(dx, dy, dz)));
+                    double projected = 0;
+                    for (std::uint32_t j = c.first; j < c.first + c.count; ++j)
+                        projected += ct.area_[j] * std::max(0.0f, Dot(ct.normal_[j], d));
+                    worst = std::max(worst, std::abs(4 * projected / c.area - 1));
+                }
+        c.anisotropy = float(worst);
+    });
     ct.cube_area_.assign(ct.info_.size(), std::array<float, 6>{});
     for (std::size_t i = 0; i < ct.info_.size(); ++i) {
         const ClusterNodeInfo& c = ct.info_[i];
@@ -237,6 +254,12 @@ double ClusterTransport::PowerBound(const RadiositySystem& system, NodeId n) con
 float ClusterTransport::ReflectanceBound(const RadiositySystem& system, NodeId n) const {
     const Hierarchy& h = system.hierarchy();
     return h.IsElement(n) ? system.Reflectance(h.Surface(n)).Max() : info(n).rho_max;
+}
+
+float ClusterTransport::ModelError(const RadiositySystem& system, NodeId n) const {
+    if (settings_.transfer != ClusterTransfer::Isotropic || system.hierarchy().IsElement(n))
+        return 0;
+    return info(n).anisotropy;
 }
 
 std::uint32_t ClusterTransport::SurfacesBelow(const RadiositySystem& system, NodeId n) const {

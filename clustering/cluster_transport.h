@@ -81,7 +81,11 @@ struct ClusterNodeInfo {
     Bounds3 bounds;
     Vec3 centroid;  // area-weighted centroid of the contained surfaces
     double area = 0;
-    float rho_max = 0;                   // largest reflectance channel of any contained surface
+    float rho_max = 0;  // largest reflectance channel of any contained surface
+    // How far the contents are from isotropic: max over directions d of |P(d)/(A/4) − 1|, P(d) =
+    // Σ_j A_j max(0, n_j·d) the projected area toward d (0 for an isotropic cloud, 3 for a flat
+    // cluster), the relative error bound of the isotropic transfer's ΣA/4.
+    float anisotropy = 0;
     std::uint32_t first = 0, count = 0;  // contained surfaces: range of the depth-first order
     NodeId node = kNoNode;
 };
@@ -109,6 +113,9 @@ class ClusterTransport final : public TransportExtension {
     // element: A·B of its average radiosity).
     double PowerBound(const RadiositySystem& system, NodeId n) const;
     float ReflectanceBound(const RadiositySystem& system, NodeId n) const;
+    // The relative error of this transport's transfer model at node `n`: the anisotropy of a
+    // cluster with isotropic transfer, 0 otherwise (elements, oriented clusters).
+    float ModelError(const RadiositySystem& system, NodeId n) const;
     // Input surfaces below a node (an element: its own surface), as depth-first positions.
     std::uint32_t SurfacesBelow(const RadiositySystem& system, NodeId n) const;
 

@@ -235,7 +235,10 @@ TEST_CASE("clusters: furnace L = L_e / (1 − ρ) on every surface, both transfe
             // Sillion's isotropic volume sends ΣA/4 of projected area in every direction; a
             // cluster of wall patches really sends its light only into the room, so about
             // half of what its links carry is missing: the model, not a tiling error, and
-            // the reason oriented clusters are the default.
+            // the reason oriented clusters are the default. The cluster oracle scales its
+            // bound by the contents' anisotropy (3 for a flat cluster), so a finer ε removes
+            // the error with the cluster links (−5% at ε 0.1; none left at 0.03); at this
+            // coarse ε it shows.
             CHECK(mean < -0.1);
         }
     }
@@ -248,8 +251,9 @@ TEST_CASE("clusters: clustered and unclustered solutions agree per surface at a 
     // visible fraction spread over its surfaces) is only accepted where the oracle bounds its
     // transfer below ε, so at a fine ε every surface's radiance must match the unclustered
     // solve (same element oracle, same ε) within 2% with oriented clusters. Isotropic clusters
-    // give light to block faces turned away from the source (that is the model), so they are
-    // reported, not held to 2%.
+    // give light to block faces turned away from the source (that is the model); the cluster
+    // oracle counts the contents' anisotropy as model error and refines such links away, so
+    // they are held to 2.5% (measured 1.9%; 8.8% without the anisotropy term).
     Scene base;
     const auto wall = base.AddMaterial(test::MakeMaterial("wall", 0.6f));
     const auto block = base.AddMaterial(test::MakeMaterial("block", 0.4f));
@@ -276,7 +280,7 @@ TEST_CASE("clusters: clustered and unclustered solutions agree per surface at a 
                       << reference->system->links().size() << " unclustered; worst surface "
                       << worst << " (" << scene.surfaces[worst_surface].name.str() << ")");
         CHECK(s->system->links().CountKind(LinkKind::Cluster) > 0);
-        if (std::string(transfer) == "oriented") CHECK(worst < 0.02);
+        CHECK(worst < (std::string(transfer) == "oriented" ? 0.02 : 0.025));
     }
 }
 
