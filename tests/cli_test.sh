@@ -156,8 +156,10 @@ expect_exit 2 "bad cluster visibility" "$W" solve --quiet --cluster-visibility f
 expect_in "$T/err" "unknown cluster visibility" "bad cluster visibility message"
 expect_exit 2 "negative memory budget" "$W" solve --quiet --memory-budget -1 --out "$T/scm.exr"
 expect_in "$T/err" "memory-budget" "negative memory budget message"
+expect_exit 2 "memory budget below the scene" "$W" solve --quiet --memory-budget 0.001 --out "$T/scb.exr"
+expect_in "$T/err" "below what the solve already holds" "memory budget below the scene message"
 expect_exit 2 "bench negative warmup" "$W" bench --suite clustering --warmup -1
-[ -e "$T/scf.exr" ] || [ -e "$T/scm.exr" ] && bad "rejected solve wrote an image" || ok
+[ -e "$T/scf.exr" ] || [ -e "$T/scm.exr" ] || [ -e "$T/scb.exr" ] && bad "rejected solve wrote an image" || ok
 expect_exit 2 "southwell with clusters" "$W" solve "$T/sc.json" --quiet --clustering oriented --solver southwell --out "$T/scs.exr"
 
 

@@ -159,7 +159,11 @@ void RadiositySystem::SyncSolutionSize() {
 }
 
 std::size_t RadiositySystem::BytesPerLink() const {
-    return sizeof(Link) + sizeof(float) * std::size_t(basis_->size() * basis_->size());
+    // The largest of the basis block and the extensions' records (a conservative bound when
+    // module links, e.g. clusters with 10-float records, are a share of all links).
+    std::size_t floats = std::size_t(basis_->size() * basis_->size());
+    for (const auto& e : extensions_) floats = std::max(floats, e->RecordSize());
+    return sizeof(Link) + sizeof(float) * floats;
 }
 
 }  // namespace wavelux

@@ -80,7 +80,8 @@ class RadiositySystem {
     // Sets B to the emitted radiosity on every node and E to zero.
     void ResetToEmission();
 
-    // Link memory per link in bytes for the current basis (Link plus its coupling block).
+    // Link memory per link in bytes, at most (Link plus the largest coupling block or module
+    // record).
     std::size_t BytesPerLink() const;
 
     // Module extensions (clustering, radiance), in attachment order; attaching one adds it
