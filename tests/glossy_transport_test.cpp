@@ -414,6 +414,24 @@ TEST_CASE("glossy: refused requests", "[glossy]") {
         CHECK_THROWS_AS(GlossyTransport::Attach(sys), SettingsError);  // after subdivision
     }
     {
+        RadiositySystem sys(shiny, MakeBasis("haar"));
+        GlossySettings bad;
+        bad.cluster_resolution = 12;  // not a power of two
+        CHECK_THROWS_AS(GlossyTransport::Attach(sys, bad), SettingsError);
+        bad.cluster_resolution = 128;  // above 64
+        CHECK_THROWS_AS(GlossyTransport::Attach(sys, bad), SettingsError);
+    }
+    {
+        // A second glossy transport (same link kind) and a second clustering are refused.
+        RadiositySystem sys(shiny, MakeBasis("haar"));
+        GlossyTransport::Attach(sys);
+        CHECK_THROWS_AS(GlossyTransport::Attach(sys), SettingsError);
+        RadiositySystem clustered(shiny, MakeBasis("haar"));
+        ClusterTransport::Attach(clustered, ClusterSettings{}, nullptr);
+        CHECK_THROWS_AS(ClusterTransport::Attach(clustered, ClusterSettings{}, nullptr),
+                        SettingsError);
+    }
+    {
         // A flatland scene is refused before its materials are looked at.
         const Scene flat = LoadScene(std::string(WAVELUX_SOURCE_DIR) + "/scenes/flatland_box.json");
         RadiositySystem sys(flat, MakeBasis("haar"));
