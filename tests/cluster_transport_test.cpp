@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "basis/basis.h"
+#include "bsdf/hemisphere_map.h"
 #include "clustering/cluster_oracle.h"
 #include "clustering/cluster_transport.h"
 #include "scene/scene.h"
@@ -79,7 +80,7 @@ TEST_CASE("clusters: the root self-link covers every ordered pair of surfaces on
     // source surfaces) products tile the set of ordered pairs i ≠ j exactly once.
     Scene scene;
     const auto mat = scene.AddMaterial(test::MakeMaterial("grey", 0.5f));
-    Rng rng(11);
+    Rng rng(std::getenv("SEED") ? std::atoi(std::getenv("SEED")) : 11);
     const int count = 300;
     for (int i = 0; i < count; ++i) {
         const double z = 2 * rng.Uniform() - 1, phi = 2 * std::numbers::pi * rng.Uniform();
@@ -238,9 +239,73 @@ TEST_CASE("clusters: furnace L = L_e / (1 − ρ) on every surface, both transfe
             // the reason oriented clusters are the default. The cluster oracle scales its
             // bound by the contents' anisotropy (3 for a flat cluster), so a finer ε removes
             // the error with the cluster links (−5% at ε 0.1; none left at 0.03); at this
-            // coarse ε it shows.
+            // coarse ε it shows. Where the contents are isotropic the model conserves
+            // energy: see the furnace with a cloud of leaves below.
             CHECK(mean < -0.1);
         }
+    }
+}
+
+TEST_CASE("clusters: furnace with isotropic contents holds in the mean, both transfers",
+          "[clustering]") {
+    // The furnace where Sillion's isotropic model is the right one: a closed room of 96 wall
+    // patches around a cloud of 300 small two-sided squares ("leaves", 600 surfaces) in
+    // uniformly random orientations. Every ray from a front face still ends on a front face,
+    // so B = B_e / (1 − ρ) on every surface, walls and leaves. A cluster of leaves sends about
+    // ΣA/4 of projected area in every direction, as the isotropic model assumes, so its
+    // cluster links stay (half of all links at this ε) and must deliver each receiver's share
+    // of the hemisphere with the right magnitude: a 1% error in a group's total form factor
+    // shows as ρ/(1 − ρ) = 1 × that in its mean radiance. Each leaf receives its cluster's
+    // mean irradiance through a visibility measured between cluster sample points, not from
+    // the leaf itself, so a leaf shadowed by a touching neighbour gets too much and an exposed
+    // one too little: the area-weighted means conserve energy while single leaves scatter
+    // (RMS about 5% here, unclustered 0.75%; the worst leaves 20–30%).
+    const float rho = 0.5f, le = 1.0f;
+    const double expected = le / (1.0 - rho);
+    Scene base;
+    const auto wall = base.AddMaterial(test::MakeMaterial("wall", rho, le));
+    Material leaf = test::MakeMaterial("leaf", rho, le);
+    leaf.two_sided = true;
+    const auto leaves = base.AddMaterial(leaf);
+    Scene scene = test::GridRoom(4, 0, wall, wall, std::move(base), 5);
+    Rng rng(11);
+    const double side = 0.15;
+    for (int i = 0; i < 300; ++i) {
+        const double z = 2 * rng.Uniform() - 1, phi = 2 * std::numbers::pi * rng.Uniform();
+        const double r = std::sqrt(std::max(0.0, 1 - z * z));
+        const Frame f = Frame::FromNormal({r * std::cos(phi), r * std::sin(phi), z});
+        const Vec3 c{0.8 + 2.4 * rng.Uniform(), 0.8 + 2.4 * rng.Uniform(),
+                     0.8 + 2.4 * rng.Uniform()};
+        const Vec3 u = f.s * (side / 2), v = f.t * (side / 2);
+        scene.AddPolygon({c - u - v, c + u - v, c + u + v, c - u + v}, leaves,
+                         "leaf" + std::to_string(i), {"test", 0, {}});
+    }
+    scene.Finalize();
+    REQUIRE(scene.surfaces.size() == 696);
+    for (const char* transfer : {"oriented", "isotropic"}) {
+        auto s = SolveScene(scene, Settings(0.1, scene, ErrorNorm::Power), transfer);
+        const std::size_t cluster_links = s->system->links().CountKind(LinkKind::Cluster);
+        INFO(transfer << ": " << s->system->links().size() << " links, " << cluster_links
+                      << " cluster links");
+        CHECK(s->result.converged);
+        CHECK(cluster_links * 3 > s->system->links().size());
+        double area[2] = {0, 0}, mean[2] = {0, 0}, square[2] = {0, 0};
+        for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
+            const double d = Radiance(*s->system, i) / expected - 1, a = scene.surfaces[i].area;
+            const int g = scene.surfaces[i].material == wall ? 0 : 1;
+            area[g] += a;
+            mean[g] += a * d;
+            square[g] += a * d * d;
+        }
+        const double wall_mean = mean[0] / area[0], leaf_mean = mean[1] / area[1];
+        const double leaf_rms = std::sqrt(square[1] / area[1]);
+        WARN("furnace cloud, " << transfer << " clusters: " << s->system->links().size()
+                               << " links (" << cluster_links << " cluster); mean error walls "
+                               << wall_mean << ", leaves " << leaf_mean << ", leaf RMS "
+                               << leaf_rms);
+        CHECK(std::abs(wall_mean) < 0.01);
+        CHECK(std::abs(leaf_mean) < 0.01);
+        CHECK(leaf_rms < 0.1);
     }
 }
 
