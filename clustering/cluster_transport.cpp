@@ -61,6 +61,18 @@ Bounds3 ShapeBounds(const ElementShape& s) {
     return b;
 }
 
+// Σ_j weight_j (n_j · d)₊ over a cluster's surfaces: its oriented projected area toward d
+// (weights: areas) or its radiant intensity × π (weights: A·B).
+template <typename T>
+T ProjectedSum(const Vec3f* normal, const T* weight, std::uint32_t count, const Vec3f& d) {
+    T sum{};
+    for (std::uint32_t j = 0; j < count; ++j) {
+        const float c = Dot(normal[j], d);
+        if (c > 0) sum += weight[j] * c;
+    }
+    return sum;
+}
+
 }  // namespace
 
 ClusterTransfer ParseClusterTransfer(std::string_view name) {
@@ -183,9 +195,8 @@ ClusterTransport& ClusterTransport::Attach(RadiositySystem& system, const Cluste
                 for (int dz = -1; dz <= 1; ++dz) {
                     if (dx == 0 && dy == 0 && dz == 0) continue;
                     const Vec3f d = Vec3f(Normalize(Vec3(dx, dy, dz)));
-                    double projected = 0;
-                    for (std::uint32_t j = c.first; j < c.first + c.count; ++j)
-                        projected += ct.area_[j] * std::max(0.0f, Dot(ct.normal_[j], d));
+                    const double projected =
+                        ProjectedSum(&ct.normal_[c.first], &ct.area_[c.first], c.count, d);
                     worst = std::max(worst, std::abs(4 * projected / c.area - 1));
                 }
         c.anisotropy = float(worst);
@@ -494,15 +505,8 @@ Rgb ClusterTransport::Intensity(const RadiositySystem& system, NodeId source,
         return sol.Average(source) * float(double(h.node(source).area) * 0.25 * kInvPi) +
                directional;
     const ClusterNodeInfo& c = info(source);
-    float r = 0, g = 0, b = 0;
-    for (std::uint32_t j = c.first; j < c.first + c.count; ++j) {
-        const float w = Dot(normal_[j], d);
-        if (w <= 0) continue;
-        r += w * power_[j][0];
-        g += w * power_[j][1];
-        b += w * power_[j][2];
-    }
-    return Rgb{r, g, b} * float(kInvPi) + directional;
+    return ProjectedSum(&normal_[c.first], &power_[c.first], c.count, d) * float(kInvPi) +
+           directional;
 }
 
 void ClusterTransport::BeginGather(const RadiositySystem& system) {
@@ -596,8 +600,7 @@ double ClusterTransport::LinkCoupling(const RadiositySystem& system, std::size_t
         intensity = 0.25 * h.node(l.source).area;
     } else {
         const ClusterNodeInfo& c = info(l.source);
-        for (std::uint32_t j = c.first; j < c.first + c.count; ++j)
-            intensity += area_[j] * std::max(0.0f, Dot(normal_[j], d));
+        intensity = ProjectedSum(&normal_[c.first], &area_[c.first], c.count, d);
     }
     const double flux = intensity * kInvPi * rec[3];
     if (h.IsElement(l.receiver)) return flux * std::max(0.0f, -Dot(h.shape(l.receiver).normal, d));

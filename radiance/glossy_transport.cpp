@@ -118,10 +118,10 @@ class GlossyOracle final : public Oracle {
         double error = 0;
         if (transport_.IsGlossy(sr))
             error += transport_.PeakReflectance(sr) * (bs + ls) * ff *
-                     std::min(1.0, spread / transport_.brdf(sr).LobeWidth());
+                     std::min(1.0, spread / transport_.LobeWidth(sr));
         if (transport_.IsGlossy(ss))
             error += system.Reflectance(sr).Max() * ls * ff *
-                     std::min(1.0, spread / transport_.brdf(ss).LobeWidth());
+                     std::min(1.0, spread / transport_.LobeWidth(ss));
         const double normalized = NormalizeError(system, r, error, norm_);
         if (normalized > est.error) {
             est.error = normalized;
@@ -153,7 +153,7 @@ GlossyTransport::GlossyTransport(const RadiositySystem& system, const GlossySett
         sd.brdf = Brdf::FromMaterial(m);
         sd.frame = ShadingFrame(surf.normal, m);
         if (sd.brdf.IsDiffuse()) continue;
-        const double lobe_width = sd.brdf.LobeWidth();
+        const double lobe_width = sd.lobe_width = sd.brdf.LobeWidth();
         // A bin spans about π/n of polar angle; aim for half the lobe width.
         int n = settings.min_resolution;
         while (n < settings.max_resolution && kPi / n > 0.5 * lobe_width) n *= 2;
@@ -488,7 +488,7 @@ void GlossyTransport::BuildClusterTables(const RadiositySystem& system) {
                 if (sd.resolution == 0) continue;
                 glossy = true;
                 peak = std::max(peak, sd.peak);
-                lobe = std::min(lobe, sd.brdf.LobeWidth());
+                lobe = std::min(lobe, sd.lobe_width);
             } else if (cluster_table_[child] != kNoSlot) {
                 glossy = true;
                 peak = std::max(peak, double(cluster_peak_[cluster_table_[child]]));
@@ -599,7 +599,7 @@ double GlossyTransport::DirectionalReflectance(const RadiositySystem& system, No
     if (h.IsElement(node)) {
         const SurfaceData& sd = surfaces_[h.Surface(node)];
         if (sd.resolution == 0) return 0;
-        return sd.peak * std::min(1.0, angular_size / sd.brdf.LobeWidth());
+        return sd.peak * std::min(1.0, angular_size / sd.lobe_width);
     }
     if (node >= cluster_table_.size() || cluster_table_[node] == kNoSlot) return 0;
     const std::uint32_t t = cluster_table_[node];

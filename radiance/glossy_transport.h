@@ -87,6 +87,7 @@ class GlossyTransport final : public TransportExtension {
                             const Vec3& toward_source, const Rgb& irradiance) const override;
     double Pull(RadiositySystem& system) override;
     void ResetToEmission(RadiositySystem& system) override;
+    bool HasDirectionalRadiance() const override { return true; }
     Rgb OutgoingRadiance(const RadiositySystem& system, NodeId node,
                          const Vec3& direction) const override;
     float MaxOutgoingRadiance(const RadiositySystem& system, NodeId node) const override;
@@ -106,6 +107,8 @@ class GlossyTransport final : public TransportExtension {
     float MaxRadiance(NodeId node) const;
     // π × the glossy lobe's largest value (its peak "reflectance"), largest channel.
     double PeakReflectance(std::uint32_t surface) const { return surfaces_[surface].peak; }
+    // The glossy lobe's angular width (Brdf::LobeWidth()), radians.
+    double LobeWidth(std::uint32_t surface) const { return surfaces_[surface].lobe_width; }
     // Hemispherical average (1/2π)∫ L_g dω of the glossy radiance of `node`.
     Rgb AverageRadiance(const RadiositySystem& system, NodeId node) const;
     // The glossy radiosity ∫ L_g cosθ dω of `node`: the power per area its lobe reflects.
@@ -129,6 +132,7 @@ class GlossyTransport final : public TransportExtension {
         Frame frame;
         int resolution = 0;  // 0: diffuse
         double peak = 0;
+        double lobe_width = 0;             // Brdf::LobeWidth(), radians
         const BrdfTable* table = nullptr;  // in tables_
     };
 

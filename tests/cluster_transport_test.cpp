@@ -59,6 +59,19 @@ std::unique_ptr<ClusteredSolve> SolveScene(const Scene& scene, const Hierarchica
     return s;
 }
 
+// A furnace solve at `eps` (power norm): it must converge with more than `min_share` of its
+// links on clusters, or the furnace would not test the cluster transfer.
+std::unique_ptr<ClusteredSolve> SolveFurnace(const Scene& scene, double eps, const char* transfer,
+                                             double min_share) {
+    auto s = SolveScene(scene, Settings(eps, scene, ErrorNorm::Power), transfer);
+    const std::size_t cluster_links = s->system->links().CountKind(LinkKind::Cluster);
+    INFO(transfer << ": " << s->system->links().size() << " links, " << cluster_links
+                  << " cluster links");
+    CHECK(s->result.converged);
+    CHECK(double(cluster_links) > min_share * double(s->system->links().size()));
+    return s;
+}
+
 double Radiance(const RadiositySystem& sys, std::uint32_t surface) {
     return sys.solution().Average(surface).Average() / std::numbers::pi;
 }
@@ -215,12 +228,8 @@ TEST_CASE("clusters: furnace L = L_e / (1 − ρ) on every surface, both transfe
     scene.Finalize();
     REQUIRE(scene.surfaces.size() == 216);
     for (const char* transfer : {"oriented", "isotropic"}) {
-        auto s = SolveScene(scene, Settings(1.0, scene, ErrorNorm::Power), transfer);
+        auto s = SolveFurnace(scene, 1.0, transfer, 0.05);
         const std::size_t cluster_links = s->system->links().CountKind(LinkKind::Cluster);
-        INFO(transfer << ": " << s->system->links().size() << " links, " << cluster_links
-                      << " cluster links");
-        CHECK(s->result.converged);
-        CHECK(cluster_links * 20 > s->system->links().size());
         double worst = 0, mean = 0;
         for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
             const double d = Radiance(*s->system, i) / expected - 1;
@@ -283,12 +292,8 @@ TEST_CASE("clusters: furnace with isotropic contents holds in the mean, both tra
     scene.Finalize();
     REQUIRE(scene.surfaces.size() == 696);
     for (const char* transfer : {"oriented", "isotropic"}) {
-        auto s = SolveScene(scene, Settings(0.1, scene, ErrorNorm::Power), transfer);
+        auto s = SolveFurnace(scene, 0.1, transfer, 1.0 / 3);
         const std::size_t cluster_links = s->system->links().CountKind(LinkKind::Cluster);
-        INFO(transfer << ": " << s->system->links().size() << " links, " << cluster_links
-                      << " cluster links");
-        CHECK(s->result.converged);
-        CHECK(cluster_links * 3 > s->system->links().size());
         double area[2] = {0, 0}, mean[2] = {0, 0}, square[2] = {0, 0};
         for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
             const double d = Radiance(*s->system, i) / expected - 1, a = scene.surfaces[i].area;

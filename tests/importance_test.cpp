@@ -196,6 +196,19 @@ std::pair<int, int> CompareAtEqualLinks(const Scene& scene, bool glossy,
     return {compared, better};
 }
 
+// With a 40 × 40 camera at `eye` looking at `target`: importance must beat uniform refinement
+// wherever their link counts overlap.
+void CheckImportanceWins(Scene scene, bool glossy, const Vec3& eye, const Vec3& target,
+                         double fov_deg, std::initializer_list<double> eps) {
+    scene.camera.eye = eye;
+    scene.camera.target = target;
+    scene.camera.fov_deg = fov_deg;
+    scene.camera.width = scene.camera.height = 40;
+    const auto [compared, better] = CompareAtEqualLinks(scene, glossy, eps);
+    REQUIRE(compared >= 1);
+    CHECK(better == compared);
+}
+
 }  // namespace
 
 TEST_CASE("importance: lower image error at equal links", "[importance]") {
@@ -203,14 +216,8 @@ TEST_CASE("importance: lower image error at equal links", "[importance]") {
     // of view. Uniform refinement spends links everywhere; importance spends them on what the
     // image shows and what lights it, so the importance curve must lie below the uniform one
     // where their link counts overlap.
-    Scene scene = BuiltinCornellBox();
-    scene.camera.eye = {186, 330, -20};
-    scene.camera.target = {186, 100, 170};
-    scene.camera.fov_deg = 45;
-    scene.camera.width = scene.camera.height = 40;
-    const auto [compared, better] = CompareAtEqualLinks(scene, false, {1e-3, 3e-4, 1e-4});
-    REQUIRE(compared >= 1);
-    CHECK(better == compared);
+    CheckImportanceWins(BuiltinCornellBox(), false, {186, 330, -20}, {186, 100, 170}, 45,
+                        {1e-3, 3e-4, 1e-4});
 }
 
 TEST_CASE("importance: lower glossy image error at equal links", "[importance][glossy]") {
@@ -220,14 +227,8 @@ TEST_CASE("importance: lower glossy image error at equal links", "[importance][g
     // eye and what lights them. Importance passes on through glossy receivers with ρ_d plus
     // the lobe's albedo (a diffuse proxy of the directional adjoint); it must still beat
     // uniform refinement at equal links.
-    Scene scene = BuiltinCornellBox(true);
-    scene.camera.eye = {278, 250, -100};
-    scene.camera.target = {330, 40, 300};
-    scene.camera.fov_deg = 40;
-    scene.camera.width = scene.camera.height = 40;
-    const auto [compared, better] = CompareAtEqualLinks(scene, true, {1e-3, 4e-4, 1.6e-4});
-    REQUIRE(compared >= 1);
-    CHECK(better == compared);
+    CheckImportanceWins(BuiltinCornellBox(true), true, {278, 250, -100}, {330, 40, 300}, 40,
+                        {1e-3, 4e-4, 1.6e-4});
 }
 
 TEST_CASE("importance: bad settings and a single pass are refused", "[importance]") {

@@ -366,3 +366,24 @@ TEST_CASE("refinement is deterministic and independent of thread count", "[solve
     for (std::uint32_t i = 0; i < cornell.surfaces.size(); ++i)
         CHECK(a->system->solution().Average(i) == b->system->solution().Average(i));
 }
+
+TEST_CASE("a link budget bounds the links of every pass, the solve completes", "[solver]") {
+    // The refiner stops splitting once the links it has plus the pairs still pending would
+    // reach max_links; near the budget its chunks shrink to 64 pairs, so element splits
+    // (three new pairs each) can overshoot by at most 3 × 64. Multigrid passes re-refine the
+    // links of the pass before, so every pass must respect it.
+    const Scene cornell = BuiltinCornellBox();
+    HierarchicalSettings hs = Settings(1e-5, 1e-4, cornell);
+    const std::size_t unbounded = Solve(cornell, hs)->system->links().size();
+    for (std::size_t budget : {std::size_t(3000), std::size_t(20000)}) {
+        REQUIRE(unbounded > 2 * budget);
+        hs.refine.max_links = budget;
+        auto s = Solve(cornell, hs);
+        const std::size_t links = s->system->links().size();
+        WARN("budget " << budget << ": " << links << " links (unbounded " << unbounded << ")");
+        CHECK(s->result.budget_reached);
+        CHECK(s->result.converged);
+        CHECK(links <= budget + 3 * 64);
+        CHECK(links > budget / 2);  // the budget is used, not refused
+    }
+}

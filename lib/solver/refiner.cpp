@@ -45,6 +45,7 @@ struct Decision {
 };
 
 constexpr std::size_t kChunk = 1 << 14;
+constexpr std::size_t kMinBudgetChunk = 64;  // smallest chunk near the link budget
 
 }  // namespace
 
@@ -170,9 +171,17 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
     while (!candidates.empty()) {
         ++stats.rounds;
         next.clear();
-        for (std::size_t start = 0; start < candidates.size(); start += kChunk) {
-            const std::size_t n = std::min(kChunk, candidates.size() - start);
-            const bool budget = settings_.max_links > 0 && links.size() >= settings_.max_links;
+        for (std::size_t start = 0, n = 0; start < candidates.size(); start += n) {
+            // Every pending pair (the rest of this round and the children already split for
+            // the next) ends as at least one link unless dropped, so the budget counts them.
+            // Near the budget the chunks shrink, as each split adds up to three pairs (an
+            // element's four children) or more (a cluster's): the count ends within
+            // 3 × kMinBudgetChunk of max_links for element splits.
+            const std::size_t pending = links.size() + (candidates.size() - start) + next.size();
+            const bool budget = settings_.max_links > 0 && pending >= settings_.max_links;
+            n = std::min(kChunk, candidates.size() - start);
+            if (settings_.max_links > 0 && !budget)
+                n = std::min(n, std::max(kMinBudgetChunk, (settings_.max_links - pending) / 3));
             if (budget) stats.budget_reached = true;
             decisions.assign(n, Decision{});
             blocks.assign(n * slot, 0.0f);

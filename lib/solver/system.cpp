@@ -36,6 +36,7 @@ void RadiositySystem::AttachExtension(std::unique_ptr<TransportExtension> extens
         if (e->link_kind() == extension->link_kind())
             throw SettingsError(std::string(extension->name()) + " and " + std::string(e->name()) +
                                 " both claim " + ToString(e->link_kind()) + " links");
+    directional_ = directional_ || extension->HasDirectionalRadiance();
     extensions_.push_back(std::move(extension));
     links_.Assign({}, {}, hierarchy_.size());
     SyncSolutionSize();
@@ -91,24 +92,28 @@ void RadiositySystem::ReceivedIrradiance(std::uint32_t surface, std::span<float>
 }
 
 Rgb RadiositySystem::OutgoingRadiance(NodeId node, const Vec3& direction) const {
+    if (!directional_) return {};
     Rgb sum;
     for (const auto& e : extensions_) sum += e->OutgoingRadiance(*this, node, direction);
     return sum;
 }
 
 float RadiositySystem::MaxOutgoingRadiance(NodeId node) const {
+    if (!directional_) return 0;
     float sum = 0;
     for (const auto& e : extensions_) sum += e->MaxOutgoingRadiance(*this, node);
     return sum;
 }
 
 Rgb RadiositySystem::DirectionalIntensity(NodeId node, const Vec3& direction) const {
+    if (!directional_) return {};
     Rgb sum;
     for (const auto& e : extensions_) sum += e->DirectionalIntensity(*this, node, direction);
     return sum;
 }
 
 double RadiositySystem::DirectionalReflectance(NodeId node, double angular_size) const {
+    if (!directional_) return 0;
     double sum = 0;
     for (const auto& e : extensions_) sum += e->DirectionalReflectance(*this, node, angular_size);
     return sum;
@@ -116,6 +121,7 @@ double RadiositySystem::DirectionalReflectance(NodeId node, double angular_size)
 
 void RadiositySystem::ReceiveDirectional(NodeId element, const Vec3& toward_source,
                                          const Rgb& irradiance) const {
+    if (!directional_) return;
     for (const auto& e : extensions_)
         e->ReceiveDirectional(*this, element, toward_source, irradiance);
 }
@@ -123,6 +129,7 @@ void RadiositySystem::ReceiveDirectional(NodeId element, const Vec3& toward_sour
 void RadiositySystem::DirectionalIrradiance(std::uint32_t surface,
                                             std::vector<IncomingIrradiance>& out) const {
     out.clear();
+    if (!directional_) return;
     for (const auto& e : extensions_) e->DirectionalIrradiance(*this, surface, out);
 }
 

@@ -92,6 +92,8 @@ class RadiositySystem {
         return extensions_;
     }
     bool HasExtensions() const { return !extensions_.empty(); }
+    // Whether an attached extension keeps directional radiance (glossy surfaces).
+    bool HasDirectionalRadiance() const { return directional_; }
     // The extension whose links have `kind` (null for LinkKind::Surface or when none has).
     TransportExtension* ExtensionFor(LinkKind kind) const;
     // The extension owning the module nodes (links with a module node at either end go to
@@ -118,6 +120,7 @@ class RadiositySystem {
     LinkStore links_;
     Solution solution_;
     std::vector<std::unique_ptr<TransportExtension>> extensions_;
+    bool directional_ = false;  // some extension HasDirectionalRadiance()
     std::vector<Rgb> rho_, emitted_;
     float max_emitted_ = 0;
     double emitted_power_ = 0, total_area_ = 0;

@@ -126,6 +126,9 @@ class TransportExtension {
     virtual double Pull(RadiositySystem& system) = 0;
     // RadiositySystem::ResetToEmission(): drop whatever the module gathered (before Pull()).
     virtual void ResetToEmission(RadiositySystem& system) { (void)system; }
+    // Whether the module keeps directional radiance on surfaces (OutgoingRadiance() and the
+    // hooks below it may be non-zero); the system skips those hooks when no module does.
+    virtual bool HasDirectionalRadiance() const { return false; }
     // Directional radiance element `node` leaves toward unit world direction `direction`
     // beyond the diffuse part B/π (W/(m² sr)); zero for modules without one.
     virtual Rgb OutgoingRadiance(const RadiositySystem& system, NodeId node,
