@@ -589,26 +589,43 @@ void ClusterTransport::DirectionalIrradiance(const RadiositySystem& system, std:
 
 double ClusterTransport::LinkCoupling(const RadiositySystem& system, std::size_t link_index) const {
     const Link& l = system.links().links()[link_index];
+    return FormFactor(system, l.receiver, l.source, system.links().Block(l, kRecordSize));
+}
+
+bool ClusterTransport::CouplingUnreliable(const RadiositySystem& system, NodeId receiver,
+                                          NodeId source, std::span<const float> record) const {
+    // A form factor cannot exceed 1 (the receiver's whole hemisphere). A lumped transfer
+    // that claims more than half of it comes from sample pairs a small fraction of the ends'
+    // size apart, where one direction and 64 pairs do not resolve the kernel: neighbouring
+    // facades a hand's width apart gave sampled form factors of 50 and more. Left in, a
+    // receiver whose couplings sum above 1/ρ makes the iteration diverge, however little
+    // light the oracle saw on the link (a first pass links dark sources its solve lights).
+    // Refining such links costs 2% more links on a 300k-polygon city; its first pass then
+    // converges in 20 iterations instead of diverging (65 with a threshold of 1).
+    return FormFactor(system, receiver, source, record) > 0.5;
+}
+
+double ClusterTransport::FormFactor(const RadiositySystem& system, NodeId receiver, NodeId source,
+                                    std::span<const float> rec) const {
     const Hierarchy& h = system.hierarchy();
-    const std::span<const float> rec = system.links().Block(l, kRecordSize);
     const Vec3f d{rec[0], rec[1], rec[2]};
     // Intensity toward d per unit radiosity of every surface of the source.
     double intensity = 0;
-    if (h.IsElement(l.source)) {
-        intensity = h.node(l.source).area * std::max(0.0f, Dot(h.shape(l.source).normal, d));
+    if (h.IsElement(source)) {
+        intensity = h.node(source).area * std::max(0.0f, Dot(h.shape(source).normal, d));
     } else if (settings_.transfer == ClusterTransfer::Isotropic) {
-        intensity = 0.25 * h.node(l.source).area;
+        intensity = 0.25 * h.node(source).area;
     } else {
-        const ClusterNodeInfo& c = info(l.source);
+        const ClusterNodeInfo& c = info(source);
         intensity = ProjectedSum(&normal_[c.first], &area_[c.first], c.count, d);
     }
     const double flux = intensity * kInvPi * rec[3];
-    if (h.IsElement(l.receiver)) return flux * std::max(0.0f, -Dot(h.shape(l.receiver).normal, d));
-    const double area = h.node(l.receiver).area;
+    if (h.IsElement(receiver)) return flux * std::max(0.0f, -Dot(h.shape(receiver).normal, d));
+    const double area = h.node(receiver).area;
     if (!(area > 0)) return 0;
     if (settings_.transfer == ClusterTransfer::Isotropic) return flux * 0.25;
     // Oriented: each surface i gets flux · Σ_a (n_i·a)₊² H_a; averaged over the area.
-    const std::array<float, 6>& cube = cube_area_[l.receiver - first_cluster_];
+    const std::array<float, 6>& cube = cube_area_[receiver - first_cluster_];
     double spread = 0;
     for (int a = 0; a < 6; ++a) spread += double(cube[std::size_t(a)]) * rec[std::size_t(4 + a)];
     return spread / area * intensity * kInvPi;

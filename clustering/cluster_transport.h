@@ -144,6 +144,13 @@ class ClusterTransport final : public TransportExtension {
     bool LinkIrradiance(const RadiositySystem& system, std::size_t link_index,
                         IncomingIrradiance* out) const override;
     double LinkCoupling(const RadiositySystem& system, std::size_t link_index) const override;
+    // A record whose form factor (FormFactor) exceeds 1: its samples met the near field.
+    bool CouplingUnreliable(const RadiositySystem& system, NodeId receiver, NodeId source,
+                            std::span<const float> record) const override;
+    // The form factor of record `record` of link receiver ← source: the irradiance its receiver
+    // gets for a uniform unit radiosity at the source, averaged over the receiver's area.
+    double FormFactor(const RadiositySystem& system, NodeId receiver, NodeId source,
+                      std::span<const float> record) const;
     double Pull(RadiositySystem& system) override;
     std::size_t MemoryBytes() const override;
 

@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "basis/basis.h"
@@ -352,6 +353,75 @@ TEST_CASE("clusters: clustered and unclustered solutions agree per surface at a 
         CHECK(s->system->links().CountKind(LinkKind::Cluster) > 0);
         CHECK(worst < (std::string(transfer) == "oriented" ? 0.02 : 0.025));
     }
+}
+
+TEST_CASE("clusters: near-field cluster links refine, so a tight street stays bounded",
+          "[clustering]") {
+    // A block of 49 box buildings under a sky (an open scene), neighbours from a few
+    // centimetres to 2 m apart. A cluster link lumps a pair along one direction with 64
+    // sample pairs; across a narrow gap those pairs are a small fraction of the ends' size
+    // apart and the sampled form factor overshoots (0.78 here without the check; 50 and more
+    // between facades 12 cm apart in a 300k-polygon city, whose first pass then diverged).
+    // One pass links everything while the walls are still dark, so the oracle accepts
+    // such links whatever the norm. The transport flags records whose form factor exceeds ½
+    // and the refiner splits them: no cluster link left claims more than half a hemisphere,
+    // the solve converges, and no radiosity exceeds the open-scene bound B ≤ ρ B_sky / (1 − ρ).
+    const float rho = 0.8f, sky = 1.0f;
+    Scene scene;
+    const auto wall = scene.AddMaterial(test::MakeMaterial("wall", rho));
+    const auto light = scene.AddMaterial(test::MakeMaterial("sky", 0.0f, sky));
+    test::AddGridWall(scene, {-2, 0, -2}, {0, 0, 28}, {28, 0, 0}, 4, wall, "ground");  // faces +y
+    scene.AddPolygon({{-2, 12, -2}, {26, 12, -2}, {26, 12, 26}, {-2, 12, 26}}, light, "sky",
+                     {"test", 0, {}});  // faces −y
+    // Buildings of five faces (no floor) on 4 m lots, 2–4 m wide and deep and 3–9 m tall,
+    // each face split 2 × 2: neighbours stand between a few centimetres and 2 m apart.
+    Rng rng(3);
+    for (int row = 0; row < 7; ++row)
+        for (int b = 0; b < 7; ++b) {
+            const double w = 2 + 2 * rng.Uniform(), d = 2 + 2 * rng.Uniform();
+            const double t = 3 + 6 * rng.Uniform();
+            const Vec3 lo{b * 4.0 + (4 - w) * rng.Uniform(), 0,
+                          row * 4.0 + (4 - d) * rng.Uniform()};
+            const Vec3 X{w, 0, 0}, Y{0, t, 0}, Z{0, 0, d};
+            char name[16];
+            std::snprintf(name, sizeof name, "b%d_", row * 7 + b);
+            const std::string n = name;
+            test::AddGridWall(scene, lo, Y, X, 2, wall, n + "a");      // −z
+            test::AddGridWall(scene, lo + Z, X, Y, 2, wall, n + "b");  // +z
+            test::AddGridWall(scene, lo, Z, Y, 2, wall, n + "c");      // −x
+            test::AddGridWall(scene, lo + X, Y, Z, 2, wall, n + "d");  // +x
+            test::AddGridWall(scene, lo + Y, Z, X, 2, wall, n + "e");  // top, +y
+        }
+    scene.Finalize();
+    HierarchicalSettings hs = Settings(0.05, scene, ErrorNorm::Power);
+    hs.refine.min_area = hs.refine.min_visibility_area = 2e-3 * scene.TotalArea();
+    hs.multigrid_levels = 1;  // one pass: its links are linked while every wall is dark
+    auto s = SolveScene(scene, hs, "oriented");
+    const RadiositySystem& sys = *s->system;
+    const double bound = rho * sky / (1 - rho);
+    double largest = 0;
+    for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i)
+        if (scene.surfaces[i].material == wall)
+            largest = std::max(largest, double(sys.solution().Average(i).Max()));
+    double largest_ff = 0;
+    std::size_t cluster_links = 0;
+    for (std::size_t i = 0; i < sys.links().size(); ++i) {
+        const LinkKind kind = sys.links().links()[i].kind;
+        if (kind != LinkKind::Cluster) continue;
+        ++cluster_links;
+        largest_ff = std::max(largest_ff, s->clusters->LinkCoupling(sys, i));
+    }
+    std::size_t unreliable = 0;
+    for (const RefineStats& r : s->result.refinements) unreliable += r.split_unreliable;
+    WARN("tight street: " << sys.links().size() << " links (" << cluster_links << " cluster), "
+                          << unreliable << " unreliable splits, largest cluster"
+                          << " form factor " << largest_ff << ", largest B " << largest
+                          << " (bound " << bound << ")");
+    CHECK(cluster_links > 0);
+    CHECK(unreliable > 0);
+    CHECK(largest_ff <= 0.5);
+    CHECK(s->result.converged);
+    CHECK(largest <= bound);
 }
 
 TEST_CASE("clusters: bad requests are refused with a clear error", "[clustering]") {

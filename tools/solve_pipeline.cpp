@@ -330,6 +330,7 @@ nlohmann::json RefinementPassesJson(const HierarchicalResult& result) {
                           {"split_receiver", r.split_receiver},
                           {"split_source", r.split_source},
                           {"split_visibility", r.split_visibility},
+                          {"split_unreliable", r.split_unreliable},
                           {"split_self", r.split_self},
                           {"dropped_invisible", r.dropped_invisible},
                           {"rounds", r.rounds},

@@ -39,6 +39,7 @@ enum class Action : std::uint8_t {
 struct Decision {
     Action action = Action::Drop;
     bool for_visibility = false;
+    bool unreliable = false;  // split because the module's sampled coupling was unphysical
     bool budget_bound = false;
     float visibility = 1;
     float error = 0;
@@ -281,9 +282,18 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                     if (existing >= 0) {
                         d.action = Action::Keep;
                     } else if (module) {
+                        const std::span<float> record{blocks.data() + i * slot,
+                                                      node_ext->RecordSize()};
+                        node_ext->Coupling(system_, c.receiver, c.source, d.visibility, record);
                         d.action = Action::Accept;
-                        node_ext->Coupling(system_, c.receiver, c.source, d.visibility,
-                                           {blocks.data() + i * slot, node_ext->RecordSize()});
+                        if (!budget &&
+                            node_ext->CouplingUnreliable(system_, c.receiver, c.source, record) &&
+                            choose_split(est.preferred, c.receiver, c.source, settings_.min_area,
+                                         &end)) {
+                            d.action = end == SplitEnd::Receiver ? Action::SplitReceiver
+                                                                 : Action::SplitSource;
+                            d.unreliable = true;
+                        }
                     } else {
                         d.action = Action::Accept;
                         basis.Coupling(rp, Vec3(h.shape(c.receiver).normal), sp,
@@ -354,6 +364,7 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
                                                : Candidate{c.receiver, child, -1});
                         (rec ? stats.split_receiver : stats.split_source)++;
                         if (d.for_visibility) ++stats.split_visibility;
+                        if (d.unreliable) ++stats.split_unreliable;
                         break;
                     }
                     case Action::SplitSelf: {

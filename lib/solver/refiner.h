@@ -45,8 +45,8 @@ struct RefineSettings {
 
 struct RefineStats {
     std::uint64_t candidates = 0, links = 0, kept = 0, new_links = 0, split_receiver = 0,
-                  split_source = 0, split_self = 0, split_visibility = 0, dropped_invisible = 0,
-                  kept_occluded = 0, dropped_facing = 0, rays = 0;
+                  split_source = 0, split_self = 0, split_visibility = 0, split_unreliable = 0,
+                  dropped_invisible = 0, kept_occluded = 0, dropped_facing = 0, rays = 0;
     int rounds = 0;
     bool budget_reached = false;
     double seconds = 0;

@@ -88,6 +88,14 @@ class TransportExtension {
     // Fills a module link's transfer record. Must be thread-safe.
     virtual void Coupling(const RadiositySystem& system, NodeId receiver, NodeId source,
                           float visibility, std::span<float> record) const = 0;
+    // Whether the record Coupling() just filled is not to be trusted (a sampled transfer whose
+    // form factor exceeds what any geometry allows): the refiner then splits the pair if it
+    // can, whatever the oracle said. Must be thread-safe.
+    virtual bool CouplingUnreliable(const RadiositySystem& system, NodeId receiver, NodeId source,
+                                    std::span<const float> record) const {
+        (void)system, (void)receiver, (void)source, (void)record;
+        return false;
+    }
 
     // --- solve ------------------------------------------------------------------------------
     // Called once before each Gather over all links (the link set may have changed).
