@@ -321,10 +321,10 @@ TEST_CASE("clusters: clustered and unclustered solutions agree per surface at a 
     // (occluders: shadows, contacts). The cluster approximation (one direction per link, one
     // visible fraction spread over its surfaces) is only accepted where the oracle bounds its
     // transfer below ε, so at a fine ε every surface's radiance must match the unclustered
-    // solve (same element oracle, same ε) within 2% with oriented clusters. Isotropic clusters
-    // give light to block faces turned away from the source (that is the model); the cluster
-    // oracle counts the contents' anisotropy as model error and refines such links away, so
-    // they are held to 2.5% (measured 1.9%; 8.8% without the anisotropy term).
+    // solve (same element oracle, same ε) within 2%: measured 0.8% with oriented clusters.
+    // Isotropic clusters give light to block faces turned away from the source (that is the
+    // model); the cluster oracle counts the contents' anisotropy as model error and refines
+    // such links away, which brings them to 1.94% (8.8% without the anisotropy term).
     Scene base;
     const auto wall = base.AddMaterial(test::MakeMaterial("wall", 0.6f));
     const auto block = base.AddMaterial(test::MakeMaterial("block", 0.4f));
@@ -351,7 +351,7 @@ TEST_CASE("clusters: clustered and unclustered solutions agree per surface at a 
                       << reference->system->links().size() << " unclustered; worst surface "
                       << worst << " (" << scene.surfaces[worst_surface].name.str() << ")");
         CHECK(s->system->links().CountKind(LinkKind::Cluster) > 0);
-        CHECK(worst < (std::string(transfer) == "oriented" ? 0.02 : 0.025));
+        CHECK(worst < 0.02);
     }
 }
 
