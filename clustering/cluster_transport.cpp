@@ -596,7 +596,7 @@ bool ClusterTransport::CouplingUnreliable(const RadiositySystem& system, NodeId 
                                           NodeId source, std::span<const float> record) const {
     // A form factor cannot exceed 1 (the receiver's whole hemisphere). A lumped transfer
     // that claims more than half of it comes from sample pairs a small fraction of the ends'
-    // size apart, where one direction and 64 pairs do not resolve the kernel: neighbouring
+    // size apart, where one direction and 128 pairs do not resolve the kernel: neighbouring
     // facades a hand's width apart gave sampled form factors of 50 and more. Left in, a
     // receiver whose couplings sum above 1/ρ makes the iteration diverge, however little
     // light the oracle saw on the link (a first pass links dark sources its solve lights).

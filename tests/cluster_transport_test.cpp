@@ -358,7 +358,7 @@ TEST_CASE("clusters: clustered and unclustered solutions agree per surface at a 
 TEST_CASE("clusters: near-field cluster links refine, so a tight street stays bounded",
           "[clustering]") {
     // A block of 49 box buildings under a sky (an open scene), neighbours from a few
-    // centimetres to 2 m apart. A cluster link lumps a pair along one direction with 64
+    // centimetres to 2 m apart. A cluster link lumps a pair along one direction with 128
     // sample pairs; across a narrow gap those pairs are a small fraction of the ends' size
     // apart and the sampled form factor overshoots (0.78 here without the check; 50 and more
     // between facades 12 cm apart in a 300k-polygon city, whose first pass then diverged).
