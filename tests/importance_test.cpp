@@ -67,6 +67,56 @@ TEST_CASE("importance: weights follow the camera and flow back along links", "[i
     CHECK(oracle.Weight(sys, 1) == Approx(w[1]));
 }
 
+TEST_CASE("importance: a glossy floor passes its seen importance to the mirror direction",
+          "[importance][glossy]") {
+    // A unit Phong floor (ρ_d 0.2, K_s 0.5, n 20) seen by a narrow camera at 45° from −x, and
+    // two unit squares at the same distance facing it: A in the mirror direction of the eye,
+    // B 60° from it. The scene is symmetric under x ↔ z but for the eye, so with the lobe's
+    // albedo as a direction-independent proxy A and B get equal importance. Light from A
+    // reaches the eye through the lobe's peak, π f_g = K_s (n + 2)/2 = 5.5, and light from B
+    // through its tail, π f_g = 5.5 cos²⁰ 60° ≈ 5e-6, so the floor's seen importance goes
+    // back to A with 5.5 and to B with ρ_d alone: ψ_A / ψ_B ≈ (0.2 + 5.5) / 0.2 ≈ 28 with
+    // the first-bounce directional adjoint (less the share both get equally through ρ_d and
+    // what the floor passes on indirectly).
+    Scene scene;
+    Material floor = test::MakeMaterial("floor", 0.2f);
+    floor.phong = PhongLobe{Rgb(0.5f), 20.0f};
+    const std::uint32_t glossy = scene.AddMaterial(floor);
+    const std::uint32_t grey = scene.AddMaterial(test::MakeMaterial("grey", 0.5f, 1));
+    scene.AddPolygon({{-0.5, 0, -0.5}, {-0.5, 0, 0.5}, {0.5, 0, 0.5}, {0.5, 0, -0.5}}, glossy,
+                     "floor", {"test", 0, {}});
+    // A unit square centred at c, facing the origin.
+    auto facing_origin = [&](const Vec3& c, const Vec3& u, const char* name) {
+        const Vec3 v = Normalize(Cross(Normalize(-c), u)) * 0.5;
+        const Vec3 uu = u * 0.5;
+        std::vector<Vec3> q{c - uu - v, c + uu - v, c + uu + v, c - uu + v};
+        if (Dot(Cross(q[1] - q[0], q[2] - q[0]), c) > 0) std::swap(q[1], q[3]);
+        scene.AddPolygon(q, grey, name, {"test", 0, {}});
+    };
+    facing_origin({3, 3, 0}, {0, 0, 1}, "A");  // mirror of the eye at (−3, 3, 0)
+    facing_origin({0, 3, 3}, {1, 0, 0}, "B");
+    scene.camera.eye = {-3, 3, 0};
+    scene.camera.target = {0, 0, 0};
+    scene.camera.up = {0, 1, 0};
+    scene.camera.fov_deg = 5;  // only the middle of the floor
+    scene.camera.width = scene.camera.height = 32;
+    scene.Finalize();
+    const Visibility vis(scene);
+    RadiositySystem sys(scene, MakeBasis("haar"));
+    HierarchicalSettings hs;
+    hs.refine.eps = 1e6;  // one link per pair, no subdivision
+    hs.multigrid_levels = 1;
+    SolveHierarchical(sys, vis, hs, nullptr);
+    ImportanceSettings is;
+    is.iterations = 200;
+    is.floor = 1e-6;
+    const std::vector<float> w = SolveImportance(sys, vis, scene.camera, is, nullptr);
+    const double ratio = w[1] / w[2];
+    WARN("glossy floor: importance A " << w[1] << ", B " << w[2] << ", ratio " << ratio);
+    CHECK(ratio > 10);
+    CHECK(ratio < 28.5);
+}
+
 TEST_CASE("importance: flows along cluster links as along element links", "[importance]") {
     // A closed room of 216 grey patches (ρ 0.5) lit by a ceiling patch, the camera seeing only
     // the floor. Every other wall matters only by lighting the floor, so all its importance
@@ -224,9 +274,10 @@ TEST_CASE("importance: lower glossy image error at equal links", "[importance][g
     // The same comparison on the glossy Cornell box with the radiance transport, the camera on
     // the Phong floor in front of the Ward tall block: the image shows the floor's reflection
     // of the blocks and the light, so what matters is the glossy elements' bins toward the
-    // eye and what lights them. Importance passes on through glossy receivers with ρ_d plus
-    // the lobe's albedo (a diffuse proxy of the directional adjoint); it must still beat
-    // uniform refinement at equal links.
+    // eye and what lights them. Importance passes on through glossy receivers toward the
+    // sources their lobe reflects to the eye (first bounce; deeper ones with the lobe's
+    // albedo); it must beat uniform refinement at equal links (measured 9.75% / 8.50% /
+    // 8.16% against 13.5% / 10.9% / 9.6%; with the albedo proxy alone 9.8% / 8.6% / 8.1%).
     CheckImportanceWins(BuiltinCornellBox(true), true, {278, 250, -100}, {330, 40, 300}, 40,
                         {1e-3, 4e-4, 1.6e-4});
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "bsdf/brdf.h"
 #include "render/camera_rays.h"
@@ -32,6 +33,7 @@ std::vector<float> SolveImportance(const RadiositySystem& system, const Visibili
     const int n = settings.rays_per_side;
     const CameraRays rays(camera);
     std::vector<NodeId> hit(std::size_t(n) * n, kNoNode);
+    std::vector<Vec3> toward_eye(std::size_t(n) * n);
     tbb::parallel_for(0, n, [&](int j) {
         for (int i = 0; i < n; ++i) {
             const double px = (i + 0.5) * camera.width / n, py = (j + 0.5) * camera.height / n;
@@ -42,21 +44,41 @@ std::vector<float> SolveImportance(const RadiositySystem& system, const Visibili
                 continue;
             const Vec2 uv = scene.surfaces[s].shape.ParameterOf(p);
             hit[std::size_t(j) * n + i] = h.Locate(s, uv.x, uv.y);
+            toward_eye[std::size_t(j) * n + i] = -rays.Direction(px, py);
         }
     });
     std::vector<double> direct(n_nodes, 0.0);  // density on leaves
+    std::vector<Vec3> eye(n_nodes);            // Σ density × direction toward the eye
     const double per_ray = 1.0 / (double(n) * n);
-    for (NodeId leaf : hit)
-        if (leaf != kNoNode && h.node(leaf).area > 0) direct[leaf] += per_ray / h.node(leaf).area;
+    for (std::size_t p = 0; p < hit.size(); ++p) {
+        const NodeId leaf = hit[p];
+        if (leaf == kNoNode || !(h.node(leaf).area > 0)) continue;
+        const double w = per_ray / h.node(leaf).area;
+        direct[leaf] += w;
+        eye[leaf] += Normalize(toward_eye[p]) * w;
+    }
     progress.Advance();
 
     // Reflectance that passes importance on: diffuse plus the glossy lobe's; a module node's
     // (a cluster's) the area-weighted mean of its children's (children come first).
-    std::vector<float> pass(h.surface_count());
+    std::vector<float> pass(h.surface_count()), diffuse_pass(h.surface_count());
+    std::vector<Brdf> brdfs(h.surface_count());
+    std::vector<Frame> frames(h.surface_count());
     for (std::uint32_t s = 0; s < h.surface_count(); ++s) {
         const Material& m = scene.materials[scene.surfaces[s].material];
-        const Brdf brdf = Brdf::FromMaterial(m);
-        pass[s] = std::min(0.999f, m.diffuse.Max() + brdf.glossy().Max());
+        brdfs[s] = Brdf::FromMaterial(m);
+        frames[s] = ShadingFrame(scene.surfaces[s].normal, m);
+        pass[s] = std::min(0.999f, m.diffuse.Max() + brdfs[s].glossy().Max());
+        diffuse_pass[s] = std::min(pass[s], m.diffuse.Max());
+    }
+    // The direct importance of every element (area mean of its leaves') and the mean direction
+    // toward the eye it is seen from: children have larger ids than their parents.
+    for (NodeId node = NodeId(n_nodes); node-- > 0;) {
+        const NodeId parent = h.node(node).parent;
+        if (!h.IsElement(node) || parent == kNoNode || !h.IsElement(parent)) continue;
+        const double share = h.node(parent).area > 0 ? h.node(node).area / h.node(parent).area : 0;
+        direct[parent] += direct[node] * share;
+        eye[parent] += eye[node] * share;
     }
     std::vector<float> node_pass(n_nodes, 0.0f);
     for (NodeId node = 0; node < n_nodes; ++node) {
@@ -78,8 +100,26 @@ std::vector<float> SolveImportance(const RadiositySystem& system, const Visibili
     // Each link's coupling for unit source radiosity (element links: the basis block's first
     // coefficient; module links, clusters included, as their module reports it).
     std::vector<float> coupling(links.size(), 0.0f);
+    // Directional adjoint of the first glossy bounce: light a glossy element receives from
+    // direction d reaches the eye it is seen from with π f_g(d, ω_eye), so its direct
+    // importance passes back with that reflectance instead of the lobe's albedo (the diffuse
+    // proxy remains for what the element passes on indirectly).
+    std::vector<float> toward_eye_reflectance(links.size(), -1.0f);
     tbb::parallel_for(std::size_t(0), links.size(), [&](std::size_t i) {
         const Link& l = links[i];
+        if (h.IsElement(l.receiver) && h.IsElement(l.source) && direct[l.receiver] > 0) {
+            const std::uint32_t s = h.Surface(l.receiver);
+            if (!brdfs[s].IsDiffuse() && LengthSquared(eye[l.receiver]) > 0) {
+                const Vec3 d = Normalize(h.shape(l.source).ToPolygon().Centroid() -
+                                         h.shape(l.receiver).ToPolygon().Centroid());
+                const Vec3 wi = frames[s].ToLocal(d);
+                const Vec3 wo = frames[s].ToLocal(Normalize(eye[l.receiver]));
+                toward_eye_reflectance[i] =
+                    wi.z > 0 && wo.z > 0
+                        ? float(std::numbers::pi * brdfs[s].EvaluateGlossy(wi, wo).Max())
+                        : 0.0f;
+            }
+        }
         if (l.kind == LinkKind::Surface) {
             coupling[i] = system.links().Block(l, 1)[0];
         } else if (const TransportExtension* ext = system.ExtensionFor(l.kind)) {
@@ -107,8 +147,15 @@ std::vector<float> SolveImportance(const RadiositySystem& system, const Visibili
             const float k = coupling[i];
             const double as = h.node(l.source).area;
             if (!(k > 0) || !(as > 0) || l.receiver == l.source) continue;
-            gathered[l.source] +=
-                node_pass[l.receiver] * k * (h.node(l.receiver).area / as) * psi[l.receiver];
+            double v = node_pass[l.receiver] * psi[l.receiver];
+            if (toward_eye_reflectance[i] >= 0) {
+                const std::uint32_t s = h.Surface(l.receiver);
+                const double seen = std::min(direct[l.receiver], psi[l.receiver]);
+                v = diffuse_pass[s] * psi[l.receiver] +
+                    (pass[s] - diffuse_pass[s]) * (psi[l.receiver] - seen) +
+                    toward_eye_reflectance[i] * seen;
+            }
+            gathered[l.source] += k * (h.node(l.receiver).area / as) * v;
         }
         double change = 0, scale = 0;
         std::vector<double> before = psi;

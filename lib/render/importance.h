@@ -9,11 +9,14 @@
 //     ψ_s = w_s + Σ_{links r ← s} ρ_r K_rs (A_r / A_s) ψ_r
 // (K the link's coupling, the form factor from r to s; A_r K_rs = A_s K_sr makes this the
 // radiosity equation with the links reversed), with the same push-pull over the element trees:
-// gathered importance passes down unchanged and is pulled up area-weighted. Glossy receivers
-// pass importance on with ρ_d plus their lobe's reflectance (a diffuse proxy for the
-// directional adjoint). Module links (clusters) are followed with the coupling their module
-// reports (TransportExtension::LinkCoupling); a cluster's importance is the area-weighted mean
-// of its surfaces' for the adjoint, and its weight the largest of its children's.
+// gathered importance passes down unchanged and is pulled up area-weighted. A glossy element
+// passes the importance it has directly from the camera back along an element link with
+// ρ_d + π f_g(d, ω_eye) (d toward the link's source, ω_eye the mean direction toward the eye it
+// is seen from: the first glossy bounce's directional adjoint), and the rest of its importance
+// with ρ_d plus the lobe's albedo (a diffuse proxy for deeper glossy bounces). Module links
+// (clusters) are followed with the coupling their module reports
+// (TransportExtension::LinkCoupling); a cluster's importance is the area-weighted mean of its
+// surfaces' for the adjoint, and its weight the largest of its children's.
 //
 // The result is a per-node weight ψ / ψ̄ (ψ̄ the area-weighted mean density over all input
 // surfaces) clamped to [floor, 1/floor]; ImportanceOracle (oracle/importance_oracle.h) multiplies
