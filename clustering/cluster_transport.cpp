@@ -308,21 +308,30 @@ bool ClusterTransport::CanExchange(const RadiositySystem& system, NodeId receive
     return true;
 }
 
-void ClusterTransport::SamplePoint(const RadiositySystem& system, NodeId n, double u1, double u2,
-                                   double u3, Vec3& p, Vec3& normal, double* area) const {
+ClusterTransport::EndSampler ClusterTransport::Sampler(const RadiositySystem& system,
+                                                       NodeId n) const {
     const Hierarchy& h = system.hierarchy();
+    EndSampler end;
     if (h.IsElement(n)) {
-        const ElementShape& e = h.shape(n);
-        p = SampleShape(e.v, e.count, QuadSplit(e.v, e.count), u1, u2);
-        normal = Vec3(e.normal);
-        if (area) *area = h.node(n).area;
+        end.shape = &h.shape(n);
+        end.split = QuadSplit(end.shape->v, end.shape->count);
+        end.area = h.node(n).area;
+    } else {
+        end.samples = &samples_[std::size_t(n - first_cluster_) * kClusterSamples];
+    }
+    return end;
+}
+
+void ClusterTransport::SamplePoint(const EndSampler& end, double u1, double u2, double u3, Vec3& p,
+                                   Vec3& normal, double* area) {
+    if (end.shape) {
+        p = SampleShape(end.shape->v, end.shape->count, end.split, u1, u2);
+        normal = Vec3(end.shape->normal);
+        if (area) *area = end.area;
         return;
     }
-    (void)u1, (void)u2;
-    const std::size_t index =
-        std::size_t(n - first_cluster_) * kClusterSamples +
-        std::min<std::size_t>(kClusterSamples - 1, std::size_t(u3 * kClusterSamples));
-    const ClusterSample& cs = samples_[index];
+    const ClusterSample& cs =
+        end.samples[std::min<std::size_t>(kClusterSamples - 1, std::size_t(u3 * kClusterSamples))];
     p = Vec3(cs.point);
     normal = Vec3(cs.normal);
     if (area) *area = cs.area;
@@ -353,11 +362,16 @@ float ClusterTransport::EstimateVisibility(const RadiositySystem& system,
     Segment segs[kMax];
     double weight[kMax];  // the pair's kernel cos_x cos_y / r̃²: visibility is kernel-weighted
     int n = 0;
+    const EndSampler rs = Sampler(system, receiver), ss = Sampler(system, source);
     for (int attempt = 0; attempt < 4 * budget && n < budget; ++attempt) {
         Vec3 y, ny, x, nx;
         double a = 0;
-        SamplePoint(system, receiver, rng.Uniform(), rng.Uniform(), rng.Uniform(), y, ny);
-        SamplePoint(system, source, rng.Uniform(), rng.Uniform(), rng.Uniform(), x, nx, &a);
+        // Drawn last to first: the order the three draws always had here with GCC, now fixed
+        // in the code rather than left to the compiler's argument evaluation.
+        const double t3 = rng.Uniform(), t2 = rng.Uniform(), t1 = rng.Uniform();
+        SamplePoint(rs, t1, t2, t3, y, ny);
+        const double s3 = rng.Uniform(), s2 = rng.Uniform(), s1 = rng.Uniform();
+        SamplePoint(ss, s1, s2, s3, x, nx, &a);
         const Vec3 d = x - y;
         const double cy = Dot(ny, d), cx = -Dot(nx, d);
         if (cy <= 0 || cx <= 0) continue;  // the two points do not face
@@ -443,13 +457,14 @@ void ClusterTransport::Coupling(const RadiositySystem& system, NodeId receiver, 
     const bool cube = !h.IsElement(receiver) && !iso_r;
     double num = 0, den = 0, fx_sum = 0;
     double cube_sum[6] = {0, 0, 0, 0, 0, 0}, normal_sq[6] = {0, 0, 0, 0, 0, 0};
+    const EndSampler rs = Sampler(system, receiver), ss = Sampler(system, source);
     for (int k = 0; k < kCouplingPairs; ++k) {
         Vec3 y, ny, x, nx;
         double a = 0, u1, u2, u3;
         stratum(k, u1, u2, u3);
-        SamplePoint(system, receiver, u1, u2, u3, y, ny);
+        SamplePoint(rs, u1, u2, u3, y, ny);
         stratum(perm[k], u1, u2, u3);
-        SamplePoint(system, source, u1, u2, u3, x, nx, &a);
+        SamplePoint(ss, u1, u2, u3, x, nx, &a);
         const Vec3 xy = x - y;
         const double r2 = LengthSquared(xy);
         const double fx = iso_s ? 0.25 : std::max(0.0, Dot(nx, u));

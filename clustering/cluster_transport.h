@@ -171,10 +171,20 @@ class ClusterTransport final : public TransportExtension {
     // Sample points kept per cluster: SamplePoint picks one of them by u3, so links reuse
     // them instead of drawing fresh ones (the hot loop of cluster linking).
     static constexpr std::size_t kClusterSamples = 64;
-    // A point on the node's surfaces (area-uniform) and its normal: an element's drawn from
-    // (u1, u2); a cluster's the one of its fixed points that u3 selects.
-    void SamplePoint(const RadiositySystem& system, NodeId n, double u1, double u2, double u3,
-                     Vec3& p, Vec3& normal, double* area = nullptr) const;
+    // Points on one end of a link, set up once per link: an element's shape with its quad
+    // split, or a cluster's fixed sample points.
+    struct EndSampler {
+        const ElementShape* shape = nullptr;  // an element end
+        float split = 1;
+        double area = 0;
+        const ClusterSample* samples = nullptr;  // a cluster end: kClusterSamples of them
+    };
+    EndSampler Sampler(const RadiositySystem& system, NodeId n) const;
+    // A point on the end's surfaces (area-uniform) and its normal: an element's drawn from
+    // (u1, u2); a cluster's the one of its fixed points that u3 selects. `area` is the area
+    // the point stands for (the element's, or the cluster sample's).
+    static void SamplePoint(const EndSampler& end, double u1, double u2, double u3, Vec3& p,
+                            Vec3& normal, double* area = nullptr);
     // Draws an area-uniform point of cluster `c` (u3 picks the surface, (u1, u2) the point).
     void DrawClusterPoint(const ClusterNodeInfo& c, double u1, double u2, double u3,
                           ClusterSample& out) const;
