@@ -144,7 +144,7 @@ class ClusterTransport final : public TransportExtension {
     bool LinkIrradiance(const RadiositySystem& system, std::size_t link_index,
                         IncomingIrradiance* out) const override;
     double LinkCoupling(const RadiositySystem& system, std::size_t link_index) const override;
-    // A record whose form factor (FormFactor) exceeds 1: its samples met the near field.
+    // A record whose form factor (FormFactor) exceeds ½: its samples met the near field.
     bool CouplingUnreliable(const RadiositySystem& system, NodeId receiver, NodeId source,
                             std::span<const float> record) const override;
     // The form factor of record `record` of link receiver ← source: the irradiance its receiver

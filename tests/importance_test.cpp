@@ -24,6 +24,23 @@
 
 using namespace wavelux;
 
+namespace {
+
+// Solves `sys` with one link per pair of surfaces (no subdivision, one pass) and returns the
+// importance weights for the scene's camera, iterated to convergence and barely clamped.
+std::vector<float> OneLinkPerPairImportance(RadiositySystem& sys, const Visibility& vis) {
+    HierarchicalSettings hs;
+    hs.refine.eps = 1e6;
+    hs.multigrid_levels = 1;
+    SolveHierarchical(sys, vis, hs, nullptr);
+    ImportanceSettings is;
+    is.iterations = 200;
+    is.floor = 1e-6;
+    return SolveImportance(sys, vis, sys.scene().camera, is, nullptr);
+}
+
+}  // namespace
+
 TEST_CASE("importance: weights follow the camera and flow back along links", "[importance]") {
     // Two facing unit squares 1 apart; the camera sees only square A (ρ = 0.5). B is never
     // seen, but it lights A, so its importance is the adjoint transfer of A's:
@@ -46,17 +63,10 @@ TEST_CASE("importance: weights follow the camera and flow back along links", "[i
     scene.Finalize();
     const Visibility vis(scene);
     RadiositySystem sys(scene, MakeBasis("haar"));
-    HierarchicalSettings hs;
-    hs.refine.eps = 1e6;  // one link each way, no subdivision
-    hs.multigrid_levels = 1;
-    SolveHierarchical(sys, vis, hs, nullptr);
+    const std::vector<float> w = OneLinkPerPairImportance(sys, vis);
     REQUIRE(sys.links().size() == 2);
     const double f = sys.links().Block(sys.links().Into(0)[0], 1)[0];
     REQUIRE(f == Approx(0.1998).epsilon(0.01));
-    ImportanceSettings is;
-    is.iterations = 200;
-    is.floor = 1e-6;
-    const std::vector<float> w = SolveImportance(sys, vis, scene.camera, is, nullptr);
     const double psi_a = 1 / (1 - 0.5 * 0.8 * f * f), psi_b = 0.5 * f * psi_a;
     const double mean = (psi_a + psi_b) / 2;
     CHECK(w[0] == Approx(psi_a / mean).epsilon(1e-3));
@@ -103,14 +113,7 @@ TEST_CASE("importance: a glossy floor passes its seen importance to the mirror d
     scene.Finalize();
     const Visibility vis(scene);
     RadiositySystem sys(scene, MakeBasis("haar"));
-    HierarchicalSettings hs;
-    hs.refine.eps = 1e6;  // one link per pair, no subdivision
-    hs.multigrid_levels = 1;
-    SolveHierarchical(sys, vis, hs, nullptr);
-    ImportanceSettings is;
-    is.iterations = 200;
-    is.floor = 1e-6;
-    const std::vector<float> w = SolveImportance(sys, vis, scene.camera, is, nullptr);
+    const std::vector<float> w = OneLinkPerPairImportance(sys, vis);
     const double ratio = w[1] / w[2];
     WARN("glossy floor: importance A " << w[1] << ", B " << w[2] << ", ratio " << ratio);
     CHECK(ratio > 10);

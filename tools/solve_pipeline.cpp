@@ -269,12 +269,13 @@ SolveRun RunSolveOnScene(Scene scene, const SolveSettings& settings, Interrupter
         // three times the link storage at its peak.
         // What is already resident (scene, BVH, clusters, hierarchy) comes off the budget.
         const double per_link = 3.0 * double(run.system->BytesPerLink() + 12);
-        const double available = settings.memory_budget_gb * 1e9 - double(CurrentRssBytes());
+        const double resident = double(CurrentRssBytes());
+        const double available = settings.memory_budget_gb * 1e9 - resident;
         if (!(available > 0))
             throw SettingsError(fmt::format(
                 "--memory-budget {:.3g} GB is below what the solve already holds before "
                 "linking ({:.3g} GB)",
-                settings.memory_budget_gb, double(CurrentRssBytes()) / 1e9));
+                settings.memory_budget_gb, resident / 1e9));
         const auto cap = std::size_t(std::max(1.0, available / per_link));
         hs.refine.max_links = hs.refine.max_links ? std::min(hs.refine.max_links, cap) : cap;
     }

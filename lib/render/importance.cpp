@@ -61,15 +61,18 @@ std::vector<float> SolveImportance(const RadiositySystem& system, const Visibili
 
     // Reflectance that passes importance on: diffuse plus the glossy lobe's; a module node's
     // (a cluster's) the area-weighted mean of its children's (children come first).
+    std::vector<Brdf> brdfs(scene.materials.size());  // per material
+    bool any_glossy = false;
+    for (std::size_t m = 0; m < brdfs.size(); ++m) {
+        brdfs[m] = Brdf::FromMaterial(scene.materials[m]);
+        any_glossy = any_glossy || !brdfs[m].IsDiffuse();
+    }
     std::vector<float> pass(h.surface_count()), diffuse_pass(h.surface_count());
-    std::vector<Brdf> brdfs(h.surface_count());
-    std::vector<Frame> frames(h.surface_count());
     for (std::uint32_t s = 0; s < h.surface_count(); ++s) {
-        const Material& m = scene.materials[scene.surfaces[s].material];
-        brdfs[s] = Brdf::FromMaterial(m);
-        frames[s] = ShadingFrame(scene.surfaces[s].normal, m);
-        pass[s] = std::min(0.999f, m.diffuse.Max() + brdfs[s].glossy().Max());
-        diffuse_pass[s] = std::min(pass[s], m.diffuse.Max());
+        const std::uint32_t m = scene.surfaces[s].material;
+        const float rho = scene.materials[m].diffuse.Max();
+        pass[s] = std::min(0.999f, rho + brdfs[m].glossy().Max());
+        diffuse_pass[s] = std::min(pass[s], rho);
     }
     // The direct importance of every element (area mean of its leaves') and the mean direction
     // toward the eye it is seen from: children have larger ids than their parents.
@@ -104,19 +107,23 @@ std::vector<float> SolveImportance(const RadiositySystem& system, const Visibili
     // direction d reaches the eye it is seen from with π f_g(d, ω_eye), so its direct
     // importance passes back with that reflectance instead of the lobe's albedo (the diffuse
     // proxy remains for what the element passes on indirectly).
-    std::vector<float> toward_eye_reflectance(links.size(), -1.0f);
+    // Empty for scenes without a glossy material.
+    std::vector<float> toward_eye_reflectance(any_glossy ? links.size() : 0, -1.0f);
     tbb::parallel_for(std::size_t(0), links.size(), [&](std::size_t i) {
         const Link& l = links[i];
-        if (h.IsElement(l.receiver) && h.IsElement(l.source) && direct[l.receiver] > 0) {
-            const std::uint32_t s = h.Surface(l.receiver);
-            if (!brdfs[s].IsDiffuse() && LengthSquared(eye[l.receiver]) > 0) {
+        if (any_glossy && h.IsElement(l.receiver) && h.IsElement(l.source) &&
+            direct[l.receiver] > 0 && LengthSquared(eye[l.receiver]) > 0) {
+            const Surface& surface = scene.surfaces[h.Surface(l.receiver)];
+            const Brdf& brdf = brdfs[surface.material];
+            if (!brdf.IsDiffuse()) {
+                const Frame frame = ShadingFrame(surface.normal, scene.materials[surface.material]);
                 const Vec3 d = Normalize(h.shape(l.source).ToPolygon().Centroid() -
                                          h.shape(l.receiver).ToPolygon().Centroid());
-                const Vec3 wi = frames[s].ToLocal(d);
-                const Vec3 wo = frames[s].ToLocal(Normalize(eye[l.receiver]));
+                const Vec3 wi = frame.ToLocal(d);
+                const Vec3 wo = frame.ToLocal(Normalize(eye[l.receiver]));
                 toward_eye_reflectance[i] =
                     wi.z > 0 && wo.z > 0
-                        ? float(std::numbers::pi * brdfs[s].EvaluateGlossy(wi, wo).Max())
+                        ? float(std::numbers::pi * brdf.EvaluateGlossy(wi, wo).Max())
                         : 0.0f;
             }
         }
@@ -148,7 +155,7 @@ std::vector<float> SolveImportance(const RadiositySystem& system, const Visibili
             const double as = h.node(l.source).area;
             if (!(k > 0) || !(as > 0) || l.receiver == l.source) continue;
             double v = node_pass[l.receiver] * psi[l.receiver];
-            if (toward_eye_reflectance[i] >= 0) {
+            if (any_glossy && toward_eye_reflectance[i] >= 0) {
                 const std::uint32_t s = h.Surface(l.receiver);
                 const double seen = std::min(direct[l.receiver], psi[l.receiver]);
                 v = diffuse_pass[s] * psi[l.receiver] +
