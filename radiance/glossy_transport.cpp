@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "bsdf/hemisphere_map.h"
+#include "oracle/importance_oracle.h"
 #include "scene/scene.h"
 #include "solver/system.h"
 #include "util/check.h"
@@ -90,6 +91,16 @@ void BinIncoming(const Surface& sd, float* in, const Vec3& toward_source, const 
             in[std::size_t(rows[q]) * 3 + std::size_t(c)] += w[q] * irradiance[c];
 }
 
+// Morton code of bin (i, j) of an n × n grid, n ≤ 64: the bits of i and j interleaved, i first,
+// so that each quadtree cell is a contiguous range of codes.
+std::uint16_t Morton(int i, int j) {
+    std::uint32_t code = 0;
+    for (int bit = 0; bit < 6; ++bit)
+        code |= ((std::uint32_t(i) >> bit & 1u) << (2 * bit)) |
+                ((std::uint32_t(j) >> bit & 1u) << (2 * bit + 1));
+    return std::uint16_t(code);
+}
+
 int LocalBin(const Vec3& local, int n) {
     if (!(local.z > 0)) return -1;
     const Vec2 uv = HemisphereToUnitSquare(local);
@@ -144,6 +155,8 @@ class GlossyOracle final : public Oracle {
 
 GlossyTransport::GlossyTransport(const RadiositySystem& system, const GlossySettings& settings) {
     sphere_n_ = settings.cluster_resolution;
+    adaptive_ = settings.adaptive;
+    start_resolution_ = settings.start_resolution;
     const Scene& scene = system.scene();
     surfaces_.resize(scene.surfaces.size());
     for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
@@ -182,6 +195,12 @@ GlossyTransport::GlossyTransport(const RadiositySystem& system, const GlossySett
         const Brdf& brdf = owner.brdf;
         const int n = owner.resolution, bins = Bins(n);
         BinMeasures(n, sd.solid_angle, sd.projected);
+        sd.morton.resize(std::size_t(bins));
+        sd.bin_of_morton.resize(std::size_t(bins));
+        for (int b = 0; b < bins; ++b) {
+            sd.morton[std::size_t(b)] = Morton(b % n, b / n);
+            sd.bin_of_morton[sd.morton[std::size_t(b)]] = std::uint16_t(b);
+        }
         // Rows are stored sparsely: a lobe covers few outgoing bins, so each row keeps its
         // largest entries and drops the smallest ones whose reflected power (f · projected
         // solid angle) adds up to at most kDroppedPower of the row's.
@@ -238,6 +257,8 @@ GlossyTransport& GlossyTransport::Attach(RadiositySystem& system, const GlossySe
         throw SettingsError("glossy resolutions must be powers of two with min ≤ max ≤ 64");
     if (!pow2(settings.cluster_resolution) || settings.cluster_resolution > 64)
         throw SettingsError("the glossy cluster resolution must be a power of two ≤ 64");
+    if (!pow2(settings.start_resolution) || settings.start_resolution > 64)
+        throw SettingsError("the glossy start resolution must be a power of two ≤ 64");
     std::unique_ptr<GlossyTransport> t(new GlossyTransport(system, settings));
     bool any = false;
     for (const SurfaceData& sd : t->surfaces_) any = any || sd.resolution > 0;
@@ -274,7 +295,85 @@ void GlossyTransport::Coupling(const RadiositySystem& system, NodeId receiver, N
     record[1] = float(d.x);
     record[2] = float(d.y);
     record[3] = float(d.z);
-    record[4] = float(Bin(h.Surface(source), -d));
+    // The source's Morton code toward the receiver (its cells may change between passes).
+    const std::uint32_t ss = h.Surface(source);
+    const int bin = Bin(ss, -d);
+    record[4] = bin < 0 ? -1.0f : float(surfaces_[ss].table->morton[std::size_t(bin)]);
+}
+
+std::size_t GlossyTransport::CellCount(NodeId node) const {
+    return node < slot_.size() && slot_[node] != kNoSlot ? cell_count_[slot_[node]] : 0;
+}
+
+int GlossyTransport::CellBins(const RadiositySystem& system, NodeId node,
+                              const Vec3& direction) const {
+    const std::uint32_t surface = system.hierarchy().Surface(node);
+    const int bin = Bin(surface, direction);
+    if (bin < 0 || node >= slot_.size() || slot_[node] == kNoSlot) return 0;
+    const std::uint32_t slot = slot_[node];
+    const std::uint32_t code = surfaces_[surface].table->morton[std::size_t(bin)];
+    const std::uint32_t cell = CellIndex(slot, code), count = cell_count_[slot];
+    const std::uint16_t* starts = cell_start_.data() + cell_first_[slot];
+    return int((cell + 1 < count ? starts[cell + 1] : slot_bins_[slot]) - starts[cell]);
+}
+
+void GlossyTransport::IndexBlocks(std::uint32_t slot) {
+    const std::uint32_t bins = slot_bins_[slot], blocks = std::min(kBlocks, bins);
+    const std::uint32_t size = bins / blocks, count = cell_count_[slot];
+    const std::uint16_t* starts = cell_start_.data() + cell_first_[slot];
+    std::uint16_t* index = block_cell_.data() + std::size_t(slot) * kBlocks;
+    for (std::uint32_t b = 0, cell = 0; b < blocks; ++b) {
+        while (cell + 1 < count && starts[cell + 1] <= b * size) ++cell;
+        index[b] = std::uint16_t(cell);
+    }
+}
+
+std::uint32_t GlossyTransport::CellIndex(std::uint32_t slot, std::uint32_t code) const {
+    const std::uint32_t bins = slot_bins_[slot], count = cell_count_[slot];
+    if (count == bins) return code;  // the full grid
+    const std::uint32_t blocks = std::min(kBlocks, bins), size = bins / blocks;
+    const std::uint32_t b = code / size;
+    const std::uint16_t* index = block_cell_.data() + std::size_t(slot) * kBlocks;
+    const std::uint32_t lo = index[b], hi = b + 1 < blocks ? index[b + 1] + 1u : count;
+    if (hi - lo == 1) return lo;
+    const std::uint16_t* starts = cell_start_.data() + cell_first_[slot];
+    return std::uint32_t(std::upper_bound(starts + lo, starts + std::min(hi, count), code) -
+                         starts) -
+           1;
+}
+
+const float* GlossyTransport::RadianceAt(std::uint32_t slot, std::uint32_t morton) const {
+    return radiance_.data() + (std::size_t(cell_first_[slot]) + CellIndex(slot, morton)) * 3;
+}
+
+void GlossyTransport::Expand(std::uint32_t slot, const BrdfTable& table,
+                             std::vector<float>& fine) const {
+    const std::size_t bins = table.morton.size();
+    fine.resize(bins * 3);
+    const std::size_t first = cell_first_[slot], count = cell_count_[slot];
+    for (std::size_t k = 0; k < count; ++k) {
+        const std::size_t end = k + 1 < count ? cell_start_[first + k + 1] : bins;
+        const float* v = radiance_.data() + (first + k) * 3;
+        for (std::size_t m = cell_start_[first + k]; m < end; ++m)
+            std::copy(v, v + 3, fine.data() + std::size_t(table.bin_of_morton[m]) * 3);
+    }
+}
+
+void GlossyTransport::Restrict(const BrdfTable& table, const float* fine,
+                               std::span<const std::uint16_t> starts, float* out) {
+    const std::size_t bins = table.morton.size();
+    for (std::size_t k = 0; k < starts.size(); ++k) {
+        const std::size_t end = k + 1 < starts.size() ? starts[k + 1] : bins;
+        double weight = 0, sum[3] = {0, 0, 0};
+        for (std::size_t m = starts[k]; m < end; ++m) {
+            const std::size_t b = table.bin_of_morton[m];
+            const double w = table.projected[b];
+            weight += w;
+            for (int c = 0; c < 3; ++c) sum[c] += w * fine[b * 3 + std::size_t(c)];
+        }
+        for (int c = 0; c < 3; ++c)
+            out[k * 3 + std::size_t(c)] = weight > 0 ? float(sum[c] / weight) : 0.0f;
+    }
 }
 
 void GlossyTransport::SyncSlots(const RadiositySystem& system) {
@@ -282,27 +381,42 @@ void GlossyTransport::SyncSlots(const RadiositySystem& system) {
     const std::size_t old = slot_.size();
     if (old >= h.size()) return;
     slot_.resize(h.size(), kNoSlot);
+    std::vector<std::uint16_t> starts;
+    std::vector<float> values;
     for (NodeId node = NodeId(old); node < h.size(); ++node) {
         if (!h.IsElement(node)) continue;
         const SurfaceData& sd = surfaces_[h.Surface(node)];
         if (sd.resolution == 0) continue;
-        const std::size_t size = std::size_t(Bins(sd.resolution)) * 3;
+        const std::size_t bins = std::size_t(Bins(sd.resolution));
         slot_[node] = std::uint32_t(offset_.size());
-        offset_.push_back(radiance_.size());
+        offset_.push_back(gathered_.size());
+        gathered_.resize(gathered_.size() + bins * 3, 0.0f);
         slot_node_.push_back(node);
-        // A new element starts from its parent's radiance (pushed down unchanged).
+        // A new element starts from its parent's cells and radiance (pushed down unchanged);
+        // a surface root from the uniform start grid, dark.
         const NodeId parent = h.node(node).parent;
         if (parent != kNoNode && slot_[parent] != kNoSlot) {
-            const std::size_t from = offset_[slot_[parent]];
-            const std::vector<float> copy(radiance_.begin() + std::ptrdiff_t(from),
-                                          radiance_.begin() + std::ptrdiff_t(from + size));
-            radiance_.insert(radiance_.end(), copy.begin(), copy.end());
+            const std::uint32_t p = slot_[parent];
+            const auto first = std::ptrdiff_t(cell_first_[p]),
+                       count = std::ptrdiff_t(cell_count_[p]);
+            starts.assign(cell_start_.begin() + first, cell_start_.begin() + first + count);
+            values.assign(radiance_.begin() + first * 3, radiance_.begin() + (first + count) * 3);
         } else {
-            radiance_.insert(radiance_.end(), size, 0.0f);
+            const int n = adaptive_ ? std::min(start_resolution_, sd.resolution) : sd.resolution;
+            const std::size_t cells = std::size_t(Bins(n)), size = bins / cells;
+            starts.resize(cells);
+            for (std::size_t k = 0; k < cells; ++k) starts[k] = std::uint16_t(k * size);
+            values.assign(cells * 3, 0.0f);
         }
+        cell_first_.push_back(std::uint32_t(cell_start_.size()));
+        cell_count_.push_back(std::uint32_t(starts.size()));
+        slot_bins_.push_back(std::uint16_t(bins));
+        cell_start_.insert(cell_start_.end(), starts.begin(), starts.end());
+        radiance_.insert(radiance_.end(), values.begin(), values.end());
+        block_cell_.resize(slot_bins_.size() * kBlocks);
+        IndexBlocks(std::uint32_t(slot_bins_.size() - 1));
     }
-    gathered_.resize(radiance_.size(), 0.0f);
-    incoming_.resize(radiance_.size(), 0.0f);
+    incoming_.resize(gathered_.size(), 0.0f);
     max_.resize(offset_.size(), 0.0f);
     // New slots inherit their parent's bound with its radiance.
     for (std::size_t slot = 0; slot < slot_node_.size(); ++slot) {
@@ -342,11 +456,11 @@ void GlossyTransport::Gather(const RadiositySystem& system, std::size_t link_ind
     const Hierarchy& h = system.hierarchy();
     // Radiance the source sends toward the receiver, as a radiosity π L_s.
     Rgb sent = system.solution().Average(l.source);
-    const int source_bin = int(rec[4]);
-    if (source_bin >= 0) {
+    const int source_code = int(rec[4]);
+    if (source_code >= 0) {
         const std::uint32_t slot = SlotOf(system, l.source);
         if (slot != kNoSlot) {
-            const float* L = RadianceOf(slot) + std::size_t(source_bin) * 3;
+            const float* L = RadianceAt(slot, std::uint32_t(source_code));
             for (int c = 0; c < 3; ++c) sent[c] += float(kPi) * L[c];
         }
     }
@@ -366,6 +480,116 @@ void GlossyTransport::ReceiveDirectional(const RadiositySystem& system, NodeId e
     if (!gathering_ || element >= slot_.size() || slot_[element] == kNoSlot) return;
     const SurfaceData& sd = surfaces_[system.hierarchy().Surface(element)];
     BinIncoming(sd, incoming_.data() + offset_[slot_[element]], toward_source, irradiance);
+}
+
+template <typename Visit>
+void GlossyTransport::ForEachFineRadiance(const RadiositySystem& system, NodeId root,
+                                          Visit&& visit) const {
+    const Hierarchy& h = system.hierarchy();
+    const std::size_t size = surfaces_[root].table->morton.size() * 3;
+    const std::size_t levels = std::size_t(h.MaxLevel(root)) + 1;
+    // Per tree level: what a node of level l passes to its children (row l + 1; row 0 is zero,
+    // nothing above the root) and a node's full-grid radiance (row l).
+    thread_local std::vector<float> pushed, pulled;
+    pushed.assign((levels + 1) * size, 0.0f);
+    pulled.resize(levels * size);
+    auto recurse = [&](auto&& self, NodeId node) -> void {
+        const std::uint32_t slot = slot_[node];
+        const float* g = gathered_.data() + offset_[slot];
+        const std::size_t level = h.node(node).level;
+        const float* above = pushed.data() + level * size;
+        float* total = pushed.data() + (level + 1) * size;
+        for (std::size_t k = 0; k < size; ++k) total[k] = above[k] + g[k];
+        float* fine = pulled.data() + level * size;
+        const bool leaf = h.node(node).IsLeaf();
+        if (leaf) {
+            std::copy(total, total + size, fine);
+        } else {
+            const float area = h.node(node).area;
+            std::fill(fine, fine + size, 0.0f);
+            for (NodeId child : h.Children(node)) {
+                self(self, child);
+                const float w = area > 0 ? h.node(child).area / area : 0.25f;
+                const float* lc = pulled.data() + (level + 1) * size;
+                for (std::size_t k = 0; k < size; ++k) fine[k] += w * lc[k];
+            }
+        }
+        visit(slot, node, static_cast<const float*>(fine), leaf);
+    };
+    recurse(recurse, root);
+}
+
+std::size_t GlossyTransport::RefineRepresentation(RadiositySystem& system, double eps,
+                                                  ErrorNorm norm,
+                                                  const ImportanceOracle* importance) {
+    if (!adaptive_) return 0;
+    SyncSlots(system);
+    std::vector<NodeId> roots;
+    for (std::uint32_t s = 0; s < surfaces_.size(); ++s)
+        if (surfaces_[s].resolution > 0) roots.push_back(NodeId(s));
+    // New cells and their radiance per slot: every old cell, split into quarters wherever the
+    // solution's truncation error in it, normalized and importance-weighted, exceeds ε.
+    std::vector<std::vector<std::uint16_t>> starts(slot_node_.size());
+    std::vector<std::vector<float>> values(slot_node_.size());
+    tbb::parallel_for(std::size_t(0), roots.size(), [&](std::size_t i) {
+        const BrdfTable& table = *surfaces_[roots[i]].table;
+        const std::size_t bins = table.morton.size();
+        ForEachFineRadiance(
+            system, roots[i], [&](std::uint32_t slot, NodeId node, const float* fine, bool) {
+                // NormalizeError() is linear in the error: the scale of a unit radiosity error.
+                double scale = NormalizeError(system, node, 1.0, norm);
+                if (importance) scale *= importance->Weight(system, node);
+                std::vector<std::uint16_t>& out = starts[slot];
+                auto split = [&](auto&& self, std::size_t begin, std::size_t end) -> void {
+                    if (end - begin > 1) {
+                        double weight = 0, mean[3] = {0, 0, 0};
+                        for (std::size_t m = begin; m < end; ++m) {
+                            const std::size_t b = table.bin_of_morton[m];
+                            weight += table.projected[b];
+                            for (int c = 0; c < 3; ++c)
+                                mean[c] += table.projected[b] * fine[b * 3 + c];
+                        }
+                        for (double& v : mean) v = weight > 0 ? v / weight : 0;
+                        // The largest radiance error of the cell's mean, as a radiosity (π L).
+                        double error = 0;
+                        for (std::size_t m = begin; m < end; ++m) {
+                            const std::size_t b = table.bin_of_morton[m];
+                            for (int c = 0; c < 3; ++c)
+                                error =
+                                    std::max(error, std::abs(double(fine[b * 3 + c]) - mean[c]));
+                        }
+                        error *= kPi;
+                        if (error * scale > eps) {
+                            const std::size_t quarter = (end - begin) / 4;
+                            for (std::size_t q = 0; q < 4; ++q)
+                                self(self, begin + q * quarter, begin + (q + 1) * quarter);
+                            return;
+                        }
+                    }
+                    out.push_back(std::uint16_t(begin));
+                };
+                const std::size_t first = cell_first_[slot], count = cell_count_[slot];
+                for (std::size_t k = 0; k < count; ++k)
+                    split(split, cell_start_[first + k],
+                          k + 1 < count ? cell_start_[first + k + 1] : bins);
+                values[slot].resize(out.size() * 3);
+                Restrict(table, fine, out, values[slot].data());
+            });
+    });
+    const std::size_t before = cell_start_.size();
+    cell_start_.clear();
+    radiance_.clear();
+    for (std::size_t slot = 0; slot < slot_node_.size(); ++slot) {
+        cell_first_[slot] = std::uint32_t(cell_start_.size());
+        cell_count_[slot] = std::uint32_t(starts[slot].size());
+        cell_start_.insert(cell_start_.end(), starts[slot].begin(), starts[slot].end());
+        radiance_.insert(radiance_.end(), values[slot].begin(), values[slot].end());
+        IndexBlocks(std::uint32_t(slot));
+    }
+    const std::size_t added = (cell_start_.size() - before) * 3;
+    Log::Info("glossy directions: {} cells over {} elements ({} added)", cell_start_.size(),
+              slot_node_.size(), cell_start_.size() - before);
+    return added;
 }
 
 double GlossyTransport::Pull(RadiositySystem& system) {
@@ -411,39 +635,27 @@ double GlossyTransport::Pull(RadiositySystem& system) {
         }
     });
     tbb::parallel_for(std::size_t(0), roots.size(), [&](std::size_t i) {
-        const std::size_t size = std::size_t(Bins(surfaces_[roots[i]].resolution)) * 3;
-        // One row per tree level: row 0 is zero (nothing above the root), row l + 1 holds what
-        // a node of level l passes to its children.
-        std::vector<float> pushed(std::size_t(h.MaxLevel(roots[i]) + 2) * size, 0.0f);
-        // Recursive push (gathered radiance passes down unchanged) and area-weighted pull.
-        auto visit = [&](auto&& self, NodeId node) -> void {
-            const std::uint32_t slot = slot_[node];
-            float* L = radiance_.data() + offset_[slot];
-            const float* g = gathered_.data() + offset_[slot];
-            const std::size_t level = h.node(node).level;
-            const float* above = pushed.data() + level * size;
-            float* total = pushed.data() + (level + 1) * size;
-            for (std::size_t k = 0; k < size; ++k) total[k] = above[k] + g[k];
-            if (h.node(node).IsLeaf()) {
-                for (std::size_t k = 0; k < size; ++k)
-                    change[i] = std::max(change[i], double(std::abs(total[k] - L[k])));
-                std::copy(total, total + size, L);
-                max_[slot] = *std::max_element(L, L + size);
-                return;
-            }
-            std::fill(L, L + size, 0.0f);
-            const float area = h.node(node).area;
-            float largest = 0;
-            for (NodeId child : h.Children(node)) {
-                self(self, child);
-                const float w = area > 0 ? h.node(child).area / area : 0.25f;
-                const float* lc = radiance_.data() + offset_[slot_[child]];
-                for (std::size_t k = 0; k < size; ++k) L[k] += w * lc[k];
-                largest = std::max(largest, max_[slot_[child]]);
-            }
-            max_[slot] = largest;  // a bound for the oracle: the largest bin below
-        };
-        visit(visit, roots[i]);
+        const BrdfTable& table = *surfaces_[roots[i]].table;
+        thread_local std::vector<float> restricted;
+        ForEachFineRadiance(
+            system, roots[i], [&](std::uint32_t slot, NodeId node, const float* fine, bool leaf) {
+                const std::size_t first = cell_first_[slot], count = cell_count_[slot];
+                restricted.resize(count * 3);
+                Restrict(table, fine, {cell_start_.data() + first, count}, restricted.data());
+                float* L = radiance_.data() + first * 3;
+                if (leaf) {
+                    for (std::size_t k = 0; k < count * 3; ++k)
+                        change[i] = std::max(change[i], double(std::abs(restricted[k] - L[k])));
+                    // A bound for the oracle: the largest value of the full-grid radiance below.
+                    max_[slot] = *std::max_element(fine, fine + table.morton.size() * 3);
+                } else {
+                    float largest = 0;
+                    for (NodeId child : h.Children(node))
+                        largest = std::max(largest, max_[slot_[child]]);
+                    max_[slot] = largest;
+                }
+                std::copy(restricted.begin(), restricted.end(), L);
+            });
     });
     UpdateClusterTables(system);
     // As a radiosity, like the core's B changes.
@@ -548,6 +760,7 @@ void GlossyTransport::UpdateClusterTables(const RadiositySystem& system) {
     const Hierarchy& h = system.hierarchy();
     const std::size_t size = std::size_t(2 * sphere_n_ * sphere_n_) * 3;
     std::fill(cluster_intensity_.begin(), cluster_intensity_.end(), 0.0f);
+    std::vector<float> fine;
     // Tables in node order: a cluster's child clusters are done before it.
     for (std::size_t t = 0; t < cluster_node_.size(); ++t) {
         float* table = cluster_intensity_.data() + t * size;
@@ -556,7 +769,8 @@ void GlossyTransport::UpdateClusterTables(const RadiositySystem& system) {
                 const std::uint32_t s = h.Surface(child);
                 if (surfaces_[s].resolution == 0) continue;
                 const SphereProjection& p = projections_[surface_projection_[s]];
-                const float* L = RadianceOf(slot_[child]);
+                Expand(slot_[child], *surfaces_[s].table, fine);
+                const float* L = fine.data();
                 const float area = h.node(child).area;
                 for (std::size_t e = 0; e < p.to.size(); ++e) {
                     const float w = area * p.weight[e];
@@ -610,11 +824,12 @@ Rgb GlossyTransport::OutgoingRadiance(const RadiositySystem& system, NodeId node
                                       const Vec3& direction) const {
     const Hierarchy& h = system.hierarchy();
     if (!h.IsElement(node)) return {};
-    const int bin = Bin(h.Surface(node), direction);
+    const std::uint32_t surface = h.Surface(node);
+    const int bin = Bin(surface, direction);
     if (bin < 0) return {};
     const std::uint32_t slot = SlotOf(system, node);
     if (slot == kNoSlot) return {};
-    const float* L = RadianceOf(slot) + std::size_t(bin) * 3;
+    const float* L = RadianceAt(slot, surfaces_[surface].table->morton[std::size_t(bin)]);
     return {L[0], L[1], L[2]};
 }
 
@@ -622,11 +837,18 @@ Rgb GlossyTransport::Weighted(const RadiositySystem& system, NodeId node,
                               const std::vector<float> BrdfTable::*weights) const {
     const std::uint32_t slot = SlotOf(system, node);
     if (slot == kNoSlot) return {};
-    const std::vector<float>& w = surfaces_[system.hierarchy().Surface(node)].table->*weights;
-    const float* L = RadianceOf(slot);
+    const BrdfTable& table = *surfaces_[system.hierarchy().Surface(node)].table;
+    const std::vector<float>& w = table.*weights;
+    const std::size_t first = cell_first_[slot], count = cell_count_[slot];
     double sum[3] = {0, 0, 0};
-    for (std::size_t b = 0; b < w.size(); ++b)
-        for (int c = 0; c < 3; ++c) sum[c] += double(w[b]) * L[b * 3 + std::size_t(c)];
+    for (std::size_t k = 0; k < count; ++k) {
+        const std::size_t end = k + 1 < count ? cell_start_[first + k + 1] : w.size();
+        double weight = 0;
+        for (std::size_t m = cell_start_[first + k]; m < end; ++m)
+            weight += w[table.bin_of_morton[m]];
+        const float* L = radiance_.data() + (first + k) * 3;
+        for (int c = 0; c < 3; ++c) sum[c] += weight * L[c];
+    }
     return {float(sum[0]), float(sum[1]), float(sum[2])};
 }
 
@@ -641,11 +863,13 @@ Rgb GlossyTransport::ReflectedRadiosity(const RadiositySystem& system, NodeId no
 std::size_t GlossyTransport::MemoryBytes() const {
     std::size_t bytes =
         (radiance_.size() + gathered_.size() + incoming_.size() + max_.size()) * sizeof(float) +
-        slot_.size() * sizeof(std::uint32_t) + offset_.size() * sizeof(std::size_t) +
-        slot_node_.size() * sizeof(NodeId);
+        (slot_.size() + cell_first_.size() + cell_count_.size()) * sizeof(std::uint32_t) +
+        (cell_start_.size() + slot_bins_.size() + block_cell_.size()) * sizeof(std::uint16_t) +
+        offset_.size() * sizeof(std::size_t) + slot_node_.size() * sizeof(NodeId);
     for (const auto& t : tables_)
         bytes += (t->value.size() + t->solid_angle.size() + t->projected.size()) * sizeof(float) +
-                 (t->column.size() + t->row_offset.size()) * sizeof(std::uint32_t);
+                 (t->column.size() + t->row_offset.size()) * sizeof(std::uint32_t) +
+                 (t->morton.size() + t->bin_of_morton.size()) * sizeof(std::uint16_t);
     bytes += surfaces_.capacity() * sizeof(SurfaceData);
     bytes += (cluster_intensity_.size() + cluster_max_.size() + cluster_peak_.size() +
               cluster_lobe_.size() + sphere_solid_angle_.size()) *

@@ -3,14 +3,23 @@
 // core refiner and solver as a TransportExtension.
 //
 // Representation. Every element of a glossy input surface carries, besides the core's diffuse
-// radiosity B, the glossy part of its outgoing radiance L_g(ω) as a piecewise-constant
-// function on an N × N grid over Christensen's hemisphere square (bsdf/hemisphere_map.h) in the
-// surface's shading frame. Space is refined by the core's quadtree; direction by the per-surface
-// grid, whose resolution N (a power of two) follows the lobe: bins about half the lobe's width,
-// between `min_resolution` and `max_resolution`. Elements of one surface share its grid, so
-// the directional grid is the product form of 2D Haar scaling functions at a fixed level, not an
-// adaptive 4D tree (documented deviation from Christensen's non-standard 4D decomposition).
-// Diffuse surfaces keep the scalar B.
+// radiosity B, the glossy part of its outgoing radiance L_g(ω) over Christensen's hemisphere
+// square (bsdf/hemisphere_map.h) in the surface's shading frame, as a truncated 2D Haar tree:
+// piecewise constant on the leaf cells of a quadtree over the square (a cell splits into its
+// four quarters, the non-standard 2D Haar step: one scaling and three wavelet coefficients).
+// The finest cell is a bin of the surface's N × N grid, whose resolution N (a power of two)
+// follows the lobe: bins about half the lobe's width, between `min_resolution` and
+// `max_resolution`. Each element starts from a uniform `start_resolution`² grid of cells and,
+// after each multigrid pass (RefineRepresentation()), splits every cell whose truncation error
+// in the solution just found,
+//     Σ_bins∈cell  ∫_bin cosθ dω · |L_g(bin) − L̄_g(cell)|      (a radiosity),
+// normalized like the oracle's link errors and weighted by importance, exceeds the pass's ε:
+// cells are fine around highlights and coarse where the radiance is smooth or dark, per
+// element. Space is refined by the core's quadtree and the link oracle, so the 4D radiance
+// basis is the product of a spatial and a directional Haar tree, each refined on its own
+// criterion, rather than Christensen's joint 16-child split of a 4D node (a documented
+// deviation). Cells are kept in Morton order of the N × N bins; a cell is the Morton range from
+// its start to the next cell's. Diffuse surfaces keep the scalar B.
 //
 // Transport. The module claims every element link with a glossy end. Its record is the Haar
 // coupling K = F·V of the link followed by the centre direction d (receiver → source) and the
@@ -22,8 +31,10 @@
 // entries up to 0.1% of the row's reflected power): rows at the incoming bins' centre
 // directions, interpolated bilinearly to d; each outgoing entry averaged over 2 × 2
 // directions of its bin. Gather bins the irradiance by incoming direction and Pull() applies
-// the table once per receiver. Push-pull: gathered glossy radiance is pushed down unchanged
-// and pulled up area-weighted, as the Haar scaling coefficients of B are.
+// the table once per receiver, on the full N × N grid. Push-pull: gathered glossy radiance is
+// pushed down unchanged and pulled up area-weighted, as the Haar scaling coefficients of B
+// are, on the full grid; each node then keeps the Haar projection of the result on its cells
+// (the ∫cosθ dω-weighted mean per cell, so the reflected power is kept exactly).
 //
 // Glossy clusters (Ω-links). With clustering attached, each cluster above a glossy surface
 // keeps the glossy part of its surfaces' radiant intensity, I_g(ω) = Σ_j A_j cosθ_j L_g,j(ω),
@@ -56,6 +67,11 @@ struct GlossySettings {
     // Bins per side of each of the two hemisphere squares (world z ≥ 0 and z < 0) on which a
     // cluster keeps its glossy radiant intensity (Ω-links), a power of two.
     int cluster_resolution = 16;
+    // Directional adaptivity: elements start from start_resolution² cells (a power of two,
+    // capped at the surface's resolution) and split cells where the solution needs them;
+    // false keeps every element at its surface's full grid.
+    bool adaptive = true;
+    int start_resolution = 4;
 };
 
 class GlossyTransport final : public TransportExtension {
@@ -86,6 +102,8 @@ class GlossyTransport final : public TransportExtension {
     void ReceiveDirectional(const RadiositySystem& system, NodeId element,
                             const Vec3& toward_source, const Rgb& irradiance) const override;
     double Pull(RadiositySystem& system) override;
+    std::size_t RefineRepresentation(RadiositySystem& system, double eps, ErrorNorm norm,
+                                     const ImportanceOracle* importance) override;
     void ResetToEmission(RadiositySystem& system) override;
     bool HasDirectionalRadiance() const override { return true; }
     Rgb OutgoingRadiance(const RadiositySystem& system, NodeId node,
@@ -101,8 +119,15 @@ class GlossyTransport final : public TransportExtension {
     bool IsGlossy(std::uint32_t surface) const { return surfaces_[surface].resolution > 0; }
     int Resolution(std::uint32_t surface) const { return surfaces_[surface].resolution; }
     const Brdf& brdf(std::uint32_t surface) const { return surfaces_[surface].brdf; }
-    // Directional bin of world direction `direction` leaving `surface`, or −1 below it.
+    // Directional bin (row-major on the surface's grid) of world direction `direction`
+    // leaving `surface`, or −1 below it.
     int Bin(std::uint32_t surface, const Vec3& direction) const;
+    // Directional cells of glossy element `node` (0 when not glossy) and over all elements.
+    std::size_t CellCount(NodeId node) const;
+    // Bins of the surface grid in the cell of glossy element `node` holding world direction
+    // `direction` (1 at the finest level; 0 below the surface or when not glossy).
+    int CellBins(const RadiositySystem& system, NodeId node, const Vec3& direction) const;
+    std::size_t cell_count() const { return cell_start_.size(); }
     // Largest glossy radiance channel over the bins of `node` (0 when not glossy).
     float MaxRadiance(NodeId node) const;
     // π × the glossy lobe's largest value (its peak "reflectance"), largest channel.
@@ -126,6 +151,8 @@ class GlossyTransport final : public TransportExtension {
         std::vector<std::uint32_t> row_offset, column;
         std::vector<float> value;
         std::vector<float> solid_angle, projected;  // per bin: ∫ dω and ∫ cosθ dω
+        // Morton code of each row-major bin and the row-major bin of each Morton code.
+        std::vector<std::uint16_t> morton, bin_of_morton;
     };
     struct SurfaceData {
         Brdf brdf;
@@ -153,7 +180,24 @@ class GlossyTransport final : public TransportExtension {
     int SphereBin(const Vec3& direction) const;
     // Slot of `node` or of its nearest ancestor with one; kNoSlot for diffuse surfaces.
     std::uint32_t SlotOf(const RadiositySystem& system, NodeId node) const;
-    const float* RadianceOf(std::uint32_t slot) const { return radiance_.data() + offset_[slot]; }
+    // The cell of `slot` holding Morton code `code` (relative to its first): direct on the
+    // full grid, else through the slot's block index and a search inside one block.
+    std::uint32_t CellIndex(std::uint32_t slot, std::uint32_t code) const;
+    void IndexBlocks(std::uint32_t slot);
+    // The glossy radiance of `slot` in the cell holding Morton code `morton` (RGB).
+    const float* RadianceAt(std::uint32_t slot, std::uint32_t morton) const;
+    // The radiance of `slot` on its surface's full grid (row-major bins × 3).
+    void Expand(std::uint32_t slot, const BrdfTable& table, std::vector<float>& fine) const;
+    // The Haar projection of `fine` (row-major bins × 3) on Morton-ordered cells `starts`:
+    // each cell's ∫cosθ dω-weighted mean, written to `out` (cells × 3).
+    static void Restrict(const BrdfTable& table, const float* fine,
+                         std::span<const std::uint16_t> starts, float* out);
+    // Depth-first over the glossy tree of surface root `root`: every node's radiance on the
+    // full grid (the gathered radiance of it and its ancestors at a leaf, the area-weighted
+    // mean of its children's above), handed to visit(slot, node, fine, leaf) after its
+    // children's.
+    template <typename Visit>
+    void ForEachFineRadiance(const RadiositySystem& system, NodeId root, Visit&& visit) const;
     // Σ_bins weight[bin] · L_g of `node`.
     Rgb Weighted(const RadiositySystem& system, NodeId node,
                  const std::vector<float> BrdfTable::*weights) const;
@@ -161,14 +205,24 @@ class GlossyTransport final : public TransportExtension {
     static constexpr std::uint32_t kNoSlot = 0xffffffffu;
     std::vector<std::unique_ptr<BrdfTable>> tables_;
     std::vector<SurfaceData> surfaces_;
-    std::vector<std::uint32_t> slot_;      // per node
-    std::vector<std::size_t> offset_;      // per slot: first float in radiance_/gathered_
-    std::vector<NodeId> slot_node_;        // per slot
-    std::vector<float> radiance_;          // per slot: bins × 3, the solution L_g
-    std::vector<float> gathered_;          // per slot: bins × 3, glossy radiance gathered
-    mutable std::vector<float> incoming_;  // per slot: bins × 3, irradiance by incoming bin
-    std::vector<float> max_;               // per slot: largest bin value at or below the node
+    std::vector<std::uint32_t> slot_;        // per node
+    std::vector<std::size_t> offset_;        // per slot: first float in gathered_/incoming_
+    std::vector<NodeId> slot_node_;          // per slot
+    std::vector<std::uint32_t> cell_first_;  // per slot: first cell in cell_start_
+    std::vector<std::uint32_t> cell_count_;  // per slot
+    std::vector<std::uint16_t> slot_bins_;   // per slot: bins of its surface's grid
+    // Per slot, kBlocks entries: the cell holding the first code of each of the grid's 4 × 4
+    // top-level blocks (fewer blocks on grids below 4 × 4).
+    static constexpr std::uint32_t kBlocks = 16;
+    std::vector<std::uint16_t> block_cell_;
+    std::vector<std::uint16_t> cell_start_;  // per cell: first Morton code
+    std::vector<float> radiance_;            // per cell × 3: the solution L_g
+    std::vector<float> gathered_;            // per slot: bins × 3, glossy radiance gathered
+    mutable std::vector<float> incoming_;    // per slot: bins × 3, irradiance by incoming bin
+    std::vector<float> max_;                 // per slot: largest bin value at or below the node
     bool gathering_ = false;
+    bool adaptive_ = true;
+    int start_resolution_ = 4;
 
     // Ω-links: per module node above a glossy surface, its glossy intensity on 2 · M² sphere
     // bins (M = cluster_resolution) × 3, W/sr.

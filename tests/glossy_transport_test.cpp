@@ -45,7 +45,7 @@ struct GlossySolve {
 
 // `clustering`: "none" or a cluster transfer, attached before the glossy transport.
 GlossySolve Solve(const Scene& scene, double eps, ErrorNorm norm, int levels = 1,
-                  const char* clustering = "none") {
+                  const char* clustering = "none", const GlossySettings& glossy = {}) {
     GlossySolve s;
     s.visibility = std::make_unique<Visibility>(scene);
     s.system = std::make_unique<RadiositySystem>(scene, MakeBasis("haar"));
@@ -54,7 +54,7 @@ GlossySolve Solve(const Scene& scene, double eps, ErrorNorm norm, int levels = 1
         cs.transfer = ParseClusterTransfer(clustering);
         ClusterTransport::Attach(*s.system, cs, nullptr);
     }
-    s.glossy = &GlossyTransport::Attach(*s.system);
+    s.glossy = &GlossyTransport::Attach(*s.system, glossy);
     HierarchicalSettings hs;
     hs.norm = norm;
     hs.refine.eps = eps;
@@ -130,8 +130,18 @@ TEST_CASE("glossy: three-patch transfer against the midpoint closed form", "[glo
     const double h_d = l_g * area * cos_g2 * cos_d / LengthSquared(to_d);
     const double b_d = 0.5 * h_d;
 
-    for (double eps : {1.0, 1e-4}) {
-        GlossySolve s = Solve(scene, eps, ErrorNorm::Radiance);
+    // The transfer is checked on the full directional grid (uniform) and with adaptive cells
+    // at the fine ε, where G's cell toward D must have split down to the bin; at ε = 1 the
+    // adaptive cells stay 4 × 4 (the lobe averaged over 16 bins, half the peak), as ε allows.
+    struct Case {
+        double eps;
+        bool adaptive;
+    };
+    for (const Case c : {Case{1.0, false}, Case{1e-4, false}, Case{1e-4, true}}) {
+        const double eps = c.eps;
+        GlossySettings gs;
+        gs.adaptive = c.adaptive;
+        GlossySolve s = Solve(scene, eps, ErrorNorm::Radiance, 1, "none", gs);
         const Rgb lg = s.glossy->OutgoingRadiance(*s.system, 1, Normalize(to_d));
         const double bd = s.system->solution().Average(2).Average();
         // The bin of ω_D and the lobe averaged over it (16 × 16 midpoint rule with the map's
@@ -187,6 +197,14 @@ TEST_CASE("glossy: three-patch transfer against the midpoint closed form", "[glo
         }
         const double expected_l = eps >= 1 ? l_g_bin : exact;
         const double expected_b = b_d_bin * expected_l / l_g_bin;
+        INFO((c.adaptive ? "adaptive" : "uniform")
+             << ", cells on G " << s.glossy->CellCount(1) << " of " << n * n
+             << ", bins in the cell toward D "
+             << s.glossy->CellBins(*s.system, 1, Normalize(to_d)));
+        if (c.adaptive) {
+            CHECK(s.glossy->CellBins(*s.system, 1, Normalize(to_d)) == 1);
+            CHECK(s.glossy->CellCount(1) < std::size_t(n * n));
+        }
         INFO("eps " << eps << ": L_G " << lg.Average() << " vs " << l_g_bin << " (bin), " << l_g
                     << " (midpoint); B_D " << bd << " vs " << b_d_bin << " (bin), " << b_d
                     << " (midpoint); links " << s.system->links().size());
@@ -199,6 +217,63 @@ TEST_CASE("glossy: three-patch transfer against the midpoint closed form", "[glo
         CHECK(s.glossy->IsGlossy(1));
         CHECK_FALSE(s.glossy->IsGlossy(2));
     }
+}
+
+TEST_CASE("glossy: directional cells split at the highlight within the truncation bound",
+          "[glossy]") {
+    // A small emitter lights a sharp Phong square (K_s 0.8, n 200) from 45°; nothing else
+    // reflects, so G's full-grid radiance is the same whether its cells adapt or not, and the
+    // adaptive solution must be that function's Haar projection on its cells: (1) the
+    // ∫cosθ dω-weighted cell means keep G's reflected power exactly (float rounding only);
+    // (2) a cell stops splitting once π·max|L − L̄| · A_G / P_e ≤ ε (the power norm), so in every
+    // direction |L_adaptive − L_uniform| ≤ ε P_e / (π A_G) at G's root; (3) the highlight's cell
+    // is a single bin while the cells far from the lobe stay coarse, and most of the grid
+    // is saved.
+    Scene scene;
+    Material emitter = test::MakeMaterial("emitter", 0, 1000);
+    Material glossy = test::MakeMaterial("glossy", 0);
+    glossy.phong = PhongLobe{Rgb(0.8f), 200.0f};
+    const std::uint32_t me = scene.AddMaterial(emitter), mg = scene.AddMaterial(glossy);
+    AddSquare(scene, {-0.5, 0, 0.5}, Normalize(Vec3(1, 0, -1)), 0.1, me, "E");
+    AddSquare(scene, {0, 0, 0}, {0, 0, 1}, 0.5, mg, "G");
+    scene.Finalize();
+    constexpr double kEps = 1e-3;
+    GlossySettings uniform_settings;
+    uniform_settings.adaptive = false;
+    GlossySolve adaptive = Solve(scene, kEps, ErrorNorm::Power);
+    GlossySolve uniform = Solve(scene, kEps, ErrorNorm::Power, 1, "none", uniform_settings);
+    const RadiositySystem& sa = *adaptive.system;
+    const RadiositySystem& su = *uniform.system;
+    REQUIRE(adaptive.result.converged);
+    REQUIRE(uniform.result.converged);
+    const int n = adaptive.glossy->Resolution(1);
+    const std::size_t cells = adaptive.glossy->CellCount(1);
+    const double power_a = adaptive.glossy->ReflectedRadiosity(sa, 1).Average();
+    const double power_u = uniform.glossy->ReflectedRadiosity(su, 1).Average();
+    const double bound = kEps * sa.EmittedPower() / (kPi * sa.hierarchy().node(1).area);
+    double worst = 0, peak = 0;
+    for (int j = 0; j < 64; ++j) {
+        for (int i = 0; i < 64; ++i) {
+            const Vec3 w = UnitSquareToHemisphere({(i + 0.5) / 64, (j + 0.5) / 64});
+            const double la = adaptive.glossy->OutgoingRadiance(sa, 1, w).Average();
+            const double lu = uniform.glossy->OutgoingRadiance(su, 1, w).Average();
+            worst = std::max(worst, std::abs(la - lu));
+            peak = std::max(peak, lu);
+        }
+    }
+    const Vec3 mirror = Normalize(Vec3(0.5, 0, 0.5)), away = Normalize(Vec3(-0.3, 0.3, 0.9));
+    INFO("grid " << n << "², cells on G " << cells << ", reflected " << power_a << " vs " << power_u
+                 << ", largest difference " << worst << " (bound " << bound << ", peak " << peak
+                 << "), cell bins at the mirror direction "
+                 << adaptive.glossy->CellBins(sa, 1, mirror) << ", away "
+                 << adaptive.glossy->CellBins(sa, 1, away));
+    REQUIRE(sa.links().size() == su.links().size());
+    CHECK(power_a == Approx(power_u).epsilon(1e-5));
+    CHECK(worst <= bound);
+    CHECK(bound < 0.01 * peak);  // the bound is tight enough to mean something here
+    CHECK(adaptive.glossy->CellBins(sa, 1, mirror) == 1);
+    CHECK(adaptive.glossy->CellBins(sa, 1, away) >= 16);
+    CHECK(cells < std::size_t(n * n) / 4);
 }
 
 TEST_CASE("glossy: furnace bounds and power closure", "[glossy]") {
@@ -231,44 +306,59 @@ TEST_CASE("glossy: furnace bounds and power closure", "[glossy]") {
     REQUIRE(a_max < 0.81);
     const double lo = 1 / (1 - a_min), hi = 1 / (1 - a_max);
 
-    GlossySolve s = Solve(scene, 0.05, ErrorNorm::Power);
-    REQUIRE(s.result.converged);
-    const RadiositySystem& sys = *s.system;
-    const Hierarchy& h = sys.hierarchy();
-    double worst_low = 1e30, worst_high = 0;
-    for (NodeId n = 0; n < h.size(); ++n) {
-        if (!h.node(n).IsLeaf()) continue;
-        const double diffuse = sys.solution().Average(n).Average() / kPi;
-        // Sample the directional part on a grid of directions over the hemisphere.
-        const Vec3 normal(h.shape(n).normal);
-        const Frame frame = Frame::FromNormal(normal);
-        for (int j = 0; j < 8; ++j) {
-            for (int i = 0; i < 8; ++i) {
-                const Vec3 w =
-                    frame.FromLocal(UnitSquareToHemisphere({(i + 0.5) / 8, (j + 0.5) / 8}));
-                const double l = diffuse + s.glossy->OutgoingRadiance(sys, n, w).Average();
-                worst_low = std::min(worst_low, l);
-                worst_high = std::max(worst_high, l);
+    // On the full directional grid at a coarse ε, and with adaptive cells at an ε where they
+    // split: at ε = 0.05 they stay 4 × 4 and the closure is off by 1.9% (a link reads its
+    // source's cell at one direction, so piecewise-constant cells meet point-sampled link
+    // directions; 0.9% at ε = 0.02, 0.1% at 0.01).
+    struct Case {
+        double eps;
+        bool adaptive;
+    };
+    for (const Case c : {Case{0.05, false}, Case{0.02, true}}) {
+        GlossySettings gs;
+        gs.adaptive = c.adaptive;
+        GlossySolve s = Solve(scene, c.eps, ErrorNorm::Power, 1, "none", gs);
+        INFO((c.adaptive ? "adaptive" : "uniform")
+             << " directions, eps " << c.eps << ", " << s.glossy->cell_count() << " cells");
+        REQUIRE(s.result.converged);
+        const RadiositySystem& sys = *s.system;
+        const Hierarchy& h = sys.hierarchy();
+        double worst_low = 1e30, worst_high = 0;
+        for (NodeId n = 0; n < h.size(); ++n) {
+            if (!h.node(n).IsLeaf()) continue;
+            const double diffuse = sys.solution().Average(n).Average() / kPi;
+            // Sample the directional part on a grid of directions over the hemisphere.
+            const Vec3 normal(h.shape(n).normal);
+            const Frame frame = Frame::FromNormal(normal);
+            for (int j = 0; j < 8; ++j) {
+                for (int i = 0; i < 8; ++i) {
+                    const Vec3 w =
+                        frame.FromLocal(UnitSquareToHemisphere({(i + 0.5) / 8, (j + 0.5) / 8}));
+                    const double l = diffuse + s.glossy->OutgoingRadiance(sys, n, w).Average();
+                    worst_low = std::min(worst_low, l);
+                    worst_high = std::max(worst_high, l);
+                }
             }
         }
-    }
-    INFO("bracket [" << lo << ", " << hi << "], solution [" << worst_low << ", " << worst_high
-                     << "], links " << sys.links().size());
-    CHECK(worst_low >= lo * 0.98);
-    CHECK(worst_high <= hi * 1.02);
-    // The lobe matters: the solution must spread well above the diffuse-only value 1/(1−0.3).
-    CHECK(worst_high > 1.2 / 0.7);
+        INFO("bracket [" << lo << ", " << hi << "], solution [" << worst_low << ", " << worst_high
+                         << "], links " << sys.links().size());
+        CHECK(worst_low >= lo * 0.98);
+        CHECK(worst_high <= hi * 1.02);
+        // The lobe matters: the solution must spread well above the diffuse-only value 1/(1−0.3).
+        CHECK(worst_high > 1.2 / 0.7);
 
-    double incident = 0, outgoing = 0, glossy_part = 0;
-    for (NodeId n = 0; n < h.size(); ++n) incident += h.node(n).area * sys.solution().Ec(n, 0)[0];
-    for (std::uint32_t i = 0; i < h.surface_count(); ++i) {
-        const double g = s.glossy->ReflectedRadiosity(sys, i)[0];
-        outgoing += h.node(i).area * (sys.solution().Bc(i, 0)[0] + g);
-        glossy_part += h.node(i).area * g;
+        double incident = 0, outgoing = 0, glossy_part = 0;
+        for (NodeId n = 0; n < h.size(); ++n)
+            incident += h.node(n).area * sys.solution().Ec(n, 0)[0];
+        for (std::uint32_t i = 0; i < h.surface_count(); ++i) {
+            const double g = s.glossy->ReflectedRadiosity(sys, i)[0];
+            outgoing += h.node(i).area * (sys.solution().Bc(i, 0)[0] + g);
+            glossy_part += h.node(i).area * g;
+        }
+        INFO("incident " << incident << ", outgoing " << outgoing << ", glossy " << glossy_part);
+        CHECK(glossy_part > 0.2 * outgoing);
+        CHECK(incident == Approx(outgoing).epsilon(0.015));
     }
-    INFO("incident " << incident << ", outgoing " << outgoing << ", glossy " << glossy_part);
-    CHECK(glossy_part > 0.2 * outgoing);
-    CHECK(incident == Approx(outgoing).epsilon(0.015));
 }
 
 TEST_CASE("glossy clusters: Ω-links keep a clustered glossy furnace in balance", "[glossy]") {

@@ -122,12 +122,41 @@ std::vector<BenchCase> GlossyCases() {
                          j["radiance_links"] = sys.links().CountKind(LinkKind::Radiance);
                          j["elements"] = sys.hierarchy().size();
                          j["coefficients"] = run.glossy ? run.glossy->coefficient_count() : 0;
+                         j["directional_cells"] = run.glossy ? run.glossy->cell_count() : 0;
                          j["radiance_bytes"] = run.glossy ? run.glossy->MemoryBytes() : 0;
                          j["iterations"] = run.result.total_iterations;
                          j["converged"] = run.result.converged;
                          j["times"] = run.times;
                          j["peak_rss_bytes"] = PeakRssBytes();
                          return j;
+                     }});
+    // The same solve on the full directional grid: what the adaptive cells save, and the
+    // image error they cost (view 1, 4 spp, against the same reference).
+    cases.push_back({"solve-uniform-directions", []() {
+                         GlossyBench& g = Ready();
+                         SolveSettings settings;
+                         settings.directions = "uniform";
+                         Timer t;
+                         const SolveRun run =
+                             RunSolveOnScene(BuiltinCornellBox(true), settings, nullptr);
+                         const double solve_seconds = t.Seconds();
+                         FinalGatherSettings gs;
+                         gs.spp = 4;
+                         gs.sources = GatherSources::All;
+                         const Image image = RenderFinalGather(*run.system, *run.visibility,
+                                                               g.views[0].camera, gs, nullptr)
+                                                 .image;
+                         const nlohmann::json adaptive = Gather(0, 4);
+                         return nlohmann::json{
+                             {"links", run.system->links().size()},
+                             {"coefficients", run.glossy->coefficient_count()},
+                             {"directional_cells", run.glossy->cell_count()},
+                             {"radiance_bytes", run.glossy->MemoryBytes()},
+                             {"solve_seconds", solve_seconds},
+                             {"relative_rmse_view1_4spp", Error(g.views[0], image)},
+                             {"adaptive_coefficients", g.run->glossy->coefficient_count()},
+                             {"adaptive_solve_seconds", g.solve_seconds},
+                             {"adaptive_relative_rmse_view1_4spp", adaptive["relative_rmse"]}};
                      }});
     for (int view = 0; view < 2; ++view)
         for (int spp : {4, 16})

@@ -79,6 +79,11 @@ void AddSolveOptions(CLI::App& sub, SolveCliOptions& opt) {
                        "transport, glossy lobes only in the final gather) or auto (radiance "
                        "when a material is glossy and the solve is unclustered haar)")
             ->capture_default_str();
+    opt.o_directions =
+        sub.add_option("--directions", f.directions,
+                       "Directional radiance on glossy surfaces: adaptive (Haar cells split "
+                       "where the solution needs them) or uniform (the full grid everywhere)")
+            ->capture_default_str();
     opt.o_importance =
         sub.add_option("--importance", f.importance,
                        "on: refine where the scene camera's image needs it (importance from the "
@@ -141,12 +146,14 @@ SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
             s.transport = str();
         else if (k == "importance")
             s.importance = str();
+        else if (k == "directions")
+            s.directions = str();
         else
             fail(k,
                  "unknown solver setting (expected basis, oracle, norm, eps, min_area, solver, "
                  "tolerance, max_iterations, visibility_rays, multigrid, seed, max_links, "
                  "memory_budget, clustering, cluster_visibility, transport, "
-                 "importance)");
+                 "directions, importance)");
     }
     const SolveSettings& f = opt.flags;
     auto given = [](const CLI::Option* o) { return o && o->count() > 0; };
@@ -167,6 +174,10 @@ SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
     if (given(opt.o_cluster_vis)) s.cluster_visibility = f.cluster_visibility;
     if (given(opt.o_transport)) s.transport = f.transport;
     if (given(opt.o_importance)) s.importance = f.importance;
+    if (given(opt.o_directions)) s.directions = f.directions;
+    if (s.directions != "adaptive" && s.directions != "uniform")
+        throw SettingsError("--directions must be adaptive or uniform (got '" + s.directions +
+                            "')");
     if (s.importance != "on" && s.importance != "off")
         throw SettingsError("--importance must be on or off (got '" + s.importance + "')");
     if (s.importance == "on" && s.multigrid_levels < 2)
@@ -250,7 +261,9 @@ SolveRun RunSolveOnScene(Scene scene, const SolveSettings& settings, Interrupter
     run.transport = ResolveTransport(settings, run.scene);
     if (run.transport == "radiance") {
         Timer t;
-        run.glossy = &GlossyTransport::Attach(*run.system);
+        GlossySettings gs;
+        gs.adaptive = settings.directions == "adaptive";
+        run.glossy = &GlossyTransport::Attach(*run.system, gs);
         run.times["radiance_setup"] = t.Seconds();
     }
 
@@ -356,6 +369,7 @@ nlohmann::json SettingsJson(const SolveSettings& s) {
             {"clustering", s.clustering},
             {"cluster_visibility", s.cluster_visibility},
             {"transport", s.transport},
+            {"directions", s.directions},
             {"importance", s.importance}};
 }
 
@@ -425,6 +439,7 @@ nlohmann::json SolveReportJson(const SolveRun& run) {
             glossy_surfaces += run.glossy->IsGlossy(i);
         j["radiance"] = {{"glossy_surfaces", glossy_surfaces},
                          {"coefficients", run.glossy->coefficient_count()},
+                         {"directional_cells", run.glossy->cell_count()},
                          {"cluster_tables", run.glossy->cluster_table_count()},
                          {"bytes", run.glossy->MemoryBytes()}};
     } else {

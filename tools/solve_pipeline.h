@@ -41,6 +41,9 @@ struct SolveSettings {
     // transport; glossy lobes appear only in the final gather) | auto (radiance when a
     // material is glossy and the solve is unclustered with the haar basis)
     std::string transport = "auto";
+    // adaptive (directional Haar cells split where the solution needs them) | uniform (every
+    // glossy element keeps its surface's full directional grid)
+    std::string directions = "adaptive";
     // on: view-dependent refinement for the scene's camera (render/importance.h)
     std::string importance = "off";
 };
@@ -61,7 +64,8 @@ struct SolveCliOptions {
                 *o_min_area = nullptr, *o_solver = nullptr, *o_tolerance = nullptr,
                 *o_max_iter = nullptr, *o_rays = nullptr, *o_levels = nullptr, *o_seed = nullptr,
                 *o_max_links = nullptr, *o_memory = nullptr, *o_clustering = nullptr,
-                *o_cluster_vis = nullptr, *o_transport = nullptr, *o_importance = nullptr;
+                *o_cluster_vis = nullptr, *o_transport = nullptr, *o_importance = nullptr,
+                *o_directions = nullptr;
     std::string export_density;  // .vdb path for the cluster density grid
     int threads = 0;
     std::string out = "wavelux.exr";

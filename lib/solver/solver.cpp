@@ -19,6 +19,9 @@ namespace {
 StatCounter g_iterations("Solve/iterations");
 StatCounter g_shots("Solve/southwell shots");
 
+// Re-solves after the last pass on what adaptive representations added.
+constexpr int kRepresentationRounds = 2;
+
 // Changes are measured relative to the largest reflected radiosity: the part of the solution
 // iteration changes (a scene's emitters may be orders of magnitude brighter). Before any light
 // has been reflected, the emitted radiosity stands in.
@@ -217,7 +220,7 @@ HierarchicalResult SolveHierarchical(RadiositySystem& system, const Visibility& 
     if (settings.importance && levels < 2)
         throw SettingsError(
             "importance needs at least two multigrid passes (the first finds what to weight)");
-    std::unique_ptr<Oracle> weighted;
+    std::unique_ptr<ImportanceOracle> weighted;
     for (int level = 0; level < levels; ++level) {
         RefineSettings rs = settings.refine;
         rs.eps = settings.refine.eps * std::pow(4.0, levels - 1 - level);
@@ -242,6 +245,24 @@ HierarchicalResult SolveHierarchical(RadiositySystem& system, const Visibility& 
         out.solve_seconds += out.last.seconds;
         Log::Info("solve    {}: {} iterations, residual {:.3g}, {:.2f} s", ToString(is.kind),
                   out.last.iterations, out.last.residual, out.last.seconds);
+        // Adaptive module representations (directional trees) follow the solution just found;
+        // after the last pass the system is solved again on what they added, a few rounds.
+        const bool last = level + 1 == levels;
+        for (int round = 0; round < (last ? kRepresentationRounds : 1); ++round) {
+            Timer t;
+            const std::size_t added =
+                system.RefineExtensions(rs.eps, settings.norm, weighted.get());
+            out.refine_seconds += t.Seconds();
+            if (added == 0) break;
+            Log::Info("refine   representation: {} coefficients added, {:.2f} s", added,
+                      t.Seconds());
+            if (!last) break;
+            out.last = Iterate(system, is, interrupter);
+            out.total_iterations += out.last.iterations;
+            out.solve_seconds += out.last.seconds;
+            Log::Info("solve    {}: {} iterations, residual {:.3g}, {:.2f} s", ToString(is.kind),
+                      out.last.iterations, out.last.residual, out.last.seconds);
+        }
     }
     out.converged = out.last.outcome == SolveOutcome::Converged;
     return out;

@@ -81,6 +81,14 @@ double RadiositySystem::PullExtensions() {
     return change;
 }
 
+std::size_t RadiositySystem::RefineExtensions(double eps, ErrorNorm norm,
+                                              const ImportanceOracle* importance) {
+    std::size_t added = 0;
+    for (const auto& e : extensions_)
+        added += e->RefineRepresentation(*this, eps, norm, importance);
+    return added;
+}
+
 void RadiositySystem::ReceivedIrradiance(std::uint32_t surface, std::span<float> down) const {
     std::fill(down.begin(), down.end(), 0.0f);
     thread_local std::vector<float> part;

@@ -105,6 +105,8 @@ class RadiositySystem {
     // What the extensions add up to (each a sum over them; see TransportExtension).
     void BeginGather();
     double PullExtensions();
+    // Every extension's RefineRepresentation(); the coefficients they added.
+    std::size_t RefineExtensions(double eps, ErrorNorm norm, const ImportanceOracle* importance);
     void ReceivedIrradiance(std::uint32_t surface, std::span<float> down) const;
     Rgb OutgoingRadiance(NodeId node, const Vec3& direction) const;
     float MaxOutgoingRadiance(NodeId node) const;

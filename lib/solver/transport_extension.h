@@ -34,6 +34,7 @@
 
 namespace wavelux {
 
+class ImportanceOracle;
 class RadiositySystem;
 class Visibility;
 
@@ -132,6 +133,17 @@ class TransportExtension {
     // storage written by Gather for receivers is written only between BeginGather() and
     // Pull(); a Gather outside that bracket (the final gather's plan) only adds to `gathered`.
     virtual double Pull(RadiositySystem& system) = 0;
+    // After each multigrid pass's solve: a module with an adaptive representation of its own
+    // (the directional Haar trees of glossy radiance) refines it wherever the solution just
+    // found shows a truncation error above `eps` (normalized with `norm`, scaled by the
+    // receiver's importance when `importance` is set) and returns how many coefficients it
+    // added; after the last pass the solver iterates again while any were. The default adds
+    // none.
+    virtual std::size_t RefineRepresentation(RadiositySystem& system, double eps, ErrorNorm norm,
+                                             const ImportanceOracle* importance) {
+        (void)system, (void)eps, (void)norm, (void)importance;
+        return 0;
+    }
     // RadiositySystem::ResetToEmission(): drop whatever the module gathered (before Pull()).
     virtual void ResetToEmission(RadiositySystem& system) { (void)system; }
     // Whether the module keeps directional radiance on surfaces (OutgoingRadiance() and the
