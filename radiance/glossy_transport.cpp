@@ -382,7 +382,16 @@ void GlossyTransport::SyncSlots(const RadiositySystem& system) {
     if (old >= h.size()) return;
     slot_.resize(h.size(), kNoSlot);
     std::vector<std::uint16_t> starts;
-    std::vector<float> values;
+    std::vector<float> values, fine;
+    // With clusters, surface roots keep the full grid: their radiance feeds the clusters'
+    // intensity tables, and a root's area-averaged radiance is smooth enough to stay coarse
+    // where its elements are not.
+    const bool full_roots = system.NodeExtension() != nullptr;
+    auto start_grid = [&](int n, std::size_t bins) {
+        const std::size_t cells = std::size_t(Bins(n)), size = bins / cells;
+        starts.resize(cells);
+        for (std::size_t k = 0; k < cells; ++k) starts[k] = std::uint16_t(k * size);
+    };
     for (NodeId node = NodeId(old); node < h.size(); ++node) {
         if (!h.IsElement(node)) continue;
         const SurfaceData& sd = surfaces_[h.Surface(node)];
@@ -392,21 +401,26 @@ void GlossyTransport::SyncSlots(const RadiositySystem& system) {
         offset_.push_back(gathered_.size());
         gathered_.resize(gathered_.size() + bins * 3, 0.0f);
         slot_node_.push_back(node);
-        // A new element starts from its parent's cells and radiance (pushed down unchanged);
-        // a surface root from the uniform start grid, dark.
+        // A new element starts from its parent's cells and radiance (pushed down unchanged),
+        // from the start grid below a full-grid root; a surface root from the start grid,
+        // dark.
+        const int start = adaptive_ ? std::min(start_resolution_, sd.resolution) : sd.resolution;
         const NodeId parent = h.node(node).parent;
-        if (parent != kNoNode && slot_[parent] != kNoSlot) {
+        if (parent != kNoNode && slot_[parent] != kNoSlot && full_roots &&
+            parent < h.surface_count()) {
+            Expand(slot_[parent], *sd.table, fine);
+            start_grid(start, bins);
+            values.resize(starts.size() * 3);
+            Restrict(*sd.table, fine.data(), starts, values.data());
+        } else if (parent != kNoNode && slot_[parent] != kNoSlot) {
             const std::uint32_t p = slot_[parent];
             const auto first = std::ptrdiff_t(cell_first_[p]),
                        count = std::ptrdiff_t(cell_count_[p]);
             starts.assign(cell_start_.begin() + first, cell_start_.begin() + first + count);
             values.assign(radiance_.begin() + first * 3, radiance_.begin() + (first + count) * 3);
         } else {
-            const int n = adaptive_ ? std::min(start_resolution_, sd.resolution) : sd.resolution;
-            const std::size_t cells = std::size_t(Bins(n)), size = bins / cells;
-            starts.resize(cells);
-            for (std::size_t k = 0; k < cells; ++k) starts[k] = std::uint16_t(k * size);
-            values.assign(cells * 3, 0.0f);
+            start_grid(full_roots ? sd.resolution : start, bins);
+            values.assign(starts.size() * 3, 0.0f);
         }
         cell_first_.push_back(std::uint32_t(cell_start_.size()));
         cell_count_.push_back(std::uint32_t(starts.size()));
@@ -643,9 +657,11 @@ double GlossyTransport::Pull(RadiositySystem& system) {
                 restricted.resize(count * 3);
                 Restrict(table, fine, {cell_start_.data() + first, count}, restricted.data());
                 float* L = radiance_.data() + first * 3;
+                // Every node's cells count: an inner node (a link source) may hold finer
+                // cells than its leaves.
+                for (std::size_t k = 0; k < count * 3; ++k)
+                    change[i] = std::max(change[i], double(std::abs(restricted[k] - L[k])));
                 if (leaf) {
-                    for (std::size_t k = 0; k < count * 3; ++k)
-                        change[i] = std::max(change[i], double(std::abs(restricted[k] - L[k])));
                     // A bound for the oracle: the largest value of the full-grid radiance below.
                     max_[slot] = *std::max_element(fine, fine + table.morton.size() * 3);
                 } else {

@@ -11,11 +11,13 @@
 // follows the lobe: bins about half the lobe's width, between `min_resolution` and
 // `max_resolution`. Each element starts from a uniform `start_resolution`² grid of cells and,
 // after each multigrid pass (RefineRepresentation()), splits every cell whose truncation error
-// in the solution just found,
-//     Σ_bins∈cell  ∫_bin cosθ dω · |L_g(bin) − L̄_g(cell)|      (a radiosity),
+// in the solution just found, as a radiosity,
+//     π · max_bins∈cell max_channel |L_g(bin) − L̄_g(cell)|,
 // normalized like the oracle's link errors and weighted by importance, exceeds the pass's ε:
 // cells are fine around highlights and coarse where the radiance is smooth or dark, per
-// element. Space is refined by the core's quadtree and the link oracle, so the 4D radiance
+// element (cells only split, never merge). With clusters, surface roots keep the full grid
+// (their radiance feeds the clusters' intensity tables) and their children start again from
+// the start grid. Space is refined by the core's quadtree and the link oracle, so the 4D radiance
 // basis is the product of a spatial and a directional Haar tree, each refined on its own
 // criterion, rather than Christensen's joint 16-child split of a 4D node (a documented
 // deviation). Cells are kept in Morton order of the N × N bins; a cell is the Morton range from
@@ -23,9 +25,10 @@
 //
 // Transport. The module claims every element link with a glossy end. Its record is the Haar
 // coupling K = F·V of the link followed by the centre direction d (receiver → source) and the
-// source's direction bin toward the receiver. Across a link r ← s the source sends radiance
-// L_s = B_s/π + L_g,s(bin(−d)); the receiver gathers irradiance H = K·π·L_s (its diffuse part
-// B_r = B_e + ρ_d H is the core's) and, when glossy, glossy radiance
+// Morton code of the source's bin toward the receiver (its cell is looked up at gather time).
+// Across a link r ← s the source sends radiance L_s = B_s/π + L_g,s(cell(−d)); the receiver gathers
+// irradiance H = K·π·L_s (its diffuse part B_r = B_e + ρ_d H is the core's) and, when glossy,
+// glossy radiance
 //     L_g,r(k) += f_g(d, ω_k) · H         for every outgoing bin k,
 // with f_g from a sparse table per surface (bins × bins × RGB, each row dropping its smallest
 // entries up to 0.1% of the row's reflected power): rows at the incoming bins' centre
@@ -143,7 +146,7 @@ class GlossyTransport final : public TransportExtension {
     std::size_t cluster_table_count() const { return cluster_node_.size(); }
 
   private:
-    static constexpr std::size_t kRecordSize = 5;  // K, d (3), source bin
+    static constexpr std::size_t kRecordSize = 5;  // K, d (3), source Morton code
     // A BRDF's glossy lobe on an n × n grid, in the local shading frame: one per material
     // (surfaces of one material share it).
     struct BrdfTable {
@@ -195,7 +198,8 @@ class GlossyTransport final : public TransportExtension {
     // Depth-first over the glossy tree of surface root `root`: every node's radiance on the
     // full grid (the gathered radiance of it and its ancestors at a leaf, the area-weighted
     // mean of its children's above), handed to visit(slot, node, fine, leaf) after its
-    // children's.
+    // children's. The scratch rows are thread_local: `visit` must not start TBB work (a task
+    // stolen onto this thread would reuse them).
     template <typename Visit>
     void ForEachFineRadiance(const RadiositySystem& system, NodeId root, Visit&& visit) const;
     // Σ_bins weight[bin] · L_g of `node`.

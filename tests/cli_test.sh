@@ -188,7 +188,13 @@ expect_exit 2 "negative width" "$W" solve --quiet --width -1 --out "$T/glw.exr"
 expect_in "$T/err" "--width and --height must be positive" "negative width message"
 expect_exit 2 "importance single pass" "$W" solve --quiet --importance on --multigrid 1 --out "$T/imq.exr"
 expect_exit 2 "bad importance" "$W" solve --quiet --importance maybe --out "$T/imb.exr"
-for f in glx glm glb gls glw imq imb; do [ -e "$T/$f.exr" ] && bad "rejected solve wrote $f.exr" || ok; done
+expect_in "$T/gl.json" '"directions": "adaptive"' "adaptive directions by default"
+expect_in "$T/gl.json" '"directional_cells"' "directional cells in the report"
+expect_exit 0 "uniform directions" "$W" solve builtin:cornell-glossy --quiet --eps 1e-3 --width 32 --directions uniform --out "$T/glu.exr" --report "$T/glu.json"
+expect_in "$T/glu.json" '"directions": "uniform"' "uniform directions in the report"
+expect_exit 2 "bad directions" "$W" solve builtin:cornell-glossy --quiet --directions sparse --out "$T/gld.exr"
+expect_in "$T/err" "--directions must be adaptive or uniform" "bad directions message"
+for f in glx glm glb gls glw imq imb gld; do [ -e "$T/$f.exr" ] && bad "rejected solve wrote $f.exr" || ok; done
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

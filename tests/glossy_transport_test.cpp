@@ -446,7 +446,12 @@ TEST_CASE("glossy clusters: clustered and unclustered glossy solutions agree", "
     scene.Finalize();
     REQUIRE(scene.surfaces.size() == 216);
     const double eps = 2e-3;
-    GlossySolve reference = Solve(scene, eps, ErrorNorm::Radiance, 2);
+    // The reference keeps the full directional grid; with clusters the surface roots keep it
+    // too (their radiance feeds the cluster tables), so the radiance each surface shows the
+    // camera is compared without the adaptive cells' truncation on either side.
+    GlossySettings full;
+    full.adaptive = false;
+    GlossySolve reference = Solve(scene, eps, ErrorNorm::Radiance, 2, "none", full);
     GlossySolve clustered = Solve(scene, eps, ErrorNorm::Radiance, 2, "oriented");
     REQUIRE(reference.result.converged);
     REQUIRE(clustered.result.converged);

@@ -143,9 +143,11 @@ std::vector<BenchCase> GlossyCases() {
                          FinalGatherSettings gs;
                          gs.spp = 4;
                          gs.sources = GatherSources::All;
+                         Timer gather;
                          const Image image = RenderFinalGather(*run.system, *run.visibility,
                                                                g.views[0].camera, gs, nullptr)
                                                  .image;
+                         const double gather_seconds = gather.Seconds();
                          const nlohmann::json adaptive = Gather(0, 4);
                          return nlohmann::json{
                              {"links", run.system->links().size()},
@@ -153,9 +155,11 @@ std::vector<BenchCase> GlossyCases() {
                              {"directional_cells", run.glossy->cell_count()},
                              {"radiance_bytes", run.glossy->MemoryBytes()},
                              {"solve_seconds", solve_seconds},
+                             {"gather_seconds_view1_4spp", gather_seconds},
                              {"relative_rmse_view1_4spp", Error(g.views[0], image)},
                              {"adaptive_coefficients", g.run->glossy->coefficient_count()},
                              {"adaptive_solve_seconds", g.solve_seconds},
+                             {"adaptive_gather_seconds_view1_4spp", adaptive["gather_seconds"]},
                              {"adaptive_relative_rmse_view1_4spp", adaptive["relative_rmse"]}};
                      }});
     for (int view = 0; view < 2; ++view)

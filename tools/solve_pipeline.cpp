@@ -95,6 +95,13 @@ void AddSolveOptions(CLI::App& sub, SolveCliOptions& opt) {
         ->capture_default_str();
 }
 
+namespace {
+void CheckDirections(const std::string& directions) {
+    if (directions != "adaptive" && directions != "uniform")
+        throw SettingsError("--directions must be adaptive or uniform (got '" + directions + "')");
+}
+}  // namespace
+
 SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
     SolveSettings s;
     const nlohmann::json block = nlohmann::json::parse(scene.solver_settings_json);
@@ -175,9 +182,7 @@ SolveSettings ResolveSettings(const Scene& scene, const SolveCliOptions& opt) {
     if (given(opt.o_transport)) s.transport = f.transport;
     if (given(opt.o_importance)) s.importance = f.importance;
     if (given(opt.o_directions)) s.directions = f.directions;
-    if (s.directions != "adaptive" && s.directions != "uniform")
-        throw SettingsError("--directions must be adaptive or uniform (got '" + s.directions +
-                            "')");
+    CheckDirections(s.directions);
     if (s.importance != "on" && s.importance != "off")
         throw SettingsError("--importance must be on or off (got '" + s.importance + "')");
     if (s.importance == "on" && s.multigrid_levels < 2)
@@ -261,6 +266,7 @@ SolveRun RunSolveOnScene(Scene scene, const SolveSettings& settings, Interrupter
     run.transport = ResolveTransport(settings, run.scene);
     if (run.transport == "radiance") {
         Timer t;
+        CheckDirections(settings.directions);
         GlossySettings gs;
         gs.adaptive = settings.directions == "adaptive";
         run.glossy = &GlossyTransport::Attach(*run.system, gs);
