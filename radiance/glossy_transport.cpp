@@ -317,6 +317,15 @@ int GlossyTransport::CellBins(const RadiositySystem& system, NodeId node,
     return int((cell + 1 < count ? starts[cell + 1] : slot_bins_[slot]) - starts[cell]);
 }
 
+Rgb GlossyTransport::CellRadiance(const RadiositySystem& system, NodeId node,
+                                  const Vec3& direction) const {
+    const std::uint32_t surface = system.hierarchy().Surface(node);
+    const int bin = Bin(surface, direction);
+    if (bin < 0 || node >= slot_.size() || slot_[node] == kNoSlot) return {};
+    const float* L = RadianceAt(slot_[node], surfaces_[surface].table->morton[std::size_t(bin)]);
+    return {L[0], L[1], L[2]};
+}
+
 void GlossyTransport::IndexBlocks(std::uint32_t slot) {
     const std::uint32_t bins = slot_bins_[slot], blocks = std::min(kBlocks, bins);
     const std::uint32_t size = bins / blocks, count = cell_count_[slot];
@@ -845,6 +854,17 @@ Rgb GlossyTransport::OutgoingRadiance(const RadiositySystem& system, NodeId node
     if (bin < 0) return {};
     const std::uint32_t slot = SlotOf(system, node);
     if (slot == kNoSlot) return {};
+    const NodeId owner = slot_node_[slot];
+    if (h.node(owner).IsLeaf() || owner != node) {
+        // A leaf's full-grid radiance is what it and its ancestors gathered (pushed down
+        // unchanged), exact in every bin: finer than its cells, which its links read.
+        Rgb sum;
+        for (NodeId a = owner; a != kNoNode && slot_[a] != kNoSlot; a = h.node(a).parent) {
+            const float* g = gathered_.data() + offset_[slot_[a]] + std::size_t(bin) * 3;
+            sum += Rgb(g[0], g[1], g[2]);
+        }
+        return sum;
+    }
     const float* L = RadianceAt(slot, surfaces_[surface].table->morton[std::size_t(bin)]);
     return {L[0], L[1], L[2]};
 }

@@ -130,6 +130,9 @@ class GlossyTransport final : public TransportExtension {
     // Bins of the surface grid in the cell of glossy element `node` holding world direction
     // `direction` (1 at the finest level; 0 below the surface or when not glossy).
     int CellBins(const RadiositySystem& system, NodeId node, const Vec3& direction) const;
+    // The value of that cell: what the links leaving `node` carry toward `direction`
+    // (OutgoingRadiance() of a leaf is the exact full-grid value instead).
+    Rgb CellRadiance(const RadiositySystem& system, NodeId node, const Vec3& direction) const;
     std::size_t cell_count() const { return cell_start_.size(); }
     // Largest glossy radiance channel over the bins of `node` (0 when not glossy).
     float MaxRadiance(NodeId node) const;

@@ -131,8 +131,10 @@ TEST_CASE("glossy: three-patch transfer against the midpoint closed form", "[glo
     const double b_d = 0.5 * h_d;
 
     // The transfer is checked on the full directional grid (uniform) and with adaptive cells
-    // at the fine ε, where G's cell toward D must have split down to the bin; at ε = 1 the
-    // adaptive cells stay 4 × 4 (the lobe averaged over 16 bins, half the peak), as ε allows.
+    // at the fine ε, where G's cell toward D must have split down to the bin. At ε = 1 the
+    // adaptive cells stay 4 × 4, as ε allows: G's own OutgoingRadiance() (a leaf: the exact
+    // full-grid value) still gives 14.66, but D receives G's cell, the lobe averaged over 16
+    // bins (B_D 0.0124 against 0.0263), so that case is not asserted.
     struct Case {
         double eps;
         bool adaptive;
@@ -201,7 +203,7 @@ TEST_CASE("glossy: three-patch transfer against the midpoint closed form", "[glo
              << ", cells on G " << s.glossy->CellCount(1) << " of " << n * n
              << ", bins in the cell toward D "
              << s.glossy->CellBins(*s.system, 1, Normalize(to_d)));
-        if (c.adaptive) {
+        if (c.adaptive && eps < 1) {
             CHECK(s.glossy->CellBins(*s.system, 1, Normalize(to_d)) == 1);
             CHECK(s.glossy->CellCount(1) < std::size_t(n * n));
         }
@@ -255,7 +257,7 @@ TEST_CASE("glossy: directional cells split at the highlight within the truncatio
     for (int j = 0; j < 64; ++j) {
         for (int i = 0; i < 64; ++i) {
             const Vec3 w = UnitSquareToHemisphere({(i + 0.5) / 64, (j + 0.5) / 64});
-            const double la = adaptive.glossy->OutgoingRadiance(sa, 1, w).Average();
+            const double la = adaptive.glossy->CellRadiance(sa, 1, w).Average();
             const double lu = uniform.glossy->OutgoingRadiance(su, 1, w).Average();
             worst = std::max(worst, std::abs(la - lu));
             peak = std::max(peak, lu);

@@ -279,11 +279,10 @@ TEST_CASE("importance: lower glossy image error at equal links", "[importance][g
     // of the blocks and the light, so what matters is the glossy elements' bins toward the
     // eye and what lights them. Importance passes on through glossy receivers toward the
     // sources their lobe reflects to the eye (first bounce; deeper ones with the lobe's
-    // albedo); it must beat uniform refinement at equal links (measured 16.6% / 13.1% /
-    // 9.5% against 26.9% / 17.1% / 15.9%). The image is the direct display, which shows the
-    // glossy elements' directional cells as they are, and at these coarse ε the adaptive
-    // cells stay coarse where importance is low: on the full directional grid the same
-    // comparison measured 9.75% / 8.50% / 8.16% against 13.5% / 10.9% / 9.6%.
+    // albedo); it must beat uniform refinement at equal links (measured 9.95% / 8.70% /
+    // 8.17% against 14.2% / 11.9% / 10.0%; the direct display reads a glossy leaf's exact
+    // full-grid radiance, not its cells: showing the cells, 16.6% / 13.1% / 9.5% against
+    // 26.9% / 17.1% / 15.9%).
     CheckImportanceWins(BuiltinCornellBox(true), true, {278, 250, -100}, {330, 40, 300}, 40,
                         {1e-3, 4e-4, 1.6e-4});
 }
