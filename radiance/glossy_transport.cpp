@@ -368,20 +368,26 @@ void GlossyTransport::Expand(std::uint32_t slot, const BrdfTable& table,
     }
 }
 
+void GlossyTransport::CellMean(const BrdfTable& table, const float* fine, std::size_t begin,
+                               std::size_t end, double mean[3]) {
+    double weight = 0;
+    mean[0] = mean[1] = mean[2] = 0;
+    for (std::size_t m = begin; m < end; ++m) {
+        const std::size_t b = table.bin_of_morton[m];
+        const double w = table.projected[b];
+        weight += w;
+        for (int c = 0; c < 3; ++c) mean[c] += w * fine[b * 3 + std::size_t(c)];
+    }
+    for (int c = 0; c < 3; ++c) mean[c] = weight > 0 ? mean[c] / weight : 0;
+}
+
 void GlossyTransport::Restrict(const BrdfTable& table, const float* fine,
                                std::span<const std::uint16_t> starts, float* out) {
     const std::size_t bins = table.morton.size();
     for (std::size_t k = 0; k < starts.size(); ++k) {
-        const std::size_t end = k + 1 < starts.size() ? starts[k + 1] : bins;
-        double weight = 0, sum[3] = {0, 0, 0};
-        for (std::size_t m = starts[k]; m < end; ++m) {
-            const std::size_t b = table.bin_of_morton[m];
-            const double w = table.projected[b];
-            weight += w;
-            for (int c = 0; c < 3; ++c) sum[c] += w * fine[b * 3 + std::size_t(c)];
-        }
-        for (int c = 0; c < 3; ++c)
-            out[k * 3 + std::size_t(c)] = weight > 0 ? float(sum[c] / weight) : 0.0f;
+        double mean[3];
+        CellMean(table, fine, starts[k], k + 1 < starts.size() ? starts[k + 1] : bins, mean);
+        for (int c = 0; c < 3; ++c) out[k * 3 + std::size_t(c)] = float(mean[c]);
     }
 }
 
@@ -565,14 +571,8 @@ std::size_t GlossyTransport::RefineRepresentation(RadiositySystem& system, doubl
                 std::vector<std::uint16_t>& out = starts[slot];
                 auto split = [&](auto&& self, std::size_t begin, std::size_t end) -> void {
                     if (end - begin > 1) {
-                        double weight = 0, mean[3] = {0, 0, 0};
-                        for (std::size_t m = begin; m < end; ++m) {
-                            const std::size_t b = table.bin_of_morton[m];
-                            weight += table.projected[b];
-                            for (int c = 0; c < 3; ++c)
-                                mean[c] += table.projected[b] * fine[b * 3 + c];
-                        }
-                        for (double& v : mean) v = weight > 0 ? v / weight : 0;
+                        double mean[3];
+                        CellMean(table, fine, begin, end, mean);
                         // The largest radiance error of the cell's mean, as a radiosity (π L).
                         double error = 0;
                         for (std::size_t m = begin; m < end; ++m) {

@@ -198,6 +198,9 @@ class GlossyTransport final : public TransportExtension {
     // each cell's ∫cosθ dω-weighted mean, written to `out` (cells × 3).
     static void Restrict(const BrdfTable& table, const float* fine,
                          std::span<const std::uint16_t> starts, float* out);
+    // The ∫cosθ dω-weighted mean of `fine` over Morton codes [begin, end), RGB.
+    static void CellMean(const BrdfTable& table, const float* fine, std::size_t begin,
+                         std::size_t end, double mean[3]);
     // Depth-first over the glossy tree of surface root `root`: every node's radiance on the
     // full grid (the gathered radiance of it and its ancestors at a leaf, the area-weighted
     // mean of its children's above), handed to visit(slot, node, fine, leaf) after its

@@ -517,6 +517,11 @@ TEST_CASE("glossy: refused requests", "[glossy]") {
         CHECK_THROWS_AS(GlossyTransport::Attach(sys, bad), SettingsError);
         bad.cluster_resolution = 128;  // above 64
         CHECK_THROWS_AS(GlossyTransport::Attach(sys, bad), SettingsError);
+        GlossySettings bad_start;
+        bad_start.start_resolution = 3;  // not a power of two
+        CHECK_THROWS_AS(GlossyTransport::Attach(sys, bad_start), SettingsError);
+        bad_start.start_resolution = 128;  // above 64
+        CHECK_THROWS_AS(GlossyTransport::Attach(sys, bad_start), SettingsError);
     }
     {
         // A second glossy transport (same link kind) and a second clustering are refused.
