@@ -144,6 +144,12 @@ class ClusterTransport final : public TransportExtension {
     bool LinkIrradiance(const RadiositySystem& system, std::size_t link_index,
                         IncomingIrradiance* out) const override;
     double LinkCoupling(const RadiositySystem& system, std::size_t link_index) const override;
+    // The exact adjoint of the transfer above (class Adjoint in the .cpp): importance a link
+    // takes back to a source cluster reaches surface j in the share (n_j·d)₊ A_j / P(d) with
+    // which j's radiosity makes the cluster's intensity toward d (A_j / A isotropic), and a
+    // cluster receiver passes back its surfaces' reflected importance weighted by the link's
+    // ambient cube, the share of its light each gets (the area mean isotropic).
+    std::unique_ptr<ModuleAdjoint> MakeAdjoint(const RadiositySystem& system) const override;
     // A record whose form factor (FormFactor) exceeds ½: its samples met the near field.
     bool CouplingUnreliable(const RadiositySystem& system, NodeId receiver, NodeId source,
                             std::span<const float> record) const override;
@@ -155,6 +161,7 @@ class ClusterTransport final : public TransportExtension {
     std::size_t MemoryBytes() const override;
 
   private:
+    class Adjoint;
     ClusterTransport(const RadiositySystem& system, const ClusterSettings& settings,
                      ClusterOctree octree);
     // Intensity (W/sr per channel) a node sends toward unit direction d.

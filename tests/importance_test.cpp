@@ -12,6 +12,7 @@
 #include "clustering/cluster_transport.h"
 #include "oracle/importance_oracle.h"
 #include "radiance/glossy_transport.h"
+#include "render/camera_rays.h"
 #include "render/display.h"
 #include "render/image_metrics.h"
 #include "render/importance.h"
@@ -37,6 +38,32 @@ std::vector<float> OneLinkPerPairImportance(RadiositySystem& sys, const Visibili
     is.iterations = 200;
     is.floor = 1e-6;
     return SolveImportance(sys, vis, sys.scene().camera, is, nullptr);
+}
+
+// A closed grey room (ρ 0.5) of 6 × 6 patches per wall with `blocks` random blocks, lit by
+// one ceiling patch (L_e 10, ρ 0); the camera is left to the caller.
+Scene LitGridRoom(int blocks, std::uint64_t seed) {
+    Scene base;
+    const auto grey = base.AddMaterial(test::MakeMaterial("grey", 0.5f));
+    Scene scene = test::GridRoom(6, blocks, grey, grey, std::move(base), seed);
+    const auto light = scene.AddMaterial(test::MakeMaterial("light", 0.0f, 10.0f));
+    for (Surface& surface : scene.surfaces)
+        if (surface.name.str() == "y1_14") surface.material = light;
+    return scene;
+}
+
+// One pass at ε 0.05 (power norm) down to a thousandth of the room's area, clustered or not.
+void SolveRoom(RadiositySystem& sys, const Visibility& vis, bool clustered,
+               const IterationSettings& iteration = {}) {
+    if (clustered) ClusterTransport::Attach(sys, ClusterSettings{}, nullptr);
+    HierarchicalSettings hs;
+    hs.norm = ErrorNorm::Power;
+    hs.refine.eps = 0.05;
+    hs.refine.min_area = 1e-3 * sys.scene().TotalArea();
+    hs.refine.min_visibility_area = hs.refine.min_area;
+    hs.multigrid_levels = 1;
+    hs.iteration = iteration;
+    SolveHierarchical(sys, vis, hs, nullptr);
 }
 
 }  // namespace
@@ -124,18 +151,18 @@ TEST_CASE("importance: flows along cluster links as along element links", "[impo
     // A closed room of 216 grey patches (ρ 0.5) lit by a ceiling patch, the camera seeing only
     // the floor. Every other wall matters only by lighting the floor, so all its importance
     // arrives backward along links; in the clustered solve some of those are cluster links
-    // (far wall patches to floor clusters), followed with the coupling the clustering module
-    // reports. Each unseen surface must get the importance the unclustered solve's element
-    // links give it within a factor of 2 (measured −39% … +54%: a cluster link passes
-    // importance on evenly over its surfaces and the two solves refine differently), with an
-    // area-weighted RMS below 25% (measured 18%). Not following the cluster links gives an RMS
-    // of 71% and leaves the surfaces they alone connect at the floor weight.
-    Scene base;
-    const auto grey = base.AddMaterial(test::MakeMaterial("grey", 0.5f));
-    Scene scene = test::GridRoom(6, 0, grey, grey, std::move(base), 3);
-    const auto light = scene.AddMaterial(test::MakeMaterial("light", 0.0f, 10.0f));
-    for (Surface& surface : scene.surfaces)
-        if (surface.name.str() == "y1_14") surface.material = light;
+    // (far wall patches to floor clusters), followed through the clustering module's adjoint.
+    // Each unseen surface must get the importance the unclustered solve's element links give
+    // it within a factor of 2, with an area-weighted RMS below 35%. Measured −39% … +93%, RMS
+    // 26%. The adjoint is exact for the clustered operator (next test), so what remains is
+    // the clustered forward model's own error: a link has one direction, from centroid to
+    // centroid, so the light a ceiling-corner cluster sends to the floor below is credited to
+    // its ceiling patches, which face that direction (up to +93%), not to the wall patches
+    // beside them, which see the floor obliquely (down to −39%). Spreading importance evenly
+    // over a cluster's surfaces, as before the exact adjoint, happened to offset that (RMS
+    // 18%, but the measurement identity off by 4.6%). Not following the cluster links at all
+    // gives an RMS of 71% and leaves the surfaces they alone connect at the floor weight.
+    Scene scene = LitGridRoom(0, 3);
     scene.camera.eye = {2, 3.5, 2};
     scene.camera.target = {2, 0, 2};
     scene.camera.up = {0, 0, 1};
@@ -148,14 +175,7 @@ TEST_CASE("importance: flows along cluster links as along element links", "[impo
     is.floor = 1e-4;
     auto weights = [&](bool clustered, std::size_t* cluster_links) {
         RadiositySystem sys(scene, MakeBasis("haar"));
-        if (clustered) ClusterTransport::Attach(sys, ClusterSettings{}, nullptr);
-        HierarchicalSettings hs;
-        hs.norm = ErrorNorm::Power;
-        hs.refine.eps = 0.05;
-        hs.refine.min_area = 1e-3 * scene.TotalArea();
-        hs.refine.min_visibility_area = hs.refine.min_area;
-        hs.multigrid_levels = 1;
-        SolveHierarchical(sys, vis, hs, nullptr);
+        SolveRoom(sys, vis, clustered);
         *cluster_links = sys.links().CountKind(LinkKind::Cluster);
         std::vector<float> w = SolveImportance(sys, vis, scene.camera, is, nullptr);
         w.resize(scene.surfaces.size());  // the input surfaces' weights
@@ -180,7 +200,68 @@ TEST_CASE("importance: flows along cluster links as along element links", "[impo
     CHECK(clustered_links > 0);
     CHECK(lo > -0.5);
     CHECK(hi < 1.0);
-    CHECK(rms < 0.25);
+    CHECK(rms < 0.35);
+}
+
+TEST_CASE("importance: the camera measures the same light from the emission as from the solution",
+          "[importance]") {
+    // Duality: with B = B_e + T B solved on a set of links and ψ = w + Tᵀ ψ the adjoint on the
+    // same links (w the camera's direct importance), the image's mean radiosity is
+    //     M = (1/n²) Σ_pixels B(leaf hit) = Σ_leaves A w B = ⟨ψ, B_e⟩ = Σ_emitters A ψ B_e,
+    // an identity of the discrete operators, so it holds to the two iterations' tolerances
+    // only when the adjoint is the exact transpose of the forward transfer. A grey room
+    // (ρ 0.5) with four blocks, lit by one ceiling patch, seen from a corner; clustered, its
+    // links out of clusters that mix orientations (block faces, room corners) collect their
+    // surfaces' light by (n·d)₊ and spread it at receivers by the ambient cube, and the
+    // adjoint must follow both. Measured: 2.5e-5 with element links, 2.7e-5 with 363
+    // cluster links. Spreading importance evenly over a cluster's surfaces gives 4.6%; exact
+    // only at the receiver end 1.7%, only at the source end 3.3%.
+    Scene scene = LitGridRoom(4, 7);
+    scene.camera.eye = {0.4, 3.5, 0.4};
+    scene.camera.target = {3, 0.5, 3};
+    scene.camera.up = {0, 1, 0};
+    scene.camera.fov_deg = 50;
+    scene.camera.width = scene.camera.height = 64;
+    scene.Finalize();
+    const Visibility vis(scene);
+    ImportanceSettings is;
+    is.rays_per_side = 64;
+    is.iterations = 300;
+    is.tolerance = 1e-7;
+    for (const bool clustered : {false, true}) {
+        RadiositySystem sys(scene, MakeBasis("haar"));
+        IterationSettings tight;
+        tight.tolerance = 1e-6;
+        tight.max_iterations = 500;
+        SolveRoom(sys, vis, clustered, tight);
+        const std::vector<double> psi = SolveImportanceDensity(sys, vis, scene.camera, is, nullptr);
+        // The forward measurement: the same n × n primary rays as the importance solve.
+        const Hierarchy& h = sys.hierarchy();
+        const CameraRays rays(scene.camera);
+        const int n = is.rays_per_side;
+        double seen = 0;
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                std::uint32_t s = 0;
+                Vec3 p;
+                const Vec3 d = rays.Direction((i + 0.5) * scene.camera.width / n,
+                                              (j + 0.5) * scene.camera.height / n);
+                if (!ResolveVisibleSurface(scene, vis, rays.eye(), d, &s, &p)) continue;
+                const Vec2 uv = scene.surfaces[s].shape.ParameterOf(p);
+                seen += sys.solution().Average(h.Locate(s, uv.x, uv.y))[0];
+            }
+        seen /= double(n) * n;
+        double emitted = 0;  // the emitter has ρ = 0: its B is B_e
+        for (std::uint32_t s = 0; s < scene.surfaces.size(); ++s)
+            if (scene.materials[scene.surfaces[s].material].IsEmitter())
+                emitted += scene.surfaces[s].area * psi[s] * sys.solution().Average(s)[0];
+        const std::size_t cluster_links = sys.links().CountKind(LinkKind::Cluster);
+        WARN((clustered ? "clustered" : "element links")
+             << ": " << cluster_links << " cluster links, measured from B " << seen << ", from B_e "
+             << emitted);
+        CHECK(clustered == (cluster_links > 100));
+        CHECK(emitted == Approx(seen).epsilon(5e-4));
+    }
 }
 
 namespace {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "bsdf/brdf.h"
 #include "render/camera_rays.h"
@@ -18,10 +19,11 @@
 
 namespace wavelux {
 
-std::vector<float> SolveImportance(const RadiositySystem& system, const Visibility& visibility,
-                                   const Camera& camera, const ImportanceSettings& settings,
-                                   Interrupter* interrupter) {
-    if (settings.rays_per_side < 1 || settings.iterations < 1 ||
+std::vector<double> SolveImportanceDensity(const RadiositySystem& system,
+                                           const Visibility& visibility, const Camera& camera,
+                                           const ImportanceSettings& settings,
+                                           Interrupter* interrupter) {
+    if (settings.rays_per_side < 1 || settings.iterations < 1 || !(settings.tolerance > 0) ||
         !(settings.floor > 0 && settings.floor <= 1))
         throw SettingsError("importance: invalid settings");
     const Hierarchy& h = system.hierarchy();
@@ -59,8 +61,7 @@ std::vector<float> SolveImportance(const RadiositySystem& system, const Visibili
     }
     progress.Advance();
 
-    // Reflectance that passes importance on: diffuse plus the glossy lobe's; a module node's
-    // (a cluster's) the area-weighted mean of its children's (children come first).
+    // Reflectance that passes importance on, per input surface: diffuse plus the glossy lobe's.
     std::vector<Brdf> brdfs(scene.materials.size());  // per material
     bool any_glossy = false;
     for (std::size_t m = 0; m < brdfs.size(); ++m) {
@@ -83,21 +84,17 @@ std::vector<float> SolveImportance(const RadiositySystem& system, const Visibili
         direct[parent] += direct[node] * share;
         eye[parent] += eye[node] * share;
     }
-    std::vector<float> node_pass(n_nodes, 0.0f);
-    for (NodeId node = 0; node < n_nodes; ++node) {
-        if (h.IsElement(node)) {
-            node_pass[node] = pass[h.Surface(node)];
-            continue;
-        }
-        double sum = 0;
-        for (NodeId c : h.Children(node)) sum += double(node_pass[c]) * h.node(c).area;
-        node_pass[node] = h.node(node).area > 0 ? float(sum / h.node(node).area) : 0.0f;
+    // The module that owns module nodes (clusters) follows importance through them itself.
+    std::unique_ptr<ModuleAdjoint> adjoint;
+    if (const TransportExtension* owner = system.NodeExtension()) {
+        adjoint = owner->MakeAdjoint(system);
+        if (!adjoint)
+            throw SettingsError("importance: module '" + std::string(owner->name()) +
+                                "' owns module nodes but has no adjoint");
     }
-    std::vector<NodeId> tops;  // trees to push-pull: nodes without a parent
-    for (NodeId node = 0; node < n_nodes; ++node)
-        if (h.node(node).parent == kNoNode) tops.push_back(node);
 
-    // Adjoint Jacobi sweeps: gather along reversed links, then push-pull over each tree.
+    // Adjoint Jacobi sweeps: gather along reversed links, then push-pull over each surface's
+    // tree (module nodes hand theirs down through the adjoint).
     std::vector<double> psi(n_nodes, 0.0), gathered(n_nodes, 0.0);
     const std::vector<Link>& links = system.links().links();
     // Each link's coupling for unit source radiosity (element links: the basis block's first
@@ -133,6 +130,8 @@ std::vector<float> SolveImportance(const RadiositySystem& system, const Visibili
             coupling[i] = float(ext->LinkCoupling(system, i));
         }
     });
+    // Push-pull over one surface's element tree: gathered importance passes down unchanged
+    // and is pulled up area-weighted.
     auto push_pull = [&](auto&& self, NodeId node, double above) -> void {
         const double total = above + gathered[node];
         const Node& nd = h.node(node);
@@ -147,34 +146,60 @@ std::vector<float> SolveImportance(const RadiositySystem& system, const Visibili
         }
         psi[node] = nd.area > 0 ? sum / nd.area : 0.0;
     };
+    const std::size_t k = h.surface_count();
+    std::vector<double> reflected(k, 0.0), down(k, 0.0);
     for (int it = 0; it < settings.iterations; ++it) {
         std::fill(gathered.begin(), gathered.end(), 0.0);
+        if (adjoint) {
+            for (std::uint32_t s = 0; s < k; ++s) reflected[s] = pass[s] * psi[s];
+            adjoint->BeginSweep(reflected);
+        }
         for (std::size_t i = 0; i < links.size(); ++i) {
             const Link& l = links[i];
-            const float k = coupling[i];
-            const double as = h.node(l.source).area;
-            if (!(k > 0) || !(as > 0) || l.receiver == l.source) continue;
-            double v = node_pass[l.receiver] * psi[l.receiver];
-            if (any_glossy && toward_eye_reflectance[i] >= 0) {
+            const float coupling_i = coupling[i];
+            if (!(coupling_i > 0) || l.receiver == l.source) continue;
+            double v = 0;  // importance the receiver passes back per unit irradiance
+            if (!h.IsElement(l.receiver)) {
+                v = adjoint->ReceiverImportance(i);
+            } else if (any_glossy && toward_eye_reflectance[i] >= 0) {
                 const std::uint32_t s = h.Surface(l.receiver);
                 const double seen = std::min(direct[l.receiver], psi[l.receiver]);
                 v = diffuse_pass[s] * psi[l.receiver] +
                     (pass[s] - diffuse_pass[s]) * (psi[l.receiver] - seen) +
                     toward_eye_reflectance[i] * seen;
+            } else {
+                v = pass[h.Surface(l.receiver)] * psi[l.receiver];
             }
-            gathered[l.source] += k * (h.node(l.receiver).area / as) * v;
+            const double importance = coupling_i * h.node(l.receiver).area * v;
+            if (h.IsElement(l.source)) {
+                const double as = h.node(l.source).area;
+                if (as > 0) gathered[l.source] += importance / as;
+            } else {
+                adjoint->GatherAtSource(i, importance);
+            }
         }
+        if (adjoint) adjoint->PushDown(down);
         double change = 0, scale = 0;
         std::vector<double> before = psi;
-        for (NodeId top : tops) push_pull(push_pull, top, 0.0);
+        for (std::uint32_t s = 0; s < k; ++s) push_pull(push_pull, NodeId(s), down[s]);
         for (std::size_t i = 0; i < n_nodes; ++i) {
             change = std::max(change, std::abs(psi[i] - before[i]));
-            scale = std::max(scale, psi[i]);
+            scale = std::max(scale, psi[i] - direct[i]);  // what the links brought
         }
         progress.Advance();
-        if (scale > 0 && change < 1e-4 * scale) break;
+        if (scale > 0 && change < settings.tolerance * scale) break;
     }
 
+    return psi;
+}
+
+std::vector<float> SolveImportance(const RadiositySystem& system, const Visibility& visibility,
+                                   const Camera& camera, const ImportanceSettings& settings,
+                                   Interrupter* interrupter) {
+    const std::vector<double> psi =
+        SolveImportanceDensity(system, visibility, camera, settings, interrupter);
+    const Hierarchy& h = system.hierarchy();
+    const std::size_t n_nodes = psi.size();
     // Weights relative to the area-weighted mean density.
     double mean = 0, area = 0;
     for (NodeId root = 0; root < h.surface_count(); ++root) {

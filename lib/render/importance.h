@@ -15,8 +15,10 @@
 // is seen from: the first glossy bounce's directional adjoint), and the rest of its importance
 // with ρ_d plus the lobe's albedo (a diffuse proxy for deeper glossy bounces). Module links
 // (clusters) are followed with the coupling their module reports
-// (TransportExtension::LinkCoupling); a cluster's importance is the area-weighted mean of its
-// surfaces' for the adjoint, and its weight the largest of its children's.
+// (TransportExtension::LinkCoupling) and through module nodes by the module's adjoint
+// (ModuleAdjoint: clusters spread what they gather over their surfaces as their intensity
+// collects it, and pass back what their surfaces would reflect where the link's light lands);
+// a cluster's weight is the largest of its children's.
 //
 // The result is a per-node weight ψ / ψ̄ (ψ̄ the area-weighted mean density over all input
 // surfaces) clamped to [floor, 1/floor]; ImportanceOracle (oracle/importance_oracle.h) multiplies
@@ -36,11 +38,22 @@ struct Camera;
 
 struct ImportanceSettings {
     int rays_per_side = 128;  // primary rays: an n × n grid over the image
-    int iterations = 30;      // Jacobi sweeps of the adjoint system (stops early at 1e-4)
-    double floor = 0.05;      // weights are clamped to [floor, 1 / floor]
+    int iterations = 30;      // at most this many Jacobi sweeps of the adjoint system
+    // Stop when the largest change of a node's importance falls below tolerance × the largest
+    // importance any node has from the links (beyond its direct importance).
+    double tolerance = 1e-4;
+    double floor = 0.05;  // weights are clamped to [floor, 1 / floor]
 };
 
-// Per-node weights ψ/ψ̄ of `system`'s current hierarchy and links for `camera`.
+// Per-node importance densities ψ (per unit area; the camera's measurement of a radiosity
+// B is Σ_leaves A ψ_direct B, and of an emission E it is Σ A ψ E) of `system`'s current
+// hierarchy and links for `camera`.
+std::vector<double> SolveImportanceDensity(const RadiositySystem& system,
+                                           const Visibility& visibility, const Camera& camera,
+                                           const ImportanceSettings& settings,
+                                           Interrupter* interrupter);
+// Per-node weights ψ/ψ̄ (the densities above, relative to their area-weighted mean over the
+// input surfaces and clamped) for the ImportanceOracle.
 std::vector<float> SolveImportance(const RadiositySystem& system, const Visibility& visibility,
                                    const Camera& camera, const ImportanceSettings& settings,
                                    Interrupter* interrupter);

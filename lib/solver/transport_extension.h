@@ -44,6 +44,33 @@ struct IncomingIrradiance {
     Rgb irradiance;
 };
 
+// The adjoint of a module's transfer through its module nodes (clusters), which the
+// importance solve (render/importance.h) follows backward: importance reaching a module node
+// along a link is spread over the input surfaces below it the way the module's forward
+// transfer collects their light, and a module receiver passes back the importance of the
+// surfaces its light lands on. Made for one importance solve by
+// TransportExtension::MakeAdjoint(); not thread-safe.
+class ModuleAdjoint {
+  public:
+    virtual ~ModuleAdjoint() = default;
+    // Start of a sweep: `reflected[s]` is the importance input surface s (its surface root)
+    // passes back per unit of irradiance it receives (its reflectance times its importance
+    // density).
+    virtual void BeginSweep(std::span<const double> reflected) = 0;
+    // A link whose receiver is a module node: the importance per unit of the irradiance the
+    // link delivers, integrated over the receiver's area (the `reflected` of its surfaces,
+    // weighted by how the link's light is shared among them).
+    virtual double ReceiverImportance(std::size_t link_index) const = 0;
+    // A link whose source is a module node: takes `importance`, the link's coupling times
+    // the receiver's area times its ReceiverImportance (or its own reflected importance), and
+    // keeps it for the source's surfaces.
+    virtual void GatherAtSource(std::size_t link_index, double importance) = 0;
+    // End of a sweep: writes into `down[s]` the importance density input surface s gets from
+    // what the module nodes above it gathered (its surface root's share in the push-pull),
+    // and forgets what they gathered.
+    virtual void PushDown(std::span<double> down) = 0;
+};
+
 class TransportExtension {
   public:
     virtual ~TransportExtension() = default;
@@ -183,6 +210,13 @@ class TransportExtension {
     // factor from receiver to source), which the importance adjoint follows backward. The
     // default reads the first float of the record (a claimed element link's basis block).
     virtual double LinkCoupling(const RadiositySystem& system, std::size_t link_index) const;
+    // The adjoint of this module's transfer for one importance solve. A module that owns
+    // module nodes must provide one (the importance solve refuses one that does not); the
+    // default has none.
+    virtual std::unique_ptr<ModuleAdjoint> MakeAdjoint(const RadiositySystem& system) const {
+        (void)system;
+        return nullptr;
+    }
     // The irradiance module link `links()[link_index]` delivers to its element receiver and the
     // direction it comes from (the final gather's view of a link it does not re-integrate);
     // false when the module cannot say.
