@@ -363,6 +363,81 @@ TEST_CASE("glossy: furnace bounds and power closure", "[glossy]") {
     }
 }
 
+TEST_CASE("glossy: white furnace L = L_e / (1 − a) with a direction-independent albedo",
+          "[glossy]") {
+    // A closed unit box whose walls all emit L_e = 1 and reflect with ρ_d = 0.3 plus the
+    // constant-albedo lobe ρ_g = 0.5, f_g = ρ_g (1 − wi_t·wo_t)/π (bsdf/brdf.h). Its albedo is
+    // a = 0.8 toward every direction, so L = L_e + a L has the uniform solution
+    //     L = L_e / (1 − a) = 5   at every point and toward every direction,
+    // split into the diffuse part B/π = L_e + ρ_d L = 2.5 and the glossy part ρ_g L = 2.5:
+    // uniform although the lobe is not (it doubles toward grazing mirror directions and
+    // vanishes toward grazing retro-reflection), so the directional tables must reflect a
+    // uniform incident field uniformly. Dropping the glossy transfer would give 1/(1 − 0.3) =
+    // 1.43 instead of 5; a directional bias of the tables shows as spread over directions.
+    // At ε 0.002 (radiance norm, 110k links) measured, over every leaf and 64 directions:
+    // L within −1.9% … +1.8% (area RMS 0.52%), the glossy part within −3.3% … +2.7% (RMS
+    // 0.86%); asserted within 2.5% and 4% (RMS 1% and 1.5%). The diffuse furnace with ρ 0.8
+    // at the same ε is within ±0.1%. At ε 0.005 the glossy solve has 49k
+    // links against the diffuse furnace's 98k and an RMS of 3.2% against 1.2%: the element
+    // oracle weighs a link by the receiver's ρ_d and the source's B alone, not the glossy
+    // part of either (a known limitation, see the issue note).
+    Scene scene;
+    Material wall = test::MakeMaterial("wall", 0.3f, 1.0f);
+    wall.constant_albedo = ConstantAlbedoLobe{Rgb(0.5f)};
+    test::AddClosedBox(scene, {0, 0, 0}, {1, 1, 1}, scene.AddMaterial(wall));
+    scene.Finalize();
+    const double expected = 1 / (1 - 0.8);
+    for (const bool adaptive : {false, true}) {
+        GlossySettings gs;
+        gs.adaptive = adaptive;
+        GlossySolve s = Solve(scene, 0.002, ErrorNorm::Radiance, 1, "none", gs);
+        REQUIRE(s.result.converged);
+        const RadiositySystem& sys = *s.system;
+        const Hierarchy& h = sys.hierarchy();
+        double lo = 1e30, hi = 0, glossy_lo = 1e30, glossy_hi = 0;
+        double sq = 0, area = 0, spread = 0, glossy_sq = 0;
+        std::size_t leaves = 0;
+        for (NodeId n = 0; n < h.size(); ++n) {
+            if (!h.node(n).IsLeaf()) continue;
+            ++leaves;
+            const double diffuse = sys.solution().Average(n).Average() / kPi;
+            const Frame frame = Frame::FromNormal(Vec3(h.shape(n).normal));
+            double leaf_lo = 1e30, leaf_hi = 0;
+            for (int j = 0; j < 8; ++j)
+                for (int i = 0; i < 8; ++i) {
+                    const Vec3 w =
+                        frame.FromLocal(UnitSquareToHemisphere({(i + 0.5) / 8, (j + 0.5) / 8}));
+                    const double g = s.glossy->OutgoingRadiance(sys, n, w).Average();
+                    lo = std::min(lo, diffuse + g);
+                    hi = std::max(hi, diffuse + g);
+                    glossy_lo = std::min(glossy_lo, g);
+                    glossy_hi = std::max(glossy_hi, g);
+                    leaf_lo = std::min(leaf_lo, g);
+                    leaf_hi = std::max(leaf_hi, g);
+                    const double d = (diffuse + g) / expected - 1;
+                    sq += h.node(n).area * d * d / 64;
+                    const double dg = g / (0.5 * expected) - 1;
+                    glossy_sq += h.node(n).area * dg * dg / 64;
+                }
+            area += h.node(n).area;
+            spread = std::max(spread, (leaf_hi - leaf_lo) / (0.5 * expected));
+        }
+        const double rms = std::sqrt(sq / area), glossy_rms = std::sqrt(glossy_sq / area);
+        WARN("constant-albedo furnace, "
+             << (adaptive ? "adaptive" : "uniform") << " directions: " << leaves << " leaves, "
+             << s.glossy->cell_count() << " cells, " << sys.links().size() << " links, L in [" << lo
+             << ", " << hi << "] rms " << rms << ", glossy part in [" << glossy_lo << ", "
+             << glossy_hi << "] rms " << glossy_rms << " (exact " << expected << ", "
+             << 0.5 * expected << "), largest spread over one leaf's directions " << spread);
+        CHECK(lo >= expected * 0.975);
+        CHECK(hi <= expected * 1.025);
+        CHECK(glossy_lo >= 0.5 * expected * 0.96);
+        CHECK(glossy_hi <= 0.5 * expected * 1.04);
+        CHECK(rms < 0.01);
+        CHECK(glossy_rms < 0.015);
+    }
+}
+
 TEST_CASE("glossy clusters: Ω-links keep a clustered glossy furnace in balance", "[glossy]") {
     // A closed room of 216 wall patches (6 × 6 per wall), every one emitting L_e = 1 and
     // reflecting ρ_d = 0.3 plus a Phong lobe K_s = 0.5, n = 8, solved with oriented clusters at

@@ -129,6 +129,7 @@ std::vector<Case> AllCases() {
         {"ggx α=0.1", Brdf::Ggx(Rgb(0), Rgb(0.9f, 0.6f, 0.3f), 0.1)},
         {"ggx α=0.3 + diffuse", Brdf::Ggx(Rgb(0.2f), Rgb(0.5f), 0.3)},
         {"ggx α=1", Brdf::Ggx(Rgb(0), Rgb(0.99f, 0.5f, 0.04f), 1.0)},
+        {"constant albedo", Brdf::ConstantAlbedo(Rgb(0.2f), Rgb(0.7f, 0.5f, 0.3f))},
     };
 }
 
@@ -369,6 +370,29 @@ TEST_CASE("Lambert's directional albedo is ρ", "[radiance]") {
     }
 }
 
+TEST_CASE("the constant-albedo lobe reflects Kd + ρg toward every direction", "[radiance]") {
+    // ∫ (1 − wi_t·wo_t) cosθi dωi / π = 1 − wo_t · ∫ wi_t cosθi dωi / π = 1 (the tangential
+    // part integrates to zero by symmetry), so the albedo is Kd + ρg exactly, at grazing too,
+    // while the lobe itself varies between 0 and twice its mean: it is not Lambert.
+    const Rgb kd(0.2f), rho(0.7f, 0.5f, 0.3f);
+    const Brdf b = Brdf::ConstantAlbedo(kd, rho);
+    CHECK_FALSE(b.IsDiffuse());
+    std::vector<Vec3> directions = OutgoingDirections();
+    directions.push_back(Direction(89, 10));
+    for (const Vec3& wo : directions) {
+        const Quadrature q = Integrate(b, wo, 512);
+        for (int k = 0; k < 3; ++k)
+            CHECK(q.albedo[std::size_t(k)] == Approx(kd[k] + rho[k]).epsilon(1e-4));
+        // Cosine sampling: f cos/pdf = Kd + ρg (1 − wi_t·wo_t), unbiased for the same value.
+        const AlbedoEstimate e = b.EstimateDirectionalAlbedo(wo, 200000, 9);
+        for (int k = 0; k < 3; ++k)
+            CHECK(std::abs(e.mean[k] - (kd[k] + rho[k])) < 4 * e.standard_error[k] + 1e-6);
+    }
+    const Vec3 wo = Direction(80, 0), mirror{-wo.x, -wo.y, wo.z}, retro = wo;
+    CHECK(b.EvaluateGlossy(mirror, wo)[0] > 1.9f * rho[0] / kPi);
+    CHECK(b.EvaluateGlossy(retro, wo)[0] < 0.1f * rho[0] / kPi);
+}
+
 TEST_CASE("Phong's albedo at normal incidence is Ks, by 1D quadrature, MC and 2D quadrature",
           "[radiance]") {
     // At wo = n the mirror direction is n, so α = θi and
@@ -468,6 +492,7 @@ TEST_CASE("directional albedo stays ≤ 1 (within statistical margin) for conser
         {Brdf::Ggx(Rgb(0), Rgb(0.99f), 0.05), 1.0},
         {Brdf::Ggx(Rgb(0), Rgb(0.99f), 0.3), 1.0},
         {Brdf::Ggx(Rgb(0), Rgb(0.99f), 1.0), 1.0},
+        {Brdf::ConstantAlbedo(Rgb(0.3f), Rgb(0.69f)), 0.99},
     };
     // Ward: up to 85° only (its albedo diverges at grazing, see the next test).
     for (const Bounded& c : cases) {

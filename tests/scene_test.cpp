@@ -153,7 +153,8 @@ TEST_CASE("JSON scene: inline surfaces, includes, overrides, assign, camera", "[
       "materials": {
         "white": {"diffuse": [0.5, 0.5, 0.5]},
         "paper": {"diffuse": 0.8, "two_sided": true},
-        "metal": {"ggx": {"reflectance": [0.7, 0.7, 0.7], "roughness": 0.2}}
+        "metal": {"ggx": {"reflectance": [0.7, 0.7, 0.7], "roughness": 0.2}},
+        "furnace": {"diffuse": 0.3, "constant_albedo": {"reflectance": 0.5}}
       },
       "assign": {"tall_*": "metal"},
       "surfaces": [
@@ -170,6 +171,10 @@ TEST_CASE("JSON scene: inline surfaces, includes, overrides, assign, camera", "[
     CHECK(st.two_sided == 1);
     CHECK(s.materials[std::size_t(s.FindMaterial("white"))].diffuse == Rgb(0.5f));  // overridden
     CHECK(s.materials[s.surfaces[0].material].name == "metal");                     // assigned
+    const Material& furnace = s.materials[std::size_t(s.FindMaterial("furnace"))];
+    REQUIRE(furnace.constant_albedo);
+    CHECK(furnace.constant_albedo->reflectance == Rgb(0.5f));
+    CHECK(furnace.IsGlossy());
     CHECK(s.camera.width == 64);
     CHECK(s.camera.height == 48);
     CHECK(s.solver_settings_json.find("eps") != std::string::npos);
@@ -210,6 +215,13 @@ TEST_CASE("JSON bad input names the JSON path", "[scene][errors]") {
     SECTION("reflectance of one") {
         const auto p = dir.Write("f.json", R"({"materials": {"w": {"diffuse": 1.0}}})");
         CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }), Catch::Contains("/materials/w"));
+    }
+    SECTION("diffuse + constant_albedo reflectance of one") {
+        const auto p = dir.Write(
+            "c.json",
+            R"({"materials": {"w": {"diffuse": 0.5, "constant_albedo": {"reflectance": 0.5}}}})");
+        CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }),
+                   Catch::Contains("diffuse + constant_albedo reflectance"));
     }
     SECTION("unknown builtin") {
         CHECK_THAT(SceneErrorOf([&] { LoadScene("builtin:nothing"); }),

@@ -51,6 +51,7 @@ void RegisterInfo(CLI::App& app, CommandRegistry& registry) {
             if (m.phong) std::printf(" phong");
             if (m.ward) std::printf(" ward");
             if (m.ggx) std::printf(" ggx");
+            if (m.constant_albedo) std::printf(" constant-albedo");
             std::printf("\n");
         }
         std::printf("warnings     %zu\n", scene.warnings.size());

@@ -42,6 +42,8 @@ nlohmann::json SceneStatsJson(const Scene& scene) {
         if (m.ggx)
             mj["ggx"] = {{"reflectance", ToJson(m.ggx->reflectance)},
                          {"roughness", m.ggx->roughness}};
+        if (m.constant_albedo)
+            mj["constant_albedo"] = {{"reflectance", ToJson(m.constant_albedo->reflectance)}};
         mats.push_back(std::move(mj));
     }
     j["material_list"] = std::move(mats);

@@ -169,10 +169,21 @@ Brdf Brdf::Ggx(const Rgb& kd, const Rgb& reflectance, double alpha) {
     return b;
 }
 
+Brdf Brdf::ConstantAlbedo(const Rgb& kd, const Rgb& rho_g) {
+    WAVELUX_CHECK(IsReflectance(kd) && IsReflectance(rho_g));
+    Brdf b;
+    b.kind_ = Kind::ConstantAlbedo;
+    b.kd_ = kd;
+    b.glossy_ = rho_g;
+    b.glossy_probability_ = GlossyProbability(kd, rho_g);
+    return b;
+}
+
 Brdf Brdf::FromMaterial(const Material& m) {
     if (m.phong) return Phong(m.diffuse, m.phong->specular, m.phong->exponent);
     if (m.ward) return Ward(m.diffuse, m.ward->specular, m.ward->alpha_x, m.ward->alpha_y);
     if (m.ggx) return Ggx(m.diffuse, m.ggx->reflectance, m.ggx->roughness);
+    if (m.constant_albedo) return ConstantAlbedo(m.diffuse, m.constant_albedo->reflectance);
     return Lambert(m.diffuse);
 }
 
@@ -212,6 +223,8 @@ Rgb Brdf::GlossyEvaluate(const Vec3& wi, const Vec3& wo) const {
                 f[c] = float(common * ConductorFresnel(cos_d, k_[std::size_t(c)]));
             return f;
         }
+        case Kind::ConstantAlbedo:
+            return glossy_ * float((1 - (wi.x * wo.x + wi.y * wo.y)) * kInvPi);
     }
     return {};
 }
@@ -231,6 +244,7 @@ Rgb Brdf::EvaluateGlossy(const Vec3& wi, const Vec3& wo) const {
 double Brdf::LobeWidth() const {
     switch (kind_) {
         case Kind::Lambert:
+        case Kind::ConstantAlbedo:
             return kPi / 2;
         case Kind::Phong:
             return std::min(kPi / 2, std::sqrt(2 * std::log(2.0) / std::max(exponent_, 1e-3)));
@@ -254,6 +268,7 @@ Rgb Brdf::Fresnel(double cos_theta) const {
 Vec3 Brdf::SampleGlossy(const Vec3& wo, double u1, double u2) const {
     switch (kind_) {
         case Kind::Lambert:
+        case Kind::ConstantAlbedo:
             return SampleCosine(u1, u2);
         case Kind::Phong: {
             // pdf ∝ cosⁿα on the hemisphere around the mirror direction: cosα = u^{1/(n+1)}.
@@ -277,6 +292,7 @@ Vec3 Brdf::SampleGlossy(const Vec3& wo, double u1, double u2) const {
 double Brdf::GlossyPdf(const Vec3& wo, const Vec3& wi) const {
     switch (kind_) {
         case Kind::Lambert:
+        case Kind::ConstantAlbedo:
             return wi.z * kInvPi;
         case Kind::Phong: {
             const double cos_a = Dot(Mirror(wo), wi);
@@ -371,6 +387,9 @@ std::string Brdf::ToString() const {
         case Kind::Ggx:
             return fmt::format("Brdf(ggx kd={} R={} alpha={} p_glossy={})", rgb(kd_), rgb(glossy_),
                                alpha_x_, glossy_probability_);
+        case Kind::ConstantAlbedo:
+            return fmt::format("Brdf(constant-albedo kd={} rho_g={} p_glossy={})", rgb(kd_),
+                               rgb(glossy_), glossy_probability_);
     }
     return "Brdf(?)";
 }

@@ -18,6 +18,9 @@
 //            roughness α, height-correlated Smith G2 = 1/(1 + Λ(wi) + Λ(wo)) and the conductor
 //            Fresnel with η = 1, k = 2√R/√(1 − R) per channel, so that F(0°) = R exactly. The
 //            diffuse term is simply added (not layered).
+//   Constant albedo  f = Kd/π + ρg (1 − wi_t·wo_t)/π, wi_t = (wi.x, wi.y) and wo_t the
+//            tangential parts: a broad lobe, twice the mean toward the grazing mirror direction
+//            and zero toward grazing retro-reflection, non-negative since |wi_t·wo_t| ≤ 1.
 //
 // Energy conservation (directional albedo a(wo) = ∫ f cosθi dωi ≤ 1):
 //   Lambert: a = Kd exactly.
@@ -28,16 +31,18 @@
 //          albedo stays below ρd + ρs (ρs = 0.99, α = 0.2: 0.89 at 0°, 0.21 at 80°), but the
 //          1/√(cosθi cosθo) factor makes it diverge like 1/√cosθo as θo → 90°, for every α
 //          (same lobe: 0.66 at 89.9°, 2.1 at 89.99°). Clamp grazing directions if that matters.
+//   Constant albedo: a = Kd + ρg exactly for every wo, since ∫ wi_t cosθi dωi = 0 (the
+//          verification model of the glossy white furnace).
 //   GGX: single scattering only. Light that would bounce between microfacets is lost, so even
 //          with R → 1 the albedo falls well below 1 at high roughness: at normal incidence and
 //          α = 1 it is at most 1 − ln 2 ≈ 0.31 (the F ≡ 1 value; R = 0.99 gives 0.30 at α = 1,
 //          0.87 at α = 0.3, 0.98 at α = 0.1). It never exceeds 1 (F ≤ 1 and G2 ≤ G1), but it is
 //          not bounded by R either: the conductor Fresnel term rises to 1 at grazing angles.
 //
-// Sampling. Lambert: cosine-weighted. Phong: ∝ cosⁿ around the mirror direction of wo. Ward:
-// the half vector from the lobe's Gaussian in slope space (pdf_h = e^{…}/(π αx αy cos³θh)).
-// GGX: the distribution of normals visible from wo (Heitz 2018), pdf = G1(wo) D(h) / (4 cosθo).
-// Half-vector densities become densities of wi through dωh/dωi = 1/(4 wo·h). A sampled
+// Sampling. Lambert and the constant-albedo lobe: cosine-weighted. Phong: ∝ cosⁿ around the mirror
+// direction of wo. Ward: the half vector from the lobe's Gaussian in slope space (pdf_h = e^{…}/(π
+// αx αy cos³θh)). GGX: the distribution of normals visible from wo (Heitz 2018), pdf = G1(wo) D(h)
+// / (4 cosθo). Half-vector densities become densities of wi through dωh/dωi = 1/(4 wo·h). A sampled
 // direction below the horizon is rejected (pdf = 0 in BrdfSample); Pdf() is the density of the
 // accepted directions, so it integrates over the hemisphere to 1 − P(rejection). The two lobes
 // are mixed with constant probabilities proportional to the average diffuse and glossy
@@ -81,7 +86,7 @@ double ConductorKFromReflectance(double reflectance);
 
 class Brdf {
   public:
-    enum class Kind { Lambert, Phong, Ward, Ggx };
+    enum class Kind { Lambert, Phong, Ward, Ggx, ConstantAlbedo };
 
     // Black Lambertian.
     Brdf() = default;
@@ -89,13 +94,14 @@ class Brdf {
     static Brdf Phong(const Rgb& kd, const Rgb& ks, double exponent);
     static Brdf Ward(const Rgb& kd, const Rgb& rho_s, double alpha_x, double alpha_y);
     static Brdf Ggx(const Rgb& kd, const Rgb& reflectance, double alpha);
+    static Brdf ConstantAlbedo(const Rgb& kd, const Rgb& rho_g);
     // The material's diffuse reflectance plus its glossy lobe, if any. The Ward tangent is not
     // stored here: it enters through the shading frame (ShadingFrame below).
     static Brdf FromMaterial(const Material& m);
 
     Kind kind() const { return kind_; }
     const Rgb& diffuse() const { return kd_; }
-    // Ks (Phong), ρs (Ward) or R (GGX); black for Lambert.
+    // Ks (Phong), ρs (Ward), R (GGX) or ρg (constant albedo); black for Lambert.
     const Rgb& glossy() const { return glossy_; }
     // Probability with which Sample() draws from the glossy lobe.
     double glossy_probability() const { return glossy_probability_; }
@@ -108,7 +114,8 @@ class Brdf {
     Rgb EvaluateGlossy(const Vec3& wi, const Vec3& wo) const;
     // Rough angular half-width of the glossy lobe in radians (how far from its peak the lobe
     // falls to about half): √(2 ln 2 / n) for Phong, 2α for Ward and GGX (the lobe of the
-    // reflected direction is about twice as wide as that of the half vector); π/2 for Lambert.
+    // reflected direction is about twice as wide as that of the half vector); π/2 for Lambert
+    // and the constant-albedo lobe.
     // Sets directional resolution and final-gather sampling density, not physics.
     double LobeWidth() const;
     // Draws wi given wo from the lobe mixture; u1, u2 ∈ [0, 1) place the direction within the

@@ -77,7 +77,8 @@ class JsonReader {
 };
 
 void ParseMaterial(const JsonReader& r, const json& j, const std::string& path, Material& m) {
-    r.CheckKeys(j, path, {"diffuse", "emission", "two_sided", "phong", "ward", "ggx"});
+    r.CheckKeys(j, path,
+                {"diffuse", "emission", "two_sided", "phong", "ward", "ggx", "constant_albedo"});
     if (j.contains("diffuse")) m.diffuse = r.Color(j["diffuse"], path + "/diffuse");
     if (j.contains("emission")) m.emission = r.Color(j["emission"], path + "/emission");
     if (j.contains("two_sided")) m.two_sided = r.Bool(j["two_sided"], path + "/two_sided");
@@ -89,9 +90,8 @@ void ParseMaterial(const JsonReader& r, const json& j, const std::string& path, 
             lobe.specular = r.Color(j["phong"]["specular"], p + "/specular");
         if (j["phong"].contains("exponent"))
             lobe.exponent = float(r.Number(j["phong"]["exponent"], p + "/exponent"));
+        m.ClearLobes();
         m.phong = lobe;
-        m.ward.reset();
-        m.ggx.reset();
     }
     if (j.contains("ward")) {
         const std::string p = path + "/ward";
@@ -104,9 +104,8 @@ void ParseMaterial(const JsonReader& r, const json& j, const std::string& path, 
         if (w.contains("alpha_x")) lobe.alpha_x = float(r.Number(w["alpha_x"], p + "/alpha_x"));
         if (w.contains("alpha_y")) lobe.alpha_y = float(r.Number(w["alpha_y"], p + "/alpha_y"));
         if (w.contains("tangent")) lobe.tangent = Normalize(r.Vector(w["tangent"], p + "/tangent"));
+        m.ClearLobes();
         m.ward = lobe;
-        m.phong.reset();
-        m.ggx.reset();
     }
     if (j.contains("ggx")) {
         const std::string p = path + "/ggx";
@@ -117,9 +116,18 @@ void ParseMaterial(const JsonReader& r, const json& j, const std::string& path, 
             lobe.reflectance = r.Color(g["reflectance"], p + "/reflectance");
         if (g.contains("roughness"))
             lobe.roughness = float(r.Number(g["roughness"], p + "/roughness"));
+        m.ClearLobes();
         m.ggx = lobe;
-        m.phong.reset();
-        m.ward.reset();
+    }
+    if (j.contains("constant_albedo")) {
+        const std::string p = path + "/constant_albedo";
+        const json& c = j["constant_albedo"];
+        r.CheckKeys(c, p, {"reflectance"});
+        ConstantAlbedoLobe lobe;
+        if (c.contains("reflectance"))
+            lobe.reflectance = r.Color(c["reflectance"], p + "/reflectance");
+        m.ClearLobes();
+        m.constant_albedo = lobe;
     }
     m.origin = {r.file(), 0, path};
     try {

@@ -25,7 +25,8 @@ void ValidateMaterial(const Material& m) {
                                          m.name, m.emission.r, m.emission.g, m.emission.b));
         }
     }
-    int lobes = int(bool(m.phong)) + int(bool(m.ward)) + int(bool(m.ggx));
+    int lobes =
+        int(bool(m.phong)) + int(bool(m.ward)) + int(bool(m.ggx)) + int(bool(m.constant_albedo));
     if (lobes > 1) {
         throw SceneError(m.origin,
                          fmt::format("material '{}': at most one glossy lobe is allowed", m.name));
@@ -42,6 +43,11 @@ void ValidateMaterial(const Material& m) {
         if (!(m.ward->alpha_x > 0) || !(m.ward->alpha_y > 0))
             throw SceneError(m.origin,
                              fmt::format("material '{}': ward alphas must be > 0", m.name));
+    }
+    if (m.constant_albedo) {
+        CheckReflectance(m, m.constant_albedo->reflectance, "constant_albedo reflectance");
+        CheckReflectance(m, m.diffuse + m.constant_albedo->reflectance,
+                         "diffuse + constant_albedo reflectance");
     }
     if (m.ggx) {
         CheckReflectance(m, m.ggx->reflectance, "ggx reflectance");

@@ -31,6 +31,14 @@ struct GgxLobe {
     float roughness = 0.5f;
 };
 
+// A broad lobe leaning toward the mirror direction whose directional albedo is exactly its
+// reflectance for every direction: f = ρ_g (1 − wi_t · wo_t) / π, wi_t and wo_t the
+// directions' tangential parts. Reciprocal and non-negative; the one glossy model here whose
+// white furnace has a closed form, L = L_e / (1 − ρ_d − ρ_g).
+struct ConstantAlbedoLobe {
+    Rgb reflectance;
+};
+
 struct Material {
     std::string name;
     Rgb diffuse;   // ρ per channel, each in [0, 1)
@@ -39,10 +47,17 @@ struct Material {
     std::optional<PhongLobe> phong;
     std::optional<WardLobe> ward;
     std::optional<GgxLobe> ggx;
+    std::optional<ConstantAlbedoLobe> constant_albedo;
     SourceLocation origin;  // where it was defined
 
     bool IsEmitter() const { return !emission.IsBlack(); }
-    bool IsGlossy() const { return phong || ward || ggx; }
+    bool IsGlossy() const { return phong || ward || ggx || constant_albedo; }
+    void ClearLobes() {
+        phong.reset();
+        ward.reset();
+        ggx.reset();
+        constant_albedo.reset();
+    }
 };
 
 // Throws SceneError at the material's origin if a value is outside its physical range.

@@ -45,6 +45,10 @@ ObjWriteStats WriteObj(const Scene& scene, const std::string& obj_path) {
             m += fmt::format("# ggx reflectance {} {} {} roughness {} (not expressible in MTL)\n",
                              mat.ggx->reflectance.r, mat.ggx->reflectance.g, mat.ggx->reflectance.b,
                              mat.ggx->roughness);
+        if (mat.constant_albedo)
+            m += fmt::format("# constant_albedo reflectance {} {} {} (not expressible in MTL)\n",
+                             mat.constant_albedo->reflectance.r, mat.constant_albedo->reflectance.g,
+                             mat.constant_albedo->reflectance.b);
         ++stats.materials;
     }
 
