@@ -204,6 +204,41 @@ TEST_CASE("Reference furnace: every pixel is L_e / (1 - rho)", "[reference]") {
     CHECK(4 * a.mean_error < 0.01);
 }
 
+TEST_CASE("Reference glossy furnace: the constant-albedo lobe gives L_e / (1 - rho_d - rho_g)",
+          "[reference][glossy]") {
+    // The same closed box with walls of ρ_d = 0.3 plus the constant-albedo lobe ρ_g = 0.2
+    // (bsdf/brdf.h): its albedo is 0.5 toward every direction, so the radiance is again
+    // L_e / (1 − 0.5) = 2 everywhere. Paths now choose between the cosine lobe and the glossy
+    // lobe and weight by the mixture pdf, and NEE evaluates the glossy lobe toward the light,
+    // so a wrong glossy evaluation, pdf or mixture weight moves the mean. Bounds as in the
+    // diffuse furnace (1024 paths per pixel, 16 × 16 pixels), with Russian roulette off: with
+    // it, the image mean over 12 seeds scattered by 1.6 of its estimated standard errors (one
+    // seed at −3.9), the roulette skew of the furnace comment, stronger here because the
+    // throughput now varies from bounce to bounce; without it the 12 seeds fall within ±1.6.
+    // Measured at this seed: 0.7 standard errors.
+    Scene scene;
+    Material wall = test::MakeMaterial("wall", 0.3f, 1.0f);
+    wall.constant_albedo = ConstantAlbedoLobe{Rgb(0.2f)};
+    scene.AddMaterial(wall);
+    test::AddClosedBox(scene, {0, 0, 0}, {1, 1.5, 2}, 0);
+    scene.Finalize();
+    const Visibility vis(scene);
+    const Camera cam = MakeCamera({0.5, 0.75, 1.0}, {0.9, 0.6, 2.0}, {0, 1, 0}, 100, 16, 16);
+    ReferenceSettings rs;
+    rs.max_depth = 40;  // no roulette (see above); truncation leaves 2·0.5^40
+    rs.rr_depth = 40;
+    rs.spp = 1024;
+    rs.seed = 11;
+    Image error;
+    const Image image = RenderReference(scene, vis, cam, rs, nullptr, &error);
+    const Agreement a = Compare(image, error, [](int, int) { return 2.0; });
+    INFO("glossy furnace mean " << a.mean << " ± " << a.mean_error << ", worst pixel " << a.worst_z
+                                << " standard errors");
+    CHECK(std::abs(a.mean - 2.0) <= 4 * a.mean_error);
+    CHECK(a.worst_z <= 5.0);
+    CHECK(4 * a.mean_error < 0.02);
+}
+
 TEST_CASE("Reference furnace without Russian roulette agrees", "[reference]") {
     // Same closed form with roulette disabled (rr_depth = max_depth): the mean must not move.
     const Scene scene = FurnaceScene();
