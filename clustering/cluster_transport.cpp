@@ -690,28 +690,34 @@ double ClusterTransport::Pull(RadiositySystem& system) {
 // receiver gives surface i the irradiance flux · Σ_a (n_i·a)₊² H_a (the link's ambient cube;
 // flux / 4 isotropic), so its importance per unit of the link's irradiance is
 // Σ_a H_a Σ_i A_i (n_i·a)₊² r_i / Σ_a H_a Σ_i A_i (n_i·a)₊², r_i surface i's reflected
-// importance: six sums per cluster, from prefix sums over the depth-first order each sweep.
+// importance: six sums per cluster, added up the cluster tree each sweep. This transposes the
+// diffuse transfer; the glossy intensity a source cluster adds (I_dir, Ω-links) is credited to
+// its surfaces' B like the rest (importance.h: glossy surfaces pass importance on with a
+// diffuse proxy beyond the first bounce).
 class ClusterTransport::Adjoint final : public ModuleAdjoint {
   public:
     Adjoint(const RadiositySystem& system, const ClusterTransport& ct)
         : system_(system), ct_(ct), oriented_(ct.settings_.transfer == ClusterTransfer::Oriented) {
         const std::size_t clusters = ct.info_.size();
         even_.assign(clusters, 0.0);
-        cube_reflected_.assign(clusters, {});
-        reflected_area_.assign(clusters, 0.0);
-        const std::vector<Link>& links = system.links().links();
-        link_importance_.assign(links.size(), 0.0);
+        reflected_.assign(clusters, {});
         if (!oriented_) return;
-        // Links out of each cluster, grouped by source (counting sort).
+        // Links out of each cluster, grouped by source (a counting sort; within a source in
+        // link order, so by_link_ below is sorted by link index).
+        const std::vector<Link>& links = system.links().links();
         out_first_.assign(clusters + 1, 0);
         for (const Link& l : links)
-            if (IsClusterSource(l)) ++out_first_[l.source - ct.first_cluster_ + 1];
+            if (IsClusterSource(l)) ++out_first_[Cluster(l.source) + 1];
         for (std::size_t c = 0; c < clusters; ++c) out_first_[c + 1] += out_first_[c];
         out_.resize(out_first_[clusters]);
+        by_link_.reserve(out_.size());
         std::vector<std::uint32_t> fill(out_first_.begin(), out_first_.end() - 1);
-        for (std::size_t i = 0; i < links.size(); ++i)
-            if (IsClusterSource(links[i]))
-                out_[fill[links[i].source - ct.first_cluster_]++].link = std::uint32_t(i);
+        for (std::size_t i = 0; i < links.size(); ++i) {
+            if (!IsClusterSource(links[i])) continue;
+            const std::uint32_t e = fill[Cluster(links[i].source)]++;
+            out_[e].link = std::uint32_t(i);
+            by_link_.push_back(e);
+        }
         tbb::parallel_for(std::size_t(0), out_.size(), [&](std::size_t e) {
             const Link& l = links[out_[e].link];
             const std::span<const float> rec = system.links().Block(l, kRecordSize);
@@ -725,48 +731,44 @@ class ClusterTransport::Adjoint final : public ModuleAdjoint {
     }
 
     void BeginSweep(std::span<const double> reflected) override {
-        const std::size_t k = ct_.order_.size();
-        const int sums = oriented_ ? 6 : 1;
-        prefix_.assign(std::size_t(sums) * (k + 1), 0.0);
-        for (std::size_t j = 0; j < k; ++j) {
-            const double r = reflected[ct_.order_[j]] * ct_.area_[j];
-            const Vec3f& n = ct_.normal_[j];
-            for (int a = 0; a < sums; ++a) {
-                double w = 1;
-                if (oriented_) {
-                    const float c = n[a / 2];
-                    w = (a % 2 == 0 ? c > 0 : c < 0) ? double(c) * c : 0.0;
-                }
-                prefix_[std::size_t(a) * (k + 1) + j + 1] =
-                    prefix_[std::size_t(a) * (k + 1) + j] + r * w;
-            }
-        }
+        // Each cluster's sums over its surfaces, added up the cluster tree (children come
+        // before their parents): Σ A (n·a)₊² r per axis a (oriented), Σ A r (isotropic).
+        const Hierarchy& h = system_.hierarchy();
         for (std::size_t c = 0; c < ct_.info_.size(); ++c) {
-            const ClusterNodeInfo& info = ct_.info_[c];
-            auto range = [&](int a) {
-                const std::size_t base = std::size_t(a) * (k + 1);
-                return prefix_[base + info.first + info.count] - prefix_[base + info.first];
-            };
-            if (oriented_) {
-                for (int a = 0; a < 6; ++a) cube_reflected_[c][std::size_t(a)] = range(a);
-            } else {
-                reflected_area_[c] = range(0);
+            std::array<double, 6> sum{};
+            for (NodeId child : h.Children(ct_.info_[c].node)) {
+                if (!h.IsElement(child)) {
+                    const std::array<double, 6>& below = reflected_[Cluster(child)];
+                    for (int a = 0; a < 6; ++a) sum[std::size_t(a)] += below[std::size_t(a)];
+                    continue;
+                }
+                const std::uint32_t j = ct_.position_[h.Surface(child)];
+                const double r = reflected[h.Surface(child)] * ct_.area_[j];
+                if (!oriented_) {
+                    sum[0] += r;
+                    continue;
+                }
+                for (int axis = 0; axis < 3; ++axis) {
+                    const double v = ct_.normal_[j][axis];
+                    sum[std::size_t(v > 0 ? 2 * axis : 2 * axis + 1)] += r * v * v;
+                }
             }
+            reflected_[c] = sum;
         }
     }
 
     double ReceiverImportance(std::size_t link_index) const override {
         const Link& l = system_.links().links()[link_index];
-        const std::size_t c = l.receiver - ct_.first_cluster_;
+        const std::size_t c = Cluster(l.receiver);
         if (!oriented_) {
             const double area = ct_.info_[c].area;
-            return area > 0 ? reflected_area_[c] / area : 0.0;
+            return area > 0 ? reflected_[c][0] / area : 0.0;
         }
         const std::span<const float> rec = system_.links().Block(l, kRecordSize);
         double num = 0, den = 0;
         for (int a = 0; a < 6; ++a) {
             const double h = rec[std::size_t(4 + a)];
-            num += h * cube_reflected_[c][std::size_t(a)];
+            num += h * reflected_[c][std::size_t(a)];
             den += h * ct_.cube_area_[c][std::size_t(a)];
         }
         return den > 0 ? num / den : 0.0;
@@ -774,43 +776,52 @@ class ClusterTransport::Adjoint final : public ModuleAdjoint {
 
     void GatherAtSource(std::size_t link_index, double importance) override {
         if (oriented_) {
-            link_importance_[link_index] += importance;
+            const auto it = std::lower_bound(
+                by_link_.begin(), by_link_.end(), link_index,
+                [&](std::uint32_t e, std::size_t link) { return out_[e].link < link; });
+            WAVELUX_CHECK(it != by_link_.end() && out_[*it].link == link_index);
+            out_[*it].importance += importance;
             return;
         }
-        const std::size_t c = system_.links().links()[link_index].source - ct_.first_cluster_;
+        const std::size_t c = Cluster(system_.links().links()[link_index].source);
         const double area = ct_.info_[c].area;
         if (area > 0) even_[c] += importance / area;
     }
 
     void PushDown(std::span<double> down) override {
         const Hierarchy& h = system_.hierarchy();
+        for (OutLink& o : out_) o.importance *= o.inv_projected;  // per unit projected area
         tbb::parallel_for(std::size_t(0), down.size(), [&](std::size_t s) {
             const Vec3f& n = ct_.normal_[ct_.position_[s]];
             double v = 0;
             for (NodeId p = h.node(NodeId(s)).parent; p != kNoNode; p = h.node(p).parent) {
-                const std::size_t c = p - ct_.first_cluster_;
+                const std::size_t c = Cluster(p);
                 v += even_[c];
                 if (!oriented_) continue;
                 for (std::uint32_t e = out_first_[c]; e < out_first_[c + 1]; ++e) {
                     const OutLink& o = out_[e];
-                    const double g = link_importance_[o.link];
-                    if (g != 0) v += g * o.inv_projected * std::max(0.0f, Dot(n, o.direction));
+                    if (o.importance != 0) v += o.importance * std::max(0.0f, Dot(n, o.direction));
                 }
             }
             down[s] = v;
         });
         std::fill(even_.begin(), even_.end(), 0.0);
-        std::fill(link_importance_.begin(), link_importance_.end(), 0.0);
+        for (OutLink& o : out_) o.importance = 0;
     }
 
   private:
+    std::size_t Cluster(NodeId node) const {
+        WAVELUX_DCHECK(node >= ct_.first_cluster_ && node - ct_.first_cluster_ < ct_.info_.size());
+        return node - ct_.first_cluster_;
+    }
     bool IsClusterSource(const Link& l) const {
         return l.receiver != l.source && !system_.hierarchy().IsElement(l.source);
     }
     struct OutLink {
         Vec3f direction;          // from the source cluster toward the receiver
         float inv_projected = 0;  // 1 / P_C(direction)
-        std::uint32_t link = 0;
+        double importance = 0;    // gathered this sweep (per unit projected area in PushDown)
+        std::uint32_t link = 0;   // index into the link store (its offsets are 32-bit too)
     };
 
     const RadiositySystem& system_;
@@ -818,11 +829,11 @@ class ClusterTransport::Adjoint final : public ModuleAdjoint {
     bool oriented_;
     std::vector<std::uint32_t> out_first_;  // per cluster + 1: its range of out_
     std::vector<OutLink> out_;              // links out of clusters, grouped by source
-    std::vector<double> link_importance_;   // per link: importance gathered at its source
+    std::vector<std::uint32_t> by_link_;    // out_ entries in increasing link index
     std::vector<double> even_;              // per cluster: importance per unit area (isotropic)
-    std::vector<std::array<double, 6>> cube_reflected_;  // per cluster: Σ A (n·a)₊² r
-    std::vector<double> reflected_area_;                 // per cluster: Σ A r (isotropic)
-    std::vector<double> prefix_;                         // BeginSweep's prefix sums
+    // Per cluster: Σ A (n·a)₊² r over its surfaces for the six axes (oriented), or Σ A r in
+    // the first entry (isotropic).
+    std::vector<std::array<double, 6>> reflected_;
 };
 
 std::unique_ptr<ModuleAdjoint> ClusterTransport::MakeAdjoint(const RadiositySystem& system) const {

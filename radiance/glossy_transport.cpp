@@ -203,16 +203,21 @@ GlossyTransport::GlossyTransport(const RadiositySystem& system, const GlossySett
         }
         // Rows are stored sparsely: a lobe covers few outgoing bins, so each row keeps its
         // largest entries and drops the smallest ones whose reflected power (f · projected
-        // solid angle) adds up to at most kDroppedPower of the row's.
+        // solid angle) adds up to at most kDroppedPower of the row's, but never an entry above
+        // kDroppedValue of the row's largest f. Power alone would drop whole bins of a broad
+        // lobe next to the horizon, where the projected solid angle is small but the radiance
+        // is not (a white furnace lost 30% of its glossy radiance toward the 16 × 16 grid's
+        // grazing corner bins); the value bound keeps every dropped radiance below 1% of the
+        // lobe's peak.
         constexpr int kSub = 2;
-        constexpr double kDroppedPower = 1e-3;
+        constexpr double kDroppedPower = 1e-3, kDroppedValue = 1e-2;
         std::vector<Rgb> row(static_cast<std::size_t>(bins));
         std::vector<std::pair<double, int>> order(static_cast<std::size_t>(bins));
         std::vector<char> keep(static_cast<std::size_t>(bins));
         sd.row_offset.assign(1, 0);
         for (int in = 0; in < bins; ++in) {
             const Vec3 wi = BinDirection(in, n);
-            double total = 0;
+            double total = 0, largest = 0;
             for (int out = 0; out < bins; ++out) {
                 Rgb f;
                 for (int sy = 0; sy < kSub; ++sy)
@@ -220,6 +225,7 @@ GlossyTransport::GlossyTransport(const RadiositySystem& system, const GlossySett
                         f += brdf.EvaluateGlossy(wi, BinDirection(out, n, sx, sy, kSub));
                 f = f / float(kSub * kSub);
                 row[std::size_t(out)] = f;
+                largest = std::max(largest, double(f.Max()));
                 const double power = f.Max() * sd.projected[std::size_t(out)];
                 order[std::size_t(out)] = {power, out};
                 total += power;
@@ -229,6 +235,7 @@ GlossyTransport::GlossyTransport(const RadiositySystem& system, const GlossySett
             double dropped = 0;
             for (const auto& [power, out] : order) {
                 if (dropped + power > kDroppedPower * total) break;
+                if (row[std::size_t(out)].Max() > kDroppedValue * largest) continue;
                 dropped += power;
                 keep[std::size_t(out)] = 0;
             }

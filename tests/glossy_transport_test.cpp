@@ -374,22 +374,32 @@ TEST_CASE("glossy: white furnace L = L_e / (1 − a) with a direction-independen
     // vanishes toward grazing retro-reflection), so the directional tables must reflect a
     // uniform incident field uniformly. Dropping the glossy transfer would give 1/(1 − 0.3) =
     // 1.43 instead of 5; a directional bias of the tables shows as spread over directions.
-    // At ε 0.002 (radiance norm, 110k links) measured, over every leaf and 64 directions:
-    // L within −1.9% … +1.8% (area RMS 0.52%), the glossy part within −3.3% … +2.7% (RMS
-    // 0.86%); asserted within 2.5% and 4% (RMS 1% and 1.5%). The diffuse furnace with ρ 0.8
-    // at the same ε is within ±0.1%. At ε 0.005 the glossy solve has 49k
+    // At ε 0.002 (radiance norm, 110k links) measured over every leaf and every bin centre:
+    // on the 8 × 8 grid (the lobe's own resolution) L within −0.9% … +1.8% (area RMS 0.41%),
+    // the glossy part within −1.3% … +2.8% (RMS 0.58%), one leaf's directions spread by at most
+    // 3.1%; on a 16 × 16 grid −0.9% … +1.5%, −1.3% … +2.3% and 2.1%. Asserted: 2.5%, 3.5%, RMS
+    // 1% and 1%, spread 5%. Before the tables kept every entry above 1% of the lobe's peak,
+    // the 16 × 16 grid lost 30% of the glossy part toward its grazing corner bins. The diffuse
+    // furnace with ρ 0.8 at the same ε is within ±0.1%. At ε 0.005 the glossy solve has 49k
     // links against the diffuse furnace's 98k and an RMS of 3.2% against 1.2%: the element
     // oracle weighs a link by the receiver's ρ_d and the source's B alone, not the glossy
-    // part of either (a known limitation, see the issue note).
+    // part of either, so ε buys fewer glossy links than diffuse ones (at equal links the
+    // glossy solve is as accurate).
     Scene scene;
     Material wall = test::MakeMaterial("wall", 0.3f, 1.0f);
     wall.constant_albedo = ConstantAlbedoLobe{Rgb(0.5f)};
     test::AddClosedBox(scene, {0, 0, 0}, {1, 1, 1}, scene.AddMaterial(wall));
     scene.Finalize();
     const double expected = 1 / (1 - 0.8);
-    for (const bool adaptive : {false, true}) {
+    struct Case {
+        bool adaptive;
+        int resolution;
+    };
+    for (const Case c : {Case{false, 8}, Case{true, 8}, Case{false, 16}}) {
+        const bool adaptive = c.adaptive;
         GlossySettings gs;
         gs.adaptive = adaptive;
+        gs.min_resolution = gs.max_resolution = c.resolution;
         GlossySolve s = Solve(scene, 0.002, ErrorNorm::Radiance, 1, "none", gs);
         REQUIRE(s.result.converged);
         const RadiositySystem& sys = *s.system;
@@ -402,11 +412,12 @@ TEST_CASE("glossy: white furnace L = L_e / (1 − a) with a direction-independen
             ++leaves;
             const double diffuse = sys.solution().Average(n).Average() / kPi;
             const Frame frame = Frame::FromNormal(Vec3(h.shape(n).normal));
+            const int res = c.resolution;  // every bin centre of the surface's grid
             double leaf_lo = 1e30, leaf_hi = 0;
-            for (int j = 0; j < 8; ++j)
-                for (int i = 0; i < 8; ++i) {
+            for (int j = 0; j < res; ++j)
+                for (int i = 0; i < res; ++i) {
                     const Vec3 w =
-                        frame.FromLocal(UnitSquareToHemisphere({(i + 0.5) / 8, (j + 0.5) / 8}));
+                        frame.FromLocal(UnitSquareToHemisphere({(i + 0.5) / res, (j + 0.5) / res}));
                     const double g = s.glossy->OutgoingRadiance(sys, n, w).Average();
                     lo = std::min(lo, diffuse + g);
                     hi = std::max(hi, diffuse + g);
@@ -415,26 +426,28 @@ TEST_CASE("glossy: white furnace L = L_e / (1 − a) with a direction-independen
                     leaf_lo = std::min(leaf_lo, g);
                     leaf_hi = std::max(leaf_hi, g);
                     const double d = (diffuse + g) / expected - 1;
-                    sq += h.node(n).area * d * d / 64;
+                    sq += h.node(n).area * d * d / (res * res);
                     const double dg = g / (0.5 * expected) - 1;
-                    glossy_sq += h.node(n).area * dg * dg / 64;
+                    glossy_sq += h.node(n).area * dg * dg / (res * res);
                 }
             area += h.node(n).area;
             spread = std::max(spread, (leaf_hi - leaf_lo) / (0.5 * expected));
         }
         const double rms = std::sqrt(sq / area), glossy_rms = std::sqrt(glossy_sq / area);
         WARN("constant-albedo furnace, "
-             << (adaptive ? "adaptive" : "uniform") << " directions: " << leaves << " leaves, "
-             << s.glossy->cell_count() << " cells, " << sys.links().size() << " links, L in [" << lo
-             << ", " << hi << "] rms " << rms << ", glossy part in [" << glossy_lo << ", "
-             << glossy_hi << "] rms " << glossy_rms << " (exact " << expected << ", "
-             << 0.5 * expected << "), largest spread over one leaf's directions " << spread);
+             << (adaptive ? "adaptive" : "uniform") << " directions on " << c.resolution
+             << "²: " << leaves << " leaves, " << s.glossy->cell_count() << " cells, "
+             << sys.links().size() << " links, L in [" << lo << ", " << hi << "] rms " << rms
+             << ", glossy part in [" << glossy_lo << ", " << glossy_hi << "] rms " << glossy_rms
+             << " (exact " << expected << ", " << 0.5 * expected
+             << "), largest spread over one leaf's directions " << spread);
         CHECK(lo >= expected * 0.975);
         CHECK(hi <= expected * 1.025);
-        CHECK(glossy_lo >= 0.5 * expected * 0.96);
-        CHECK(glossy_hi <= 0.5 * expected * 1.04);
+        CHECK(glossy_lo >= 0.5 * expected * 0.965);
+        CHECK(glossy_hi <= 0.5 * expected * 1.035);
         CHECK(rms < 0.01);
-        CHECK(glossy_rms < 0.015);
+        CHECK(glossy_rms < 0.01);
+        CHECK(spread < 0.05);
     }
 }
 

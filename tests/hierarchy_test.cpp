@@ -72,4 +72,3 @@ TEST_CASE("child parameter maps round-trip and locate the right leaf", "[hierarc
         }
     }
 }
-

@@ -52,10 +52,15 @@ Scene LitGridRoom(int blocks, std::uint64_t seed) {
     return scene;
 }
 
-// One pass at ε 0.05 (power norm) down to a thousandth of the room's area, clustered or not.
-void SolveRoom(RadiositySystem& sys, const Visibility& vis, bool clustered,
+// One pass at ε 0.05 (power norm) down to a thousandth of the room's area, with clusters of
+// `transfer` ("none": unclustered).
+void SolveRoom(RadiositySystem& sys, const Visibility& vis, const char* transfer,
                const IterationSettings& iteration = {}) {
-    if (clustered) ClusterTransport::Attach(sys, ClusterSettings{}, nullptr);
+    if (std::string(transfer) != "none") {
+        ClusterSettings cs;
+        cs.transfer = ParseClusterTransfer(transfer);
+        ClusterTransport::Attach(sys, cs, nullptr);
+    }
     HierarchicalSettings hs;
     hs.norm = ErrorNorm::Power;
     hs.refine.eps = 0.05;
@@ -175,7 +180,7 @@ TEST_CASE("importance: flows along cluster links as along element links", "[impo
     is.floor = 1e-4;
     auto weights = [&](bool clustered, std::size_t* cluster_links) {
         RadiositySystem sys(scene, MakeBasis("haar"));
-        SolveRoom(sys, vis, clustered);
+        SolveRoom(sys, vis, clustered ? "oriented" : "none");
         *cluster_links = sys.links().CountKind(LinkKind::Cluster);
         std::vector<float> w = SolveImportance(sys, vis, scene.camera, is, nullptr);
         w.resize(scene.surfaces.size());  // the input surfaces' weights
@@ -213,8 +218,9 @@ TEST_CASE("importance: the camera measures the same light from the emission as f
     // (ρ 0.5) with four blocks, lit by one ceiling patch, seen from a corner; clustered, its
     // links out of clusters that mix orientations (block faces, room corners) collect their
     // surfaces' light by (n·d)₊ and spread it at receivers by the ambient cube, and the
-    // adjoint must follow both. Measured: 2.5e-5 with element links, 2.7e-5 with 363
-    // cluster links. Spreading importance evenly over a cluster's surfaces gives 4.6%; exact
+    // adjoint must follow both (isotropic clusters: their even spread at both ends). Measured:
+    // 2.5e-5 with element links, 2.7e-5 with 363 oriented and 5e-6 with 363 isotropic cluster
+    // links. Spreading importance evenly over a cluster's surfaces gives 4.6%; exact
     // only at the receiver end 1.7%, only at the source end 3.3%.
     Scene scene = LitGridRoom(4, 7);
     scene.camera.eye = {0.4, 3.5, 0.4};
@@ -228,12 +234,13 @@ TEST_CASE("importance: the camera measures the same light from the emission as f
     is.rays_per_side = 64;
     is.iterations = 300;
     is.tolerance = 1e-7;
-    for (const bool clustered : {false, true}) {
+    for (const char* transfer : {"none", "oriented", "isotropic"}) {
+        const bool clustered = std::string(transfer) != "none";
         RadiositySystem sys(scene, MakeBasis("haar"));
         IterationSettings tight;
         tight.tolerance = 1e-6;
         tight.max_iterations = 500;
-        SolveRoom(sys, vis, clustered, tight);
+        SolveRoom(sys, vis, transfer, tight);
         const std::vector<double> psi = SolveImportanceDensity(sys, vis, scene.camera, is, nullptr);
         // The forward measurement: the same n × n primary rays as the importance solve.
         const Hierarchy& h = sys.hierarchy();
@@ -256,9 +263,9 @@ TEST_CASE("importance: the camera measures the same light from the emission as f
             if (scene.materials[scene.surfaces[s].material].IsEmitter())
                 emitted += scene.surfaces[s].area * psi[s] * sys.solution().Average(s)[0];
         const std::size_t cluster_links = sys.links().CountKind(LinkKind::Cluster);
-        WARN((clustered ? "clustered" : "element links")
-             << ": " << cluster_links << " cluster links, measured from B " << seen << ", from B_e "
-             << emitted);
+        WARN(transfer << " clusters"
+                      << ": " << cluster_links << " cluster links, measured from B " << seen
+                      << ", from B_e " << emitted);
         CHECK(clustered == (cluster_links > 100));
         CHECK(emitted == Approx(seen).epsilon(5e-4));
     }

@@ -377,6 +377,10 @@ TEST_CASE("the constant-albedo lobe reflects Kd + ρg toward every direction", "
     const Rgb kd(0.2f), rho(0.7f, 0.5f, 0.3f);
     const Brdf b = Brdf::ConstantAlbedo(kd, rho);
     CHECK_FALSE(b.IsDiffuse());
+    Material m;
+    m.diffuse = kd;
+    m.constant_albedo = ConstantAlbedoLobe{rho};
+    CHECK(Brdf::FromMaterial(m).kind() == Brdf::Kind::ConstantAlbedo);
     std::vector<Vec3> directions = OutgoingDirections();
     directions.push_back(Direction(89, 10));
     for (const Vec3& wo : directions) {
@@ -553,6 +557,7 @@ TEST_CASE("sampling: ∫ Pdf dω = 1 − P(rejection) and E[f cos/pdf] = ∫ f c
             CHECK(std::abs(q.pdf_integral - (1 - e.rejected)) <=
                   kSigmas * e.rejected_se + kQuadratureTolerance);
             const bool no_loss = c.brdf.kind() == Brdf::Kind::Lambert ||
+                                 c.brdf.kind() == Brdf::Kind::ConstantAlbedo ||
                                  (c.brdf.kind() == Brdf::Kind::Phong && wo.z == 1);
             if (no_loss) {
                 CHECK(e.rejected == 0);

@@ -223,6 +223,12 @@ TEST_CASE("JSON bad input names the JSON path", "[scene][errors]") {
         CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }),
                    Catch::Contains("diffuse + constant_albedo reflectance"));
     }
+    SECTION("two glossy lobes") {
+        const auto p = dir.Write(
+            "l.json",
+            R"({"materials": {"w": {"phong": {"exponent": 5}, "ggx": {"roughness": 0.3}}}})");
+        CHECK_THAT(SceneErrorOf([&] { LoadScene(p); }), Catch::Contains("at most one glossy lobe"));
+    }
     SECTION("unknown builtin") {
         CHECK_THAT(SceneErrorOf([&] { LoadScene("builtin:nothing"); }),
                    Catch::Contains("builtin:cornell"));

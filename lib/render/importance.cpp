@@ -187,7 +187,14 @@ std::vector<double> SolveImportanceDensity(const RadiositySystem& system,
             scale = std::max(scale, psi[i] - direct[i]);  // what the links brought
         }
         progress.Advance();
-        if (scale > 0 && change < settings.tolerance * scale) break;
+        if (change <= settings.tolerance * scale) break;  // also when nothing flows at all
+    }
+    // Module nodes (clusters): the area-weighted mean of their children (children first).
+    for (NodeId node = 0; node < n_nodes; ++node) {
+        if (h.IsElement(node) || !(h.node(node).area > 0)) continue;
+        double sum = 0;
+        for (NodeId c : h.Children(node)) sum += psi[c] * h.node(c).area;
+        psi[node] = sum / h.node(node).area;
     }
 
     return psi;

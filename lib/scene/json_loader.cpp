@@ -82,6 +82,11 @@ void ParseMaterial(const JsonReader& r, const json& j, const std::string& path, 
     if (j.contains("diffuse")) m.diffuse = r.Color(j["diffuse"], path + "/diffuse");
     if (j.contains("emission")) m.emission = r.Color(j["emission"], path + "/emission");
     if (j.contains("two_sided")) m.two_sided = r.Bool(j["two_sided"], path + "/two_sided");
+    // One lobe per material: the lobe given here replaces an included material's.
+    int lobes = 0;
+    for (const char* key : {"phong", "ward", "ggx", "constant_albedo"}) lobes += j.contains(key);
+    if (lobes > 1)
+        r.Fail(path, "at most one glossy lobe (phong, ward, ggx or constant_albedo) per material");
     if (j.contains("phong")) {
         const std::string p = path + "/phong";
         r.CheckKeys(j["phong"], p, {"specular", "exponent"});
