@@ -31,9 +31,9 @@
 // glossy radiance
 //     L_g,r(k) += f_g(d, ω_k) · H         for every outgoing bin k,
 // with f_g from a sparse table per surface (bins × bins × RGB, each row dropping its smallest
-// entries up to 0.1% of the row's reflected power): rows at the incoming bins' centre
-// directions, interpolated bilinearly to d; each outgoing entry averaged over 2 × 2
-// directions of its bin. Gather bins the irradiance by incoming direction and Pull() applies
+// entries up to 0.1% of the row's reflected power, none above 1% of its largest value): rows
+// at the incoming bins' centre directions, interpolated bilinearly to d; each outgoing entry
+// averaged over 2 × 2 directions of its bin. Gather bins the irradiance by incoming direction and Pull() applies
 // the table once per receiver, on the full N × N grid. Push-pull: gathered glossy radiance is
 // pushed down unchanged and pulled up area-weighted, as the Haar scaling coefficients of B
 // are, on the full grid; each node then keeps the Haar projection of the result on its cells
