@@ -194,6 +194,13 @@ expect_exit 0 "uniform directions" "$W" solve builtin:cornell-glossy --quiet --e
 expect_in "$T/glu.json" '"directions": "uniform"' "uniform directions in the report"
 expect_exit 2 "bad directions" "$W" solve builtin:cornell-glossy --quiet --directions sparse --out "$T/gld.exr"
 expect_in "$T/err" "--directions must be adaptive or uniform" "bad directions message"
+# The shipped glossy white furnace: L = L_e / (1 − 0.3 − 0.5) = 5 toward the camera on every
+# wall, within 1% (measured 0.05%).
+expect_exit 0 "glossy furnace" "$W" solve "$SRC/scenes/furnace_glossy.json" --quiet --out "$T/fu.exr" --report "$T/fu.json"
+# The first channel after each "radiance_to_camera": [ line, all within 1% of 5.
+if grep -A1 '"radiance_to_camera"' "$T/fu.json" | grep -v radiance_to_camera | grep -v -- '--' |
+    awk '{v = $1 + 0; n++; if (v < 4.95 || v > 5.05) bad_value = 1} END {exit !(n == 6 && !bad_value)}'
+then ok; else bad "glossy furnace: radiance toward the camera is not 5 within 1%"; fi
 for f in glx glm glb gls glw imq imb gld; do [ -e "$T/$f.exr" ] && bad "rejected solve wrote $f.exr" || ok; done
 
 echo "$pass passed, $fail failed"

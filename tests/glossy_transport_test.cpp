@@ -1,5 +1,6 @@
 // Glossy radiance transport (radiance/glossy_transport.h): closed-form three-patch transfer,
-// a glossy furnace (bounds from the directional albedo and power closure), glossy clusters
+// a glossy furnace (bounds from the directional albedo and power closure), the white furnace
+// L = L_e/(1 − a) of a lobe with direction-independent albedo, glossy clusters
 // (Ω-links: power closure in a clustered glossy furnace, agreement of clustered and unclustered
 // glossy solutions), refused requests.
 

@@ -1,5 +1,7 @@
 // Importance (render/importance.h, oracle/importance_oracle.h): the adjoint solve on a closed-
-// form two-patch case, and view-dependent refinement beating uniform refinement at equal links.
+// form two-patch case, duality (the camera's measurement from the emission equals that from the
+// solution, with and without clusters), and view-dependent refinement beating uniform
+// refinement at equal links.
 
 #include <catch2/catch.hpp>
 
