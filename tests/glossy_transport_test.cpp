@@ -384,8 +384,9 @@ TEST_CASE("glossy: white furnace L = L_e / (1 − a) with a direction-independen
     // furnace with ρ 0.8 at the same ε is within ±0.1%. At ε 0.005 the glossy solve has 49k
     // links against the diffuse furnace's 98k and an RMS of 3.2% against 1.2%: the element
     // oracle weighs a link by the receiver's ρ_d and the source's B alone, not the glossy
-    // part of either, so ε buys fewer glossy links than diffuse ones (at equal links the
-    // glossy solve is as accurate).
+    // part of either, so ε buys fewer glossy links than diffuse ones (per link neither is
+    // clearly ahead: the glossy solve's 110k links give 0.41%, between the diffuse furnace's
+    // 1.2% with 98k and 0.03% with 122k).
     Scene scene;
     Material wall = test::MakeMaterial("wall", 0.3f, 1.0f);
     wall.constant_albedo = ConstantAlbedoLobe{Rgb(0.5f)};
