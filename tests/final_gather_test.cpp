@@ -135,7 +135,7 @@ TEST_CASE("two squares: gathered radiance matches ρ F_point L_e", "[gather]") {
     CHECK(worst < 0.01);
 }
 
-TEST_CASE("Cornell box: final gather agrees with the path tracer; display is worse at contacts",
+TEST_CASE("Cornell box: final gather agrees with the path tracer, display is worse at contacts",
           "[gather]") {
     // Final gather against an unbiased path-traced reference of the same scene and camera
     // (64×64). The reference's per-pixel standard errors are subtracted from the squared error

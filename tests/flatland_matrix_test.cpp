@@ -244,7 +244,7 @@ TEST_CASE("flatland: the non-standard realization keeps fewer entries", "[flatla
     CHECK(nonstandard < standard);
 }
 
-TEST_CASE("flatland: thresholding error shrinks with eps; display layout is a permutation",
+TEST_CASE("flatland: thresholding error shrinks with eps, display layout is a permutation",
           "[flatland]") {
     const Configuration c = Configuration::kPerpendicular;
     const int n = 32;

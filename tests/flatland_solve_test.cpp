@@ -134,7 +134,7 @@ TEST_CASE("segments: length, normal (+90° about +z), parameterization, subdivis
     CHECK(m5 == Approx(5.0 / 6));
 }
 
-TEST_CASE("hierarchy: segments have binary trees; Locate finds the leaf", "[flatland]") {
+TEST_CASE("hierarchy: segments have binary trees, Locate finds the leaf", "[flatland]") {
     Scene scene = TwoSegments(false);
     Hierarchy h(scene);
     h.Subdivide(0);

@@ -299,7 +299,7 @@ TEST_CASE("i with a transform nests inside enclosing xf", "[mgf]") {
     CHECK(s.surfaces[0].origin.line == 4);
 }
 
-TEST_CASE("MGF colours: equal-energy white is neutral; luminance normalization", "[mgf]") {
+TEST_CASE("MGF colours: equal-energy white is neutral, luminance normalization", "[mgf]") {
     TempDir dir;
     const Scene s = LoadMgf(dir.Write(
         "c.mgf",

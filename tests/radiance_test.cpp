@@ -428,7 +428,7 @@ TEST_CASE("Phong's albedo at normal incidence is Ks, by 1D quadrature, MC and 2D
     }
 }
 
-TEST_CASE("GGX albedo at normal incidence matches a 1D integral; single scattering loses energy",
+TEST_CASE("GGX albedo at normal incidence matches a 1D integral, single scattering loses energy",
           "[radiance]") {
     // At wo = n: G1(wo) = 1, wi is the mirror of n about h (θi = 2θh), and visible-normal
     // sampling is D(h) cosθh, so
@@ -688,7 +688,7 @@ TEST_CASE("GGX conductor Fresnel: F(0°) = R per channel, F(90°) = 1, within [0
     CHECK(Brdf::Lambert(Rgb(0.5f)).Fresnel(1.0).IsBlack());
 }
 
-TEST_CASE("BRDFs are built from materials; the Ward tangent enters via the shading frame",
+TEST_CASE("BRDFs are built from materials, the Ward tangent enters via the shading frame",
           "[radiance]") {
     Material m;
     m.name = "test";
