@@ -387,6 +387,9 @@ TEST_CASE("importance: bad settings and a single pass are refused", "[importance
     bad = ImportanceSettings{};
     bad.rays_per_side = 0;
     CHECK_THROWS_AS(SolveImportance(sys, vis, scene.camera, bad, nullptr), SettingsError);
+    bad = ImportanceSettings{};
+    bad.tolerance = 0;
+    CHECK_THROWS_AS(SolveImportance(sys, vis, scene.camera, bad, nullptr), SettingsError);
     HierarchicalSettings hs;
     hs.multigrid_levels = 1;
     hs.importance = [&](const RadiositySystem& s) {
