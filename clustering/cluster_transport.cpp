@@ -691,9 +691,9 @@ double ClusterTransport::Pull(RadiositySystem& system) {
 // flux / 4 isotropic), so its importance per unit of the link's irradiance is
 // Σ_a H_a Σ_i A_i (n_i·a)₊² r_i / Σ_a H_a Σ_i A_i (n_i·a)₊², r_i surface i's reflected
 // importance: six sums per cluster, added up the cluster tree each sweep. This transposes the
-// diffuse transfer; the glossy intensity a source cluster adds (I_dir, Ω-links) is credited to
-// its surfaces' B like the rest (importance.h: glossy surfaces pass importance on with a
-// diffuse proxy beyond the first bounce).
+// diffuse transfer; the glossy intensity a source cluster adds (I_dir, Ω-links) takes the
+// same share, which the importance solve hands to the glossy surfaces' directions spread
+// evenly (importance.h), as it does with the directional reflection of a cluster's light.
 class ClusterTransport::Adjoint final : public ModuleAdjoint {
   public:
     Adjoint(const RadiositySystem& system, const ClusterTransport& ct)

@@ -559,6 +559,10 @@ std::size_t GlossyTransport::RefineRepresentation(RadiositySystem& system, doubl
                                                   ErrorNorm norm,
                                                   const ImportanceOracle* importance) {
     if (!adaptive_) return 0;
+    // Slots are only appended, so a slot the importance solve knew lies inside its weights.
+    const std::span<const float> directional =
+        importance ? importance->directional() : std::span<const float>{};
+    const Hierarchy& h = system.hierarchy();
     SyncSlots(system);
     std::vector<NodeId> roots;
     for (std::uint32_t s = 0; s < surfaces_.size(); ++s)
@@ -574,21 +578,34 @@ std::size_t GlossyTransport::RefineRepresentation(RadiositySystem& system, doubl
             system, roots[i], [&](std::uint32_t slot, NodeId node, const float* fine, bool) {
                 // NormalizeError() is linear in the error: the scale of a unit radiosity error.
                 double scale = NormalizeError(system, node, 1.0, norm);
-                if (importance) scale *= importance->Weight(system, node);
+                // Importance by direction where the importance solve had this slot (or the
+                // nearest ancestor's), else the node's.
+                const float* by_bin = nullptr;
+                if (!directional.empty()) {
+                    std::uint32_t s = slot;
+                    while (s != kNoSlot && offset_[s] / 3 + bins > directional.size()) {
+                        const NodeId parent = h.node(slot_node_[s]).parent;
+                        s = parent == kNoNode ? kNoSlot : slot_[parent];
+                    }
+                    if (s != kNoSlot) by_bin = directional.data() + offset_[s] / 3;
+                }
+                if (importance && !by_bin) scale *= importance->Weight(system, node);
                 std::vector<std::uint16_t>& out = starts[slot];
                 auto split = [&](auto&& self, std::size_t begin, std::size_t end) -> void {
                     if (end - begin > 1) {
                         double mean[3];
                         CellMean(table, fine, begin, end, mean);
-                        // The largest radiance error of the cell's mean, as a radiosity (π L).
-                        double error = 0;
+                        // The largest radiance error of the cell's mean, as a radiosity (π L),
+                        // and the largest importance weight of the cell's directions.
+                        double error = 0, weight = by_bin ? 0.0 : 1.0;
                         for (std::size_t m = begin; m < end; ++m) {
                             const std::size_t b = table.bin_of_morton[m];
                             for (int c = 0; c < 3; ++c)
                                 error =
                                     std::max(error, std::abs(double(fine[b * 3 + c]) - mean[c]));
+                            if (by_bin) weight = std::max(weight, double(by_bin[b]));
                         }
-                        error *= kPi;
+                        error *= kPi * weight;
                         if (error * scale > eps) {
                             const std::size_t quarter = (end - begin) / 4;
                             for (std::size_t q = 0; q < 4; ++q)
@@ -901,6 +918,220 @@ Rgb GlossyTransport::AverageRadiance(const RadiositySystem& system, NodeId node)
 
 Rgb GlossyTransport::ReflectedRadiosity(const RadiositySystem& system, NodeId node) const {
     return Weighted(system, node, &BrdfTable::projected);
+}
+
+// The adjoint of Gather and Pull for the importance solve, transposed term by term. Forward, a
+// link r ← s brings the irradiance H = K (B_s + π L_s(cell)) (the source cell's ∫cosθ dω-
+// weighted mean of its full-grid radiance), binned bilinearly into r's incoming rows; Pull
+// applies the BRDF table, L_g,r(k) += Σ_j f(j, k) in_r(j), pushes gathered radiance down
+// unchanged and pulls it up area-weighted. So with ψ(k) the importance density of a node's
+// π L(k) (its area mean over the leaves below, as the forward pull averages them), the link's
+// irradiance is worth A_r (ρ_d ψ_B + Σ_q w_q R(j_q)), R(j) = Σ_k π f(j, k) ψ(k) the reflected
+// importance of incoming row j; that importance goes to the source cell's bins with the share
+// ∫cosθ dω(bin) / ∫cosθ dω(cell), as a density over the source's area, and what a node gathers
+// passes down unchanged to its leaves, where the camera's direct importance joins it.
+class GlossyTransport::Adjoint final : public DirectionalAdjoint {
+  public:
+    Adjoint(const RadiositySystem& system, const GlossyTransport& gt) : system_(system), gt_(gt) {
+        const std::size_t bins = gt.gathered_.size() / 3, slots = gt.slot_node_.size();
+        direct_.assign(bins, 0.0);
+        psi_.assign(bins, 0.0);
+        gathered_.assign(bins, 0.0);
+        reflected_.assign(bins, 0.0);
+        cell_gathered_.assign(gt.cell_start_.size(), 0.0);
+        uniform_.assign(slots, 0.0);
+        total_.assign(slots, 0.0);
+        for (std::uint32_t s = 0; s < gt.surfaces_.size(); ++s)
+            if (gt.surfaces_[s].resolution > 0 && s < gt.slot_.size() && gt.slot_[s] != kNoSlot)
+                roots_.push_back(NodeId(s));
+    }
+
+    bool IsDirectional(NodeId node) const override { return Slot(node) != kNoSlot; }
+
+    void AddDirect(NodeId leaf, const Vec3& toward_eye, double density) override {
+        const std::uint32_t slot = Slot(leaf);
+        if (slot == kNoSlot) return;
+        const int bin = gt_.Bin(system_.hierarchy().Surface(leaf), toward_eye);
+        if (bin >= 0) direct_[Base(slot) + std::size_t(bin)] += density;
+    }
+
+    void BeginSweep() override {
+        const Hierarchy& h = system_.hierarchy();
+        tbb::parallel_for(std::size_t(0), gt_.slot_node_.size(), [&](std::size_t slot) {
+            const BrdfTable& table = *gt_.surfaces_[h.Surface(gt_.slot_node_[slot])].table;
+            const std::size_t bins = table.morton.size(), base = Base(std::uint32_t(slot));
+            const double* psi = psi_.data() + base;
+            double* r = reflected_.data() + base;
+            for (std::size_t row = 0; row < bins; ++row) {
+                double sum = 0;
+                for (std::uint32_t e = table.row_offset[row]; e < table.row_offset[row + 1]; ++e) {
+                    const float* t = table.value.data() + std::size_t(e) * 3;
+                    sum += double(std::max({t[0], t[1], t[2]})) * psi[table.column[e]];
+                }
+                r[row] = kPi * sum;
+            }
+        });
+    }
+
+    double ReceiverImportance(NodeId node, const Vec3& toward_source) const override {
+        const std::uint32_t slot = Slot(node);
+        if (slot == kNoSlot) return 0;
+        const SurfaceData& sd = gt_.surfaces_[system_.hierarchy().Surface(node)];
+        int rows[4];
+        float w[4];
+        if (!IncomingRows(sd.frame.ToLocal(toward_source), sd.resolution, rows, w)) return 0;
+        const double* r = reflected_.data() + Base(slot);
+        double sum = 0;
+        for (int q = 0; q < 4; ++q) sum += double(w[q]) * r[rows[q]];
+        return sum;
+    }
+
+    double LinkReceiverImportance(std::size_t link_index) const override {
+        const Link& l = system_.links().links()[link_index];
+        const std::span<const float> rec = system_.links().Block(l, kRecordSize);
+        return ReceiverImportance(l.receiver, Vec3(rec[1], rec[2], rec[3]));
+    }
+
+    double MeanReceiverImportance(NodeId node) const override {
+        const std::uint32_t slot = Slot(node);
+        if (slot == kNoSlot) return 0;
+        const BrdfTable& table = *gt_.surfaces_[system_.hierarchy().Surface(node)].table;
+        const double* r = reflected_.data() + Base(slot);
+        double sum = 0;
+        for (std::size_t j = 0; j < table.projected.size(); ++j) sum += table.projected[j] * r[j];
+        return sum / kPi;
+    }
+
+    void GatherAtSource(std::size_t link_index, double importance) override {
+        const Link& l = system_.links().links()[link_index];
+        const int code = int(system_.links().Block(l, kRecordSize)[4]);
+        if (code < 0) return;
+        // The source reads the cells of its own slot (or of its nearest ancestor's, for a node
+        // newer than the module's slots), as Gather() does.
+        const std::uint32_t slot = gt_.SlotOf(system_, l.source);
+        if (slot == kNoSlot) return;
+        const double area = system_.hierarchy().node(gt_.slot_node_[slot]).area;
+        if (!(area > 0)) return;
+        cell_gathered_[gt_.cell_first_[slot] + gt_.CellIndex(slot, std::uint32_t(code))] +=
+            importance / area;
+    }
+
+    void GatherUniform(NodeId node, double importance) override {
+        const std::uint32_t slot = Slot(node);
+        const double area = system_.hierarchy().node(node).area;
+        if (slot != kNoSlot && area > 0) uniform_[slot] += importance / area;
+    }
+
+    std::pair<double, double> EndSweep() override {
+        const Hierarchy& h = system_.hierarchy();
+        std::vector<double> change(roots_.size(), 0.0), scale(roots_.size(), 0.0);
+        tbb::parallel_for(std::size_t(0), roots_.size(), [&](std::size_t i) {
+            const BrdfTable& table = *gt_.surfaces_[roots_[i]].table;
+            const std::size_t bins = table.morton.size();
+            const std::size_t levels = std::size_t(h.MaxLevel(roots_[i])) + 1;
+            // Per tree level, as in ForEachFineRadiance(): what a node passes down (row l + 1)
+            // and its pulled importance (row l).
+            std::vector<double> pushed((levels + 1) * bins, 0.0), pulled(levels * bins);
+            auto recurse = [&](auto&& self, NodeId node) -> void {
+                const std::uint32_t slot = gt_.slot_[node];
+                const std::size_t base = Base(slot), level = h.node(node).level;
+                double* g = gathered_.data() + base;
+                // The cells' importance to their bins by ∫cosθ dω, and the spread one.
+                const std::size_t first = gt_.cell_first_[slot], count = gt_.cell_count_[slot];
+                for (std::size_t c = 0; c < count; ++c) {
+                    const double v = cell_gathered_[first + c];
+                    if (v == 0) continue;
+                    const std::size_t begin = gt_.cell_start_[first + c],
+                                      end = c + 1 < count ? gt_.cell_start_[first + c + 1] : bins;
+                    double weight = 0;
+                    for (std::size_t m = begin; m < end; ++m)
+                        weight += table.projected[table.bin_of_morton[m]];
+                    if (!(weight > 0)) continue;
+                    for (std::size_t m = begin; m < end; ++m) {
+                        const std::size_t b = table.bin_of_morton[m];
+                        g[b] += v * table.projected[b] / weight;
+                    }
+                    cell_gathered_[first + c] = 0;
+                }
+                if (uniform_[slot] != 0) {
+                    for (std::size_t b = 0; b < bins; ++b)
+                        g[b] += uniform_[slot] * table.projected[b] / kPi;
+                    uniform_[slot] = 0;
+                }
+                const double* above = pushed.data() + level * bins;
+                double* total = pushed.data() + (level + 1) * bins;
+                for (std::size_t b = 0; b < bins; ++b) total[b] = above[b] + g[b];
+                double* psi = pulled.data() + level * bins;
+                if (h.node(node).IsLeaf()) {
+                    const double* direct = direct_.data() + base;
+                    for (std::size_t b = 0; b < bins; ++b) {
+                        psi[b] = direct[b] + total[b];
+                        scale[i] = std::max(scale[i], total[b]);
+                    }
+                } else {
+                    const double area = h.node(node).area;
+                    std::fill(psi, psi + bins, 0.0);
+                    for (NodeId child : h.Children(node)) {
+                        self(self, child);
+                        const double w = area > 0 ? h.node(child).area / area : 0.25;
+                        const double* pc = pulled.data() + (level + 1) * bins;
+                        for (std::size_t b = 0; b < bins; ++b) psi[b] += w * pc[b];
+                    }
+                }
+                double* kept = psi_.data() + base;
+                double sum = 0;
+                for (std::size_t b = 0; b < bins; ++b) {
+                    change[i] = std::max(change[i], std::abs(psi[b] - kept[b]));
+                    kept[b] = psi[b];
+                    sum += psi[b];
+                }
+                total_[slot] = sum;
+                std::fill(g, g + bins, 0.0);
+            };
+            recurse(recurse, roots_[i]);
+        });
+        return {*std::max_element(change.begin(), change.end()),
+                *std::max_element(scale.begin(), scale.end())};
+    }
+
+    double TotalImportance(NodeId node) const override {
+        const std::uint32_t slot = Slot(node);
+        return slot == kNoSlot ? 0.0 : total_[slot];
+    }
+
+    std::vector<float> BinWeights(double mean) const override {
+        const Hierarchy& h = system_.hierarchy();
+        std::vector<float> out(psi_.size(), 0.0f);
+        if (!(mean > 0)) return out;
+        for (std::size_t slot = 0; slot < gt_.slot_node_.size(); ++slot) {
+            const BrdfTable& table = *gt_.surfaces_[h.Surface(gt_.slot_node_[slot])].table;
+            const std::size_t base = Base(std::uint32_t(slot));
+            for (std::size_t b = 0; b < table.projected.size(); ++b)
+                out[base + b] = float(psi_[base + b] * kPi / (table.projected[b] * mean));
+        }
+        return out;
+    }
+
+  private:
+    std::uint32_t Slot(NodeId node) const {
+        return node < gt_.slot_.size() ? gt_.slot_[node] : kNoSlot;
+    }
+    std::size_t Base(std::uint32_t slot) const { return gt_.offset_[slot] / 3; }
+
+    const RadiositySystem& system_;
+    const GlossyTransport& gt_;
+    std::vector<NodeId> roots_;  // glossy surface roots
+    // Per slot × bins of its surface's grid (at offset_ / 3): the camera's direct importance,
+    // the importance density ψ, what links gathered this sweep, the reflected importance R.
+    std::vector<double> direct_, psi_, gathered_, reflected_;
+    std::vector<double> cell_gathered_;  // per cell: density gathered on the cell's mean
+    std::vector<double> uniform_;        // per slot: density spread over all directions
+    std::vector<double> total_;          // per slot: Σ_bins ψ
+};
+
+std::unique_ptr<DirectionalAdjoint> GlossyTransport::MakeDirectionalAdjoint(
+    const RadiositySystem& system) const {
+    return std::make_unique<Adjoint>(system, *this);
 }
 
 std::size_t GlossyTransport::MemoryBytes() const {

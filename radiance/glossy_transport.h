@@ -33,10 +33,10 @@
 // with f_g from a sparse table per surface (bins × bins × RGB, each row dropping its smallest
 // entries up to 0.1% of the row's reflected power, none above 1% of its largest value): rows
 // at the incoming bins' centre directions, interpolated bilinearly to d; each outgoing entry
-// averaged over 2 × 2 directions of its bin. Gather bins the irradiance by incoming direction and Pull() applies
-// the table once per receiver, on the full N × N grid. Push-pull: gathered glossy radiance is
-// pushed down unchanged and pulled up area-weighted, as the Haar scaling coefficients of B
-// are, on the full grid; each node then keeps the Haar projection of the result on its cells
+// averaged over 2 × 2 directions of its bin. Gather bins the irradiance by incoming direction and
+// Pull() applies the table once per receiver, on the full N × N grid. Push-pull: gathered glossy
+// radiance is pushed down unchanged and pulled up area-weighted, as the Haar scaling coefficients
+// of B are, on the full grid; each node then keeps the Haar projection of the result on its cells
 // (the ∫cosθ dω-weighted mean per cell, so the reflected power is kept exactly).
 //
 // Glossy clusters (Ω-links). With clustering attached, each cluster above a glossy surface
@@ -49,6 +49,14 @@
 // module's DirectionalIrradiance() (cluster receivers above a surface root), binned by
 // direction like the module's own links. The cluster oracle adds DirectionalReflectance() (the
 // peak reflectance as far as the lobe is narrower than the link's spread) at glossy receivers.
+//
+// Importance (MakeDirectionalAdjoint()): the exact transpose of the above for the importance
+// solve (render/importance.h). A glossy element's importance is a density per bin; light
+// arriving from direction d passes back Σ_k π f_g(d, ω_k) ψ(k) through the same table rows and
+// bilinear weights, a link reading a source cell passes its importance to the cell's bins by
+// their ∫cosθ dω, and the push-pull is the forward one transposed. Cluster links, whose
+// directions the module does not see, pass importance to and from a glossy element spread over
+// its directions (a documented proxy).
 //
 // Oracle. Claimed links are judged by the element oracle and by a glossy bound
 //     π f_peak,r · (B_s + π L̂_g,s) · F̂ · min(1, Θ / w_r)
@@ -116,6 +124,8 @@ class GlossyTransport final : public TransportExtension {
                              const Vec3& direction) const override;
     double DirectionalReflectance(const RadiositySystem& system, NodeId node,
                                   double angular_size) const override;
+    std::unique_ptr<DirectionalAdjoint> MakeDirectionalAdjoint(
+        const RadiositySystem& system) const override;
     std::size_t MemoryBytes() const override;
 
     // --- queries ----------------------------------------------------------------------------
@@ -149,6 +159,7 @@ class GlossyTransport final : public TransportExtension {
     std::size_t cluster_table_count() const { return cluster_node_.size(); }
 
   private:
+    class Adjoint;
     static constexpr std::size_t kRecordSize = 5;  // K, d (3), source Morton code
     // A BRDF's glossy lobe on an n × n grid, in the local shading frame: one per material
     // (surfaces of one material share it).

@@ -39,7 +39,7 @@ std::vector<float> OneLinkPerPairImportance(RadiositySystem& sys, const Visibili
     ImportanceSettings is;
     is.iterations = 200;
     is.floor = 1e-6;
-    return SolveImportance(sys, vis, sys.scene().camera, is, nullptr);
+    return SolveImportance(sys, vis, sys.scene().camera, is, nullptr).node;
 }
 
 // A closed grey room (ρ 0.5) of 6 × 6 patches per wall with `blocks` random blocks, lit by
@@ -107,7 +107,7 @@ TEST_CASE("importance: weights follow the camera and flow back along links", "[i
     CHECK(w[1] == Approx(psi_b / mean).epsilon(1e-3));
     // The oracle scales errors by the receiver's weight (children inherit it).
     const std::unique_ptr<Oracle> bf = MakeOracle("bf");
-    const ImportanceOracle oracle(*bf, w);
+    const ImportanceOracle oracle(*bf, ImportanceWeights{w, {}});
     CHECK(oracle.Weight(sys, 1) == Approx(w[1]));
 }
 
@@ -152,6 +152,16 @@ TEST_CASE("importance: a glossy floor passes its seen importance to the mirror d
     WARN("glossy floor: importance A " << w[1] << ", B " << w[2] << ", ratio " << ratio);
     CHECK(ratio > 10);
     CHECK(ratio < 28.5);
+    // With the radiance transport the floor's importance is directional: the bins toward the
+    // eye pass it back through the lobe's table rows, averaged over a bin each.
+    RadiositySystem radiance(scene, MakeBasis("haar"));
+    GlossyTransport::Attach(radiance);
+    const std::vector<float> wr = OneLinkPerPairImportance(radiance, vis);
+    const double ratio_r = wr[1] / wr[2];
+    WARN("glossy floor, radiance: importance A " << wr[1] << ", B " << wr[2] << ", ratio "
+                                                 << ratio_r);
+    CHECK(ratio_r > 10);
+    CHECK(ratio_r < 28.5);
 }
 
 TEST_CASE("importance: flows along cluster links as along element links", "[importance]") {
@@ -184,7 +194,7 @@ TEST_CASE("importance: flows along cluster links as along element links", "[impo
         RadiositySystem sys(scene, MakeBasis("haar"));
         SolveRoom(sys, vis, clustered ? "oriented" : "none");
         *cluster_links = sys.links().CountKind(LinkKind::Cluster);
-        std::vector<float> w = SolveImportance(sys, vis, scene.camera, is, nullptr);
+        std::vector<float> w = SolveImportance(sys, vis, scene.camera, is, nullptr).node;
         w.resize(scene.surfaces.size());  // the input surfaces' weights
         return w;
     };
@@ -271,6 +281,83 @@ TEST_CASE("importance: the camera measures the same light from the emission as f
         CHECK(clustered == (cluster_links > 100));
         CHECK(emitted == Approx(seen).epsilon(5e-4));
     }
+}
+
+TEST_CASE(
+    "importance: the camera measures the same glossy light from the emission as from the "
+    "solution",
+    "[importance][glossy]") {
+    // Duality with directional radiance: the camera now measures (1/n²) Σ_pixels (B + π L_g(ω
+    // toward the eye)) at the leaf each ray hits, and the adjoint carries a density per bin on
+    // glossy elements back through the BRDF tables, the source cells and the push-pull
+    // (GlossyTransport's DirectionalAdjoint). The identity M = Σ_emitters A ψ_B B_e holds for
+    // the discrete operators only when every glossy step is exactly transposed: the grey room
+    // with a Phong floor (ρ_d 0.2, K_s 0.5, n 20) and three Ward blocks (ρ_d 0.2, ρ_s 0.4,
+    // α 0.15), seen from above a corner so that the floor shows the blocks and the walls.
+    // Without the directional adjoint (importance through glossy elements as diffuse beyond
+    // their first bounce toward the eye) the two differ by several percent.
+    Scene base;
+    const auto grey = base.AddMaterial(test::MakeMaterial("grey", 0.5f));
+    Material ward = test::MakeMaterial("ward", 0.2f);
+    ward.ward = WardLobe{Rgb(0.4f), 0.15f, 0.15f};
+    const auto blocks = base.AddMaterial(ward);
+    Scene scene = test::GridRoom(6, 3, grey, blocks, std::move(base), 7);
+    Material phong = test::MakeMaterial("phong", 0.2f);
+    phong.phong = PhongLobe{Rgb(0.5f), 20.0f};
+    const auto floor = scene.AddMaterial(phong);
+    const auto light = scene.AddMaterial(test::MakeMaterial("light", 0.0f, 10.0f));
+    for (Surface& surface : scene.surfaces) {
+        if (surface.name.str() == "y1_14") surface.material = light;
+        if (surface.name.str().rfind("y0_", 0) == 0) surface.material = floor;
+    }
+    scene.camera.eye = {0.4, 3.5, 0.4};
+    scene.camera.target = {3, 0.5, 3};
+    scene.camera.up = {0, 1, 0};
+    scene.camera.fov_deg = 50;
+    scene.camera.width = scene.camera.height = 64;
+    scene.Finalize();
+    const Visibility vis(scene);
+    ImportanceSettings is;
+    is.rays_per_side = 64;
+    is.iterations = 300;
+    is.tolerance = 1e-7;
+    RadiositySystem sys(scene, MakeBasis("haar"));
+    const GlossyTransport& glossy = GlossyTransport::Attach(sys);
+    IterationSettings tight;
+    tight.tolerance = 1e-6;
+    tight.max_iterations = 500;
+    SolveRoom(sys, vis, "none", tight);
+    const std::vector<double> psi = SolveImportanceDensity(sys, vis, scene.camera, is, nullptr);
+    const Hierarchy& h = sys.hierarchy();
+    const CameraRays rays(scene.camera);
+    const int n = is.rays_per_side;
+    double seen = 0, seen_glossy = 0;
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            std::uint32_t s = 0;
+            Vec3 p;
+            const Vec3 d = rays.Direction((i + 0.5) * scene.camera.width / n,
+                                          (j + 0.5) * scene.camera.height / n);
+            if (!ResolveVisibleSurface(scene, vis, rays.eye(), d, &s, &p)) continue;
+            const Vec2 uv = scene.surfaces[s].shape.ParameterOf(p);
+            const NodeId leaf = h.Locate(s, uv.x, uv.y);
+            const double g = std::numbers::pi * glossy.OutgoingRadiance(sys, leaf, -d)[0];
+            seen += sys.solution().Average(leaf)[0] + g;
+            seen_glossy += g;
+        }
+    seen /= double(n) * n;
+    seen_glossy /= double(n) * n;
+    double emitted = 0;
+    for (std::uint32_t s = 0; s < scene.surfaces.size(); ++s)
+        if (scene.materials[scene.surfaces[s].material].IsEmitter())
+            emitted += scene.surfaces[s].area * psi[s] * sys.solution().Average(s)[0];
+    const std::size_t glossy_links = sys.links().CountKind(LinkKind::Radiance);
+    WARN(glossy_links << " glossy links, " << glossy.cell_count() << " cells; measured from B "
+                      << seen << " (glossy part " << seen_glossy << "), from B_e " << emitted);
+    CHECK(glossy_links > 1000);
+    CHECK(glossy.cell_count() > glossy.CellCount(0));  // directional cells were refined
+    CHECK(seen_glossy > 0.1 * seen);  // the glossy light is a sizeable part of the measurement
+    CHECK(emitted == Approx(seen).epsilon(5e-4));
 }
 
 namespace {

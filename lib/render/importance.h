@@ -9,11 +9,14 @@
 //     ψ_s = w_s + Σ_{links r ← s} ρ_r K_rs (A_r / A_s) ψ_r
 // (K the link's coupling, the form factor from r to s; A_r K_rs = A_s K_sr makes this the
 // radiosity equation with the links reversed), with the same push-pull over the element trees:
-// gathered importance passes down unchanged and is pulled up area-weighted. A glossy element
-// passes the importance it has directly from the camera back along an element link with
-// ρ_d + π f_g(d, ω_eye) (d toward the link's source, ω_eye the mean direction toward the eye it
-// is seen from: the first glossy bounce's directional adjoint), and the rest of its importance
-// with ρ_d plus the lobe's albedo (a diffuse proxy for deeper glossy bounces). Module links
+// gathered importance passes down unchanged and is pulled up area-weighted; B passes
+// importance on with ρ_d. A module with directional radiance (glossy surfaces, radiance
+// transport) follows its elements' directional importance itself (DirectionalAdjoint: a
+// density per direction, carried back through the BRDF exactly as the radiance is carried
+// forward), and the receiver's directional reflection of each link's light joins ρ_d ψ.
+// Without one (glossy lobes only in the final gather), a glossy element passes the importance
+// it has directly from the camera back along an element link with ρ_d + π f_g(d, ω_eye) (d
+// toward the link's source, ω_eye the mean direction toward the eye it is seen from). Module links
 // (clusters) are followed with the coupling their module reports
 // (TransportExtension::LinkCoupling) and through module nodes by the module's adjoint
 // (ModuleAdjoint: clusters spread what they gather over their surfaces as their intensity
@@ -21,13 +24,18 @@
 // a cluster's weight is the largest of its children's.
 //
 // The result is a per-node weight ψ / ψ̄ (ψ̄ the area-weighted mean density over all input
-// surfaces) clamped to [floor, 1/floor]; ImportanceOracle (oracle/importance_oracle.h) multiplies
-// link errors by the receiver's weight, so links into what the camera sees (directly or by
-// reflection) refine further and links into what it never sees stop early.
+// surfaces; for a directional element the larger of its B's and its directions' summed
+// density) clamped to [floor, 1/floor]; ImportanceOracle (oracle/importance_oracle.h)
+// multiplies link errors by the receiver's weight, so links into what the camera sees
+// (directly or by reflection) refine further and links into what it never sees stop early.
+// Directional elements also get a weight per direction (DirectionalAdjoint::BinWeights(),
+// clamped alike), with which their module weighs its own representation's errors.
 
 #include <cstdint>
 #include <memory>
 #include <vector>
+
+#include "oracle/importance_oracle.h"
 
 namespace wavelux {
 
@@ -53,9 +61,10 @@ std::vector<double> SolveImportanceDensity(const RadiositySystem& system,
                                            const ImportanceSettings& settings,
                                            Interrupter* interrupter);
 // Per-node weights ψ/ψ̄ (the densities above, relative to their area-weighted mean over the
-// input surfaces and clamped) for the ImportanceOracle.
-std::vector<float> SolveImportance(const RadiositySystem& system, const Visibility& visibility,
-                                   const Camera& camera, const ImportanceSettings& settings,
-                                   Interrupter* interrupter);
+// input surfaces and clamped), and per-direction weights of directional elements, for the
+// ImportanceOracle.
+ImportanceWeights SolveImportance(const RadiositySystem& system, const Visibility& visibility,
+                                  const Camera& camera, const ImportanceSettings& settings,
+                                  Interrupter* interrupter);
 
 }  // namespace wavelux

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "oracle/importance_oracle.h"
 #include "oracle/oracle.h"
 #include "solver/refiner.h"
 
@@ -53,9 +54,10 @@ struct HierarchicalSettings {
     // re-refining the existing links with the current solution; 1 disables it.
     int multigrid_levels = 3;
     // View-dependent refinement: when set, called after each pass but the last with the
-    // solved system; its per-node weights (render/importance.h) scale the oracle's errors by
-    // the receiver's importance in the next pass. Needs multigrid_levels ≥ 2.
-    std::function<std::vector<float>(const RadiositySystem&)> importance;
+    // solved system; its weights (render/importance.h) scale the oracle's errors by the
+    // receiver's importance in the next pass (and a directional module's representation
+    // errors by its directions'). Needs multigrid_levels ≥ 2.
+    std::function<ImportanceWeights(const RadiositySystem&)> importance;
 };
 
 struct HierarchicalResult {

@@ -71,6 +71,55 @@ class ModuleAdjoint {
     virtual void PushDown(std::span<double> down) = 0;
 };
 
+// The adjoint of a module's directional radiance on elements (glossy surfaces), which the
+// importance solve follows beside the importance of B: a directional element's importance is
+// a density per unit area on each of its radiance's directions (bins), such that the camera
+// measures Σ_elements A Σ_bins ψ(bin) π L(bin). It flows back through the module's BRDF
+// tables (light arriving from a direction passes back the importance of the directions it is
+// reflected into) and its sources' cells (a link reading a cell passes its importance to the
+// cell's bins), and it is pushed and pulled over the element trees as the radiance is.
+// Importance is a scalar per bin (the largest colour channel of the reflectance). Made for one
+// importance solve by TransportExtension::MakeDirectionalAdjoint(); not thread-safe.
+class DirectionalAdjoint {
+  public:
+    virtual ~DirectionalAdjoint() = default;
+    // Whether element `node` keeps directional radiance (its importance has directions).
+    virtual bool IsDirectional(NodeId node) const = 0;
+    // Direct importance from the camera: `density` (per unit area) on the radiance leaf
+    // element `leaf` sends toward unit world direction `toward_eye`.
+    virtual void AddDirect(NodeId leaf, const Vec3& toward_eye, double density) = 0;
+    // Start of a sweep: from the current importance, what each directional element passes back
+    // per unit of irradiance by the direction it arrives from.
+    virtual void BeginSweep() = 0;
+    // Importance per unit irradiance arriving at directional element `node` from unit world
+    // direction `toward_source`, through its directional reflection only (ρ_d ψ of its B is
+    // the caller's). For the module's own links use LinkReceiverImportance().
+    virtual double ReceiverImportance(NodeId node, const Vec3& toward_source) const = 0;
+    // The same for the module's own link `links()[link_index]`, with the direction the forward
+    // transfer bins its light by.
+    virtual double LinkReceiverImportance(std::size_t link_index) const = 0;
+    // The same for light of unknown direction (a cosine-weighted mean over directions).
+    virtual double MeanReceiverImportance(NodeId node) const = 0;
+    // The module's own link `links()[link_index]`: `importance` (the link's coupling × its
+    // receiver's area × the importance the receiver passes back) on the radiance, as a
+    // radiosity, that its directional source sends toward the receiver.
+    virtual void GatherAtSource(std::size_t link_index, double importance) = 0;
+    // Another module's link read directional element `node`'s radiance in directions it does
+    // not say: `importance` spread over its directions by their projected solid angle.
+    virtual void GatherUniform(NodeId node, double importance) = 0;
+    // End of a sweep: push-pull of what was gathered over the element trees. Returns the
+    // largest change of a bin's importance and the largest importance a bin has from links.
+    virtual std::pair<double, double> EndSweep() = 0;
+    // Σ_bins ψ of element `node` (0 when not directional): how much the camera cares about
+    // its radiance in any direction, comparable with the importance density of B.
+    virtual double TotalImportance(NodeId node) const = 0;
+    // Per direction (bin) of every directional element, in the module's own layout: its
+    // importance density relative to `mean` and to the bin's share π / ∫cosθ dω of the
+    // directions, so that importance spread over directions like cosθ weighs each bin as its
+    // element's TotalImportance() / mean (ImportanceWeights::directional, unclamped).
+    virtual std::vector<float> BinWeights(double mean) const = 0;
+};
+
 class TransportExtension {
   public:
     virtual ~TransportExtension() = default;
@@ -214,6 +263,14 @@ class TransportExtension {
     // module nodes must provide one (the importance solve refuses one that does not); the
     // default has none.
     virtual std::unique_ptr<ModuleAdjoint> MakeAdjoint(const RadiositySystem& system) const {
+        (void)system;
+        return nullptr;
+    }
+    // The adjoint of this module's directional radiance (HasDirectionalRadiance()) for one
+    // importance solve; the default has none, and the importance solve then treats the
+    // module's elements as diffuse beyond their first bounce toward the eye.
+    virtual std::unique_ptr<DirectionalAdjoint> MakeDirectionalAdjoint(
+        const RadiositySystem& system) const {
         (void)system;
         return nullptr;
     }
