@@ -869,6 +869,13 @@ double GlossyTransport::DirectionalReflectance(const RadiositySystem& system, No
     return cluster_peak_[t] * std::min(1.0, angular_size / double(cluster_lobe_[t]));
 }
 
+Rgb GlossyTransport::DirectionalAlbedo(const RadiositySystem& system, NodeId node) const {
+    const Hierarchy& h = system.hierarchy();
+    if (!h.IsElement(node)) return {};
+    const SurfaceData& sd = surfaces_[h.Surface(node)];
+    return sd.resolution > 0 ? sd.brdf.glossy() : Rgb{};
+}
+
 Rgb GlossyTransport::OutgoingRadiance(const RadiositySystem& system, NodeId node,
                                       const Vec3& direction) const {
     const Hierarchy& h = system.hierarchy();

@@ -58,7 +58,9 @@
 // directions the module does not see, pass importance to and from a glossy element spread over
 // its directions (a documented proxy).
 //
-// Oracle. Claimed links are judged by the element oracle and by a glossy bound
+// Oracle. Claimed links are judged by the element oracle (which weighs their light with the
+// receiver's lobe albedo, DirectionalAlbedo(), and the source's radiance toward the receiver,
+// through RadiositySystem::LinkBrightness()) and by a glossy bound
 //     π f_peak,r · (B_s + π L̂_g,s) · F̂ · min(1, Θ / w_r)
 // (+ the same for a glossy source's lobe), F̂ = A_s/(π d²), Θ the angular size of the pair and
 // w the lobe width: the error of treating the BRDF as constant across the link.
@@ -124,6 +126,7 @@ class GlossyTransport final : public TransportExtension {
                              const Vec3& direction) const override;
     double DirectionalReflectance(const RadiositySystem& system, NodeId node,
                                   double angular_size) const override;
+    Rgb DirectionalAlbedo(const RadiositySystem& system, NodeId node) const override;
     std::unique_ptr<DirectionalAdjoint> MakeDirectionalAdjoint(
         const RadiositySystem& system) const override;
     std::size_t MemoryBytes() const override;

@@ -375,18 +375,14 @@ TEST_CASE("glossy: white furnace L = L_e / (1 − a) with a direction-independen
     // vanishes toward grazing retro-reflection), so the directional tables must reflect a
     // uniform incident field uniformly. Dropping the glossy transfer would give 1/(1 − 0.3) =
     // 1.43 instead of 5; a directional bias of the tables shows as spread over directions.
-    // At ε 0.002 (radiance norm, 110k links) measured over every leaf and every bin centre:
-    // on the 8 × 8 grid (the lobe's own resolution) L within −0.9% … +1.8% (area RMS 0.41%),
-    // the glossy part within −1.3% … +2.8% (RMS 0.58%), one leaf's directions spread by at most
-    // 3.1%; on a 16 × 16 grid −0.9% … +1.5%, −1.3% … +2.3% and 2.1%. Asserted: 2.5%, 3.5%, RMS
-    // 1% and 1%, spread 5%. Before the tables kept every entry above 1% of the lobe's peak,
-    // the 16 × 16 grid lost 30% of the glossy part toward its grazing corner bins. The diffuse
-    // furnace with ρ 0.8 at the same ε is within ±0.1%. At ε 0.005 the glossy solve has 49k
-    // links against the diffuse furnace's 98k and an RMS of 3.2% against 1.2%: the element
-    // oracle weighs a link by the receiver's ρ_d and the source's B alone, not the glossy
-    // part of either, so ε buys fewer glossy links than diffuse ones (per link neither is
-    // clearly ahead: the glossy solve's 110k links give 0.41%, between the diffuse furnace's
-    // 1.2% with 98k and 0.03% with 122k).
+    // At ε 0.002 (radiance norm, 122k links) measured over every leaf and every bin centre:
+    // on the 8 × 8 grid (the lobe's own resolution) L within −0.5% … +0.9% (area RMS 0.19%),
+    // the glossy part within −1.1% … +1.6% (RMS 0.35%), one leaf's directions spread by at most
+    // 2.7%; on a 16 × 16 grid −0.3% … +0.6%, −0.7% … +1.1% and 1.7%. Asserted: 1.5%, 2.5%, RMS
+    // 0.5% and 0.5%, spread 4%. Before the tables kept every entry above 1% of the lobe's
+    // peak, the 16 × 16 grid lost 30% of the glossy part toward its grazing corner bins; before
+    // the element oracle weighed the glossy part of a link's light (110k links), L was within
+    // −0.9% … +1.8% (RMS 0.41%). The diffuse furnace with ρ 0.8 at the same ε is within ±0.1%.
     Scene scene;
     Material wall = test::MakeMaterial("wall", 0.3f, 1.0f);
     wall.constant_albedo = ConstantAlbedoLobe{Rgb(0.5f)};
@@ -443,14 +439,54 @@ TEST_CASE("glossy: white furnace L = L_e / (1 − a) with a direction-independen
              << ", glossy part in [" << glossy_lo << ", " << glossy_hi << "] rms " << glossy_rms
              << " (exact " << expected << ", " << 0.5 * expected
              << "), largest spread over one leaf's directions " << spread);
-        CHECK(lo >= expected * 0.975);
-        CHECK(hi <= expected * 1.025);
-        CHECK(glossy_lo >= 0.5 * expected * 0.965);
-        CHECK(glossy_hi <= 0.5 * expected * 1.035);
-        CHECK(rms < 0.01);
-        CHECK(glossy_rms < 0.01);
-        CHECK(spread < 0.05);
+        CHECK(lo >= expected * 0.985);
+        CHECK(hi <= expected * 1.015);
+        CHECK(glossy_lo >= 0.5 * expected * 0.975);
+        CHECK(glossy_hi <= 0.5 * expected * 1.025);
+        CHECK(rms < 0.005);
+        CHECK(glossy_rms < 0.005);
+        CHECK(spread < 0.04);
     }
+}
+
+TEST_CASE("glossy: ε buys a glossy furnace the links of a diffuse one as bright", "[glossy]") {
+    // The white furnace above (ρ_d 0.3 + a constant-albedo lobe 0.5, L = 5 everywhere) and a
+    // diffuse one with ρ 0.8 have the same light on every link and the same reflected power:
+    // the element oracle must weigh their links alike, ρ_r · (what the source sends toward r),
+    // with the glossy receiver's lobe albedo added to ρ_d and the glossy source's radiance
+    // toward the receiver added to B (RadiositySystem::LinkBrightness()), and the glossy oracle
+    // only adds to that. So at one ε the glossy solve needs at least the diffuse one's links.
+    // Measured at ε 0.005 (radiance norm): 99,336 glossy links against 98,472 diffuse ones,
+    // area RMS error of L 1.15% against 1.2%. Weighing only ρ_d and B (before), the glossy
+    // solve had 48,720 links and 3.2%.
+    auto furnace = [](bool glossy) {
+        Scene scene;
+        Material wall = test::MakeMaterial("wall", glossy ? 0.3f : 0.8f, 1.0f);
+        if (glossy) wall.constant_albedo = ConstantAlbedoLobe{Rgb(0.5f)};
+        test::AddClosedBox(scene, {0, 0, 0}, {1, 1, 1}, scene.AddMaterial(wall));
+        scene.Finalize();
+        return scene;
+    };
+    const Scene glossy_scene = furnace(true), diffuse_scene = furnace(false);
+    const GlossySolve glossy = Solve(glossy_scene, 0.005, ErrorNorm::Radiance);
+    const Visibility vis(diffuse_scene);
+    RadiositySystem diffuse(diffuse_scene, MakeBasis("haar"));
+    HierarchicalSettings hs;
+    hs.norm = ErrorNorm::Radiance;
+    hs.refine.eps = 0.005;
+    hs.refine.min_area = 1e-3 * diffuse_scene.TotalArea();
+    hs.refine.min_visibility_area = hs.refine.min_area;
+    hs.refine.visibility_rays = 16;
+    hs.iteration.tolerance = 1e-7;
+    hs.iteration.max_iterations = 500;
+    hs.multigrid_levels = 1;
+    REQUIRE(SolveHierarchical(diffuse, vis, hs, nullptr).converged);
+    REQUIRE(glossy.result.converged);
+    const std::size_t glossy_links = glossy.system->links().size();
+    const std::size_t diffuse_links = diffuse.links().size();
+    WARN("furnaces at eps 0.005: " << glossy_links << " glossy links, " << diffuse_links
+                                   << " diffuse links");
+    CHECK(double(glossy_links) >= 0.95 * double(diffuse_links));
 }
 
 TEST_CASE("glossy clusters: Ω-links keep a clustered glossy furnace in balance", "[glossy]") {

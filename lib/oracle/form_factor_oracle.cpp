@@ -66,11 +66,7 @@ OracleEstimate FormFactorOracle::Estimate(const RadiositySystem& system, NodeId 
 OracleEstimate BrightnessOracle::Estimate(const RadiositySystem& system, NodeId receiver,
                                           NodeId source) const {
     const DiscEstimate f = EstimateDiscFormFactor(system, receiver, source);
-    const Hierarchy& h = system.hierarchy();
-    const Rgb& rho = system.Reflectance(h.Surface(receiver));
-    const Rgb bs = system.solution().Average(source);
-    double worst = 0;
-    for (int c = 0; c < 3; ++c) worst = std::max(worst, double(rho[c]) * double(bs[c]));
+    const double worst = system.LinkBrightness(receiver, source);
     return {NormalizeError(system, receiver, f.Max() * worst, norm_),
             f.f_sr > f.f_rs ? SplitEnd::Receiver : SplitEnd::Source};
 }
@@ -102,10 +98,7 @@ Spread PointFormFactors(const ElementShape& from, const Polygon& to) {
 OracleEstimate KernelVariationOracle::Estimate(const RadiositySystem& system, NodeId receiver,
                                                NodeId source) const {
     const Hierarchy& h = system.hierarchy();
-    const Rgb& rho = system.Reflectance(h.Surface(receiver));
-    const Rgb bs = system.solution().Average(source);
-    double worst = 0;
-    for (int c = 0; c < 3; ++c) worst = std::max(worst, double(rho[c]) * double(bs[c]));
+    const double worst = system.LinkBrightness(receiver, source);
     if (worst <= 0) return {0, SplitEnd::Receiver};
     const Spread at_r = PointFormFactors(h.shape(receiver), h.shape(source).ToPolygon());
     const Spread at_s = PointFormFactors(h.shape(source), h.shape(receiver).ToPolygon());

@@ -85,13 +85,8 @@ bool ElementsTouch(const Polygon& a, const Polygon& b) {
 namespace {
 double BrightnessBound(const RadiositySystem& system, NodeId receiver, NodeId source,
                        DiscEstimate* disc) {
-    const Hierarchy& h = system.hierarchy();
-    const Rgb& rho = system.Reflectance(h.Surface(receiver));
-    const Rgb avg = system.solution().Average(source);
-    double worst = 0;
-    for (int c = 0; c < 3; ++c) worst = std::max(worst, double(rho[c]) * std::max(0.0f, avg[c]));
     *disc = EstimateDiscFormFactor(system, receiver, source);
-    return disc->Max() * worst;
+    return disc->Max() * system.LinkBrightness(receiver, source);
 }
 }  // namespace
 
@@ -109,15 +104,16 @@ OracleEstimate KernelInterpolationOracle::Estimate(const RadiositySystem& system
     const Solution& sol = system.solution();
     const Rgb& rho = system.Reflectance(h.Surface(receiver));
     const Rgb avg = sol.Average(source);
-    double brightness[3], worst = 0;
-    for (int c = 0; c < 3; ++c) {
-        brightness[c] = double(rho[c]) * std::max(0.0f, avg[c]);
-        worst = std::max(worst, brightness[c]);
-    }
+    // ρ_d B_s, and with directional radiance what the link's light is worth in all (≥ it).
+    double diffuse = 0;
+    for (int c = 0; c < 3; ++c)
+        diffuse = std::max(diffuse, double(rho[c]) * std::max(0.0f, avg[c]));
+    const double worst = system.LinkBrightness(receiver, source);
     if (worst <= 0) return {0, SplitEnd::Receiver};
     const Polygon rp = h.shape(receiver).ToPolygon();
     const Polygon sp = h.shape(source).ToPolygon();
-    if (ElementsTouch(rp, sp)) {
+    // Touching elements, or light the diffuse transfer below does not see at all: the bound.
+    if (ElementsTouch(rp, sp) || !(diffuse > 0)) {
         DiscEstimate f;
         const double bound = BrightnessBound(system, receiver, source, &f);
         return {NormalizeError(system, receiver, bound, norm_),
@@ -143,7 +139,9 @@ OracleEstimate KernelInterpolationOracle::Estimate(const RadiositySystem& system
     for (std::size_t q = 0; q < rrule.size(); ++q) transfer(rrule[q].p, values.data() + q * 3);
     double res_r[3];
     ProjectionResidual(basis, rp, rrule, values.data(), 3, transfer, res_r);
-    const double e_r = std::max({res_r[0], res_r[1], res_r[2]});
+    // The directional part of the link's light varies across the receiver like its diffuse
+    // part: the residual scales with it.
+    const double e_r = std::max({res_r[0], res_r[1], res_r[2]}) * (worst / diffuse);
 
     // Source side: h(y) = avg_x G(x, y) over the receiver's rule.
     double rw = 0;

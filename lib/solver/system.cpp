@@ -127,6 +127,23 @@ double RadiositySystem::DirectionalReflectance(NodeId node, double angular_size)
     return sum;
 }
 
+double RadiositySystem::LinkBrightness(NodeId receiver, NodeId source) const {
+    Rgb rho = Reflectance(hierarchy_.Surface(receiver));
+    Rgb bs = solution_.Average(source);
+    if (directional_) {
+        // Toward the receiver: centroid to centroid, as the links' transfer records take it.
+        const Vec3 toward_receiver = Normalize(hierarchy_.shape(receiver).ToPolygon().Centroid() -
+                                               hierarchy_.shape(source).ToPolygon().Centroid());
+        for (const auto& e : extensions_) {
+            rho += e->DirectionalAlbedo(*this, receiver);
+            bs += e->OutgoingRadiance(*this, source, toward_receiver) * float(std::numbers::pi);
+        }
+    }
+    double worst = 0;
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, double(rho[c]) * std::max(0.0f, bs[c]));
+    return worst;
+}
+
 void RadiositySystem::ReceiveDirectional(NodeId element, const Vec3& toward_source,
                                          const Rgb& irradiance) const {
     if (!directional_) return;

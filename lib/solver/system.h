@@ -112,6 +112,12 @@ class RadiositySystem {
     float MaxOutgoingRadiance(NodeId node) const;
     Rgb DirectionalIntensity(NodeId node, const Vec3& direction) const;
     double DirectionalReflectance(NodeId node, double angular_size) const;
+    // What the element oracles weigh a link's transfer error by: the largest channel of
+    // ρ_r · B_s, where directional extensions add to ρ_r what the receiver reflects into its
+    // directional radiance (DirectionalAlbedo()) and to B_s the radiance the source sends
+    // toward the receiver beyond B/π, as a radiosity (π · OutgoingRadiance()). Without them,
+    // ρ_d B_s.
+    double LinkBrightness(NodeId receiver, NodeId source) const;
     void ReceiveDirectional(NodeId element, const Vec3& toward_source, const Rgb& irradiance) const;
     void DirectionalIrradiance(std::uint32_t surface, std::vector<IncomingIrradiance>& out) const;
 

@@ -254,6 +254,13 @@ class TransportExtension {
         (void)system, (void)node, (void)angular_size;
         return 0;
     }
+    // The fraction of irradiance element `node` may reflect into the module's directional
+    // radiance beyond its diffuse ρ (a glossy lobe's albedo), per channel, which the element
+    // oracles add to ρ (RadiositySystem::LinkBrightness()); zero by default.
+    virtual Rgb DirectionalAlbedo(const RadiositySystem& system, NodeId node) const {
+        (void)system, (void)node;
+        return {};
+    }
     // The coupling of module link `links()[link_index]` for a uniform unit radiosity at its
     // source: the irradiance its receiver gets, averaged over the receiver's area (the form
     // factor from receiver to source), which the importance adjoint follows backward. The
