@@ -3,6 +3,7 @@
 // time per phase, peak RSS); the others render the final gather from that solution for the
 // scene's camera and for a second view, against high-spp path-traced references, and time the
 // path tracer to the same error on the second view (the view change a solution pays once).
+// One more solves with importance for the scene camera.
 
 #include <cmath>
 #include <memory>
@@ -162,6 +163,39 @@ std::vector<BenchCase> GlossyCases() {
                              {"adaptive_gather_seconds_view1_4spp", adaptive["gather_seconds"]},
                              {"adaptive_relative_rmse_view1_4spp", adaptive["relative_rmse"]}};
                      }});
+    // View-dependent refinement for the scene camera (view 1): importance through the glossy
+    // transport's directional adjoint, links weighted by their receiver's importance and
+    // directional cells by their directions'; against the default solve at the same view.
+    cases.push_back(
+        {"solve-importance", []() {
+             GlossyBench& g = Ready();
+             SolveSettings settings;
+             settings.importance = "on";
+             Timer t;
+             const SolveRun run = RunSolveOnScene(BuiltinCornellBox(true), settings, nullptr);
+             const double solve_seconds = t.Seconds();
+             FinalGatherSettings gs;
+             gs.spp = 4;
+             gs.sources = GatherSources::All;
+             Timer gather;
+             const Image image =
+                 RenderFinalGather(*run.system, *run.visibility, g.views[0].camera, gs, nullptr)
+                     .image;
+             const double gather_seconds = gather.Seconds();
+             const nlohmann::json plain = Gather(0, 4);
+             return nlohmann::json{{"links", run.system->links().size()},
+                                   {"coefficients", run.glossy->coefficient_count()},
+                                   {"directional_cells", run.glossy->cell_count()},
+                                   {"radiance_bytes", run.glossy->MemoryBytes()},
+                                   {"solve_seconds", solve_seconds},
+                                   {"importance_seconds", run.times.at("importance")},
+                                   {"gather_seconds_view1_4spp", gather_seconds},
+                                   {"relative_rmse_view1_4spp", Error(g.views[0], image)},
+                                   {"default_links", g.run->system->links().size()},
+                                   {"default_coefficients", g.run->glossy->coefficient_count()},
+                                   {"default_solve_seconds", g.solve_seconds},
+                                   {"default_relative_rmse_view1_4spp", plain["relative_rmse"]}};
+         }});
     for (int view = 0; view < 2; ++view)
         for (int spp : {4, 16})
             cases.push_back(

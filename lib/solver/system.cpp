@@ -131,11 +131,16 @@ double RadiositySystem::LinkBrightness(NodeId receiver, NodeId source) const {
     Rgb rho = Reflectance(hierarchy_.Surface(receiver));
     Rgb bs = solution_.Average(source);
     if (directional_) {
-        // Toward the receiver: centroid to centroid, as the links' transfer records take it.
-        const Vec3 toward_receiver = Normalize(hierarchy_.shape(receiver).ToPolygon().Centroid() -
-                                               hierarchy_.shape(source).ToPolygon().Centroid());
+        Vec3 toward_receiver;  // centroid to centroid, as the links' transfer records take it
+        bool direction_known = false;
         for (const auto& e : extensions_) {
             rho += e->DirectionalAlbedo(*this, receiver);
+            if (!(e->MaxOutgoingRadiance(*this, source) > 0)) continue;  // none to look up
+            if (!direction_known) {
+                toward_receiver = Normalize(hierarchy_.shape(receiver).ToPolygon().Centroid() -
+                                            hierarchy_.shape(source).ToPolygon().Centroid());
+                direction_known = true;
+            }
             bs += e->OutgoingRadiance(*this, source, toward_receiver) * float(std::numbers::pi);
         }
     }
