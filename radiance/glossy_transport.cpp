@@ -951,6 +951,51 @@ class GlossyTransport::Adjoint final : public DirectionalAdjoint {
         for (std::uint32_t s = 0; s < gt.surfaces_.size(); ++s)
             if (gt.surfaces_[s].resolution > 0 && s < gt.slot_.size() && gt.slot_[s] != kNoSlot)
                 roots_.push_back(NodeId(s));
+        // What every sweep asks of the module's own links, looked up once: the receiver's
+        // incoming rows and bilinear weights, and the source cell the link reads.
+        const LinkStore& store = system.links();
+        const std::vector<Link>& links = store.links();
+        const LinkKind kind = gt.link_kind();
+        link_rows_.assign(links.size(), LinkRows{});
+        link_cell_.assign(links.size(), kNoCell);
+        tbb::parallel_for(std::size_t(0), links.size(), [&](std::size_t i) {
+            const Link& l = links[i];
+            if (l.kind != kind) return;
+            const std::span<const float> rec = store.Block(l, kRecordSize);
+            if (const std::uint32_t slot = Slot(l.receiver); slot != kNoSlot) {
+                const SurfaceData& sd = gt.surfaces_[system.hierarchy().Surface(l.receiver)];
+                int rows[4];
+                float w[4];
+                if (IncomingRows(sd.frame.ToLocal(Vec3(rec[1], rec[2], rec[3])), sd.resolution,
+                                 rows, w)) {
+                    // Rows (j0, i0), (j0, i1), (j1, i0), (j1, i1): the first and the steps.
+                    LinkRows& r = link_rows_[i];
+                    r.first = std::uint16_t(rows[0]);
+                    r.step_i = std::uint8_t(rows[1] - rows[0]);
+                    r.step_j = std::uint16_t(rows[2] - rows[0]);
+                    r.tx = w[1] + w[3];
+                    r.ty = w[2] + w[3];
+                }
+            }
+            const int code = int(rec[4]);
+            if (code < 0) return;
+            // The cells of the source's own slot, which Gather() reads.
+            const std::uint32_t slot = Slot(l.source);
+            if (slot != kNoSlot)
+                link_cell_[i] = gt.cell_first_[slot] + gt.CellIndex(slot, std::uint32_t(code));
+        });
+        // Each table's largest channel per entry, the reflectance importance passes back with.
+        for (const auto& table : gt.tables_) {
+            std::vector<float>& largest = table_max_[table.get()];
+            largest.resize(table->column.size());
+            for (std::size_t e = 0; e < largest.size(); ++e)
+                largest[e] = std::max(
+                    {table->value[3 * e], table->value[3 * e + 1], table->value[3 * e + 2]});
+        }
+        cell_slot_.resize(gt.cell_start_.size());
+        for (std::uint32_t slot = 0; slot < slots; ++slot)
+            for (std::uint32_t c = 0; c < gt.cell_count_[slot]; ++c)
+                cell_slot_[gt.cell_first_[slot] + c] = slot;
     }
 
     bool IsDirectional(NodeId node) const override { return Slot(node) != kNoSlot; }
@@ -969,12 +1014,15 @@ class GlossyTransport::Adjoint final : public DirectionalAdjoint {
             const std::size_t bins = table.morton.size(), base = Base(std::uint32_t(slot));
             const double* psi = psi_.data() + base;
             double* r = reflected_.data() + base;
+            if (!(total_[slot] > 0)) {  // no importance (ψ ≥ 0): nothing to reflect back
+                std::fill(r, r + bins, 0.0);
+                return;
+            }
+            const float* largest = table_max_.at(&table).data();
             for (std::size_t row = 0; row < bins; ++row) {
                 double sum = 0;
-                for (std::uint32_t e = table.row_offset[row]; e < table.row_offset[row + 1]; ++e) {
-                    const float* t = table.value.data() + std::size_t(e) * 3;
-                    sum += double(std::max({t[0], t[1], t[2]})) * psi[table.column[e]];
-                }
+                for (std::uint32_t e = table.row_offset[row]; e < table.row_offset[row + 1]; ++e)
+                    sum += double(largest[e]) * psi[table.column[e]];
                 r[row] = kPi * sum;
             }
         });
@@ -994,9 +1042,13 @@ class GlossyTransport::Adjoint final : public DirectionalAdjoint {
     }
 
     double LinkReceiverImportance(std::size_t link_index) const override {
-        const Link& l = system_.links().links()[link_index];
-        const std::span<const float> rec = system_.links().Block(l, kRecordSize);
-        return ReceiverImportance(l.receiver, Vec3(rec[1], rec[2], rec[3]));
+        const LinkRows& rows = link_rows_[link_index];
+        if (!(rows.tx >= 0)) return 0;
+        const double* r = reflected_.data() +
+                          Base(Slot(system_.links().links()[link_index].receiver)) + rows.first;
+        const double tx = rows.tx, ty = rows.ty;
+        return (1 - ty) * ((1 - tx) * r[0] + tx * r[rows.step_i]) +
+               ty * ((1 - tx) * r[rows.step_j] + tx * r[rows.step_j + rows.step_i]);
     }
 
     double MeanReceiverImportance(NodeId node) const override {
@@ -1010,17 +1062,10 @@ class GlossyTransport::Adjoint final : public DirectionalAdjoint {
     }
 
     void GatherAtSource(std::size_t link_index, double importance) override {
-        const Link& l = system_.links().links()[link_index];
-        const int code = int(system_.links().Block(l, kRecordSize)[4]);
-        if (code < 0) return;
-        // The source reads the cells of its own slot (or of its nearest ancestor's, for a node
-        // newer than the module's slots), as Gather() does.
-        const std::uint32_t slot = gt_.SlotOf(system_, l.source);
-        if (slot == kNoSlot) return;
-        const double area = system_.hierarchy().node(gt_.slot_node_[slot]).area;
-        if (!(area > 0)) return;
-        cell_gathered_[gt_.cell_first_[slot] + gt_.CellIndex(slot, std::uint32_t(code))] +=
-            importance / area;
+        const std::uint32_t cell = link_cell_[link_index];
+        if (cell == kNoCell) return;
+        const double area = system_.hierarchy().node(gt_.slot_node_[cell_slot_[cell]]).area;
+        if (area > 0) cell_gathered_[cell] += importance / area;
     }
 
     void GatherUniform(NodeId node, double importance) override {
@@ -1134,6 +1179,18 @@ class GlossyTransport::Adjoint final : public DirectionalAdjoint {
     std::vector<double> cell_gathered_;  // per cell: density gathered on the cell's mean
     std::vector<double> uniform_;        // per slot: density spread over all directions
     std::vector<double> total_;          // per slot: Σ_bins ψ
+    // Per link of the module's own (others unused): the receiver's incoming rows and weights
+    // (valid when it is glossy and the light comes from above it) and the source cell read.
+    struct LinkRows {
+        float tx = -1, ty = 0;  // bilinear weights along i and j; tx < 0: none
+        std::uint16_t first = 0, step_j = 0;
+        std::uint8_t step_i = 0;
+    };
+    static constexpr std::uint32_t kNoCell = 0xffffffffu;
+    std::vector<LinkRows> link_rows_;
+    std::vector<std::uint32_t> link_cell_;
+    std::vector<std::uint32_t> cell_slot_;  // per cell: its slot
+    std::map<const BrdfTable*, std::vector<float>> table_max_;
 };
 
 std::unique_ptr<DirectionalAdjoint> GlossyTransport::MakeDirectionalAdjoint(

@@ -18,6 +18,8 @@
 #include "solver/transport_extension.h"
 #include "util/error.h"
 #include "util/interrupter.h"
+#include "util/log.h"
+#include "util/timer.h"
 #include "visibility/visibility.h"
 
 namespace wavelux {
@@ -184,7 +186,10 @@ ImportanceFields SolveFields(const RadiositySystem& system, const Visibility& vi
     };
     const std::size_t k = h.surface_count();
     std::vector<double> reflected(k, 0.0), down(k, 0.0);
+    int sweeps = 0;
+    Timer sweep_timer;
     for (int it = 0; it < settings.iterations; ++it) {
+        ++sweeps;
         std::fill(gathered.begin(), gathered.end(), 0.0);
         if (directional) directional->BeginSweep();
         if (adjoint) {
@@ -255,6 +260,8 @@ ImportanceFields SolveFields(const RadiositySystem& system, const Visibility& vi
         progress.Advance();
         if (change <= settings.tolerance * scale) break;  // also when nothing flows at all
     }
+    Log::Info("importance: {} sweeps over {} links in {:.2f} s{}", sweeps, links.size(),
+              sweep_timer.Seconds(), directional ? ", directional on glossy elements" : "");
     // Module nodes (clusters): the area-weighted mean of their children (children first).
     for (NodeId node = 0; node < n_nodes; ++node) {
         if (h.IsElement(node) || !(h.node(node).area > 0)) continue;
