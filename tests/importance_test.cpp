@@ -164,6 +164,77 @@ TEST_CASE("importance: a glossy floor passes its seen importance to the mirror d
     CHECK(ratio_r < 28.5);
 }
 
+TEST_CASE("importance: glossy cells refine toward the directions the camera sees",
+          "[importance][glossy]") {
+    // A Phong floor (ρ_d 0.2, K_s 0.5, n 20) under a square light, seen by a narrow camera 50°
+    // from the vertical. The floor's directional cells refine where its radiance varies; with
+    // importance, the per-direction weights (DirectionalAdjoint::BinWeights()) put the bins
+    // toward the eye at the top weight and the rest at the floor, so on the leaves the camera
+    // sees the cells toward the eye must be finer than without importance and finer than
+    // toward the eye's mirror image across the plane x = 0, where nothing the camera sees
+    // looks. Measured (mean bins per cell on the seen leaves of a 32 × 32 grid): without
+    // importance 64 toward the eye and 44 mirrored, with importance 22 and 64; weighting all
+    // of a leaf's directions by its node weight instead, 23 and 2.
+    Scene scene;
+    Material floor = test::MakeMaterial("floor", 0.2f);
+    floor.phong = PhongLobe{Rgb(0.5f), 20.0f};
+    const std::uint32_t glossy = scene.AddMaterial(floor);
+    const std::uint32_t light = scene.AddMaterial(test::MakeMaterial("light", 0.0f, 10.0f));
+    scene.AddPolygon({{-1, 0, -1}, {-1, 0, 1}, {1, 0, 1}, {1, 0, -1}}, glossy, "floor",
+                     {"test", 0, {}});
+    scene.AddPolygon({{-0.5, 1, -0.5}, {0.5, 1, -0.5}, {0.5, 1, 0.5}, {-0.5, 1, 0.5}}, light,
+                     "light", {"test", 0, {}});
+    scene.camera.eye = {-2.5, 2.1, 0};
+    scene.camera.target = {0, 0, 0};
+    scene.camera.up = {0, 1, 0};
+    scene.camera.fov_deg = 10;
+    scene.camera.width = scene.camera.height = 32;
+    scene.Finalize();
+    const Visibility vis(scene);
+    auto cells = [&](bool importance, double* toward, double* mirrored) {
+        RadiositySystem sys(scene, MakeBasis("haar"));
+        const GlossyTransport& gt = GlossyTransport::Attach(sys);
+        HierarchicalSettings hs;
+        hs.refine.eps = 2e-3;
+        hs.refine.min_area = 1e-2 * scene.TotalArea();
+        hs.refine.min_visibility_area = hs.refine.min_area;
+        hs.multigrid_levels = 3;
+        if (importance)
+            hs.importance = [&](const RadiositySystem& s) {
+                return SolveImportance(s, vis, scene.camera, ImportanceSettings{}, nullptr);
+            };
+        SolveHierarchical(sys, vis, hs, nullptr);
+        // Mean bins per cell over the floor's leaves the camera sees, toward the eye and its
+        // mirror image.
+        const Hierarchy& h = sys.hierarchy();
+        const Vec3 axis = Normalize(scene.camera.target - scene.camera.eye);
+        double t = 0, m = 0;
+        int leaves = 0;
+        for (NodeId n = 0; n < h.size(); ++n) {
+            if (!h.node(n).IsLeaf() || h.Surface(n) != 0) continue;
+            const Vec3 c = h.shape(n).ToPolygon().Centroid();
+            const Vec3 eye = Normalize(scene.camera.eye - c);
+            std::uint32_t hit = 0;
+            Vec3 p;
+            if (Dot(-eye, axis) < std::cos(0.5 * scene.camera.fov_deg * std::numbers::pi / 180) ||
+                !ResolveVisibleSurface(scene, vis, scene.camera.eye, -eye, &hit, &p) || hit != 0)
+                continue;
+            t += gt.CellBins(sys, n, eye);
+            m += gt.CellBins(sys, n, Normalize(Vec3{-eye.x, eye.y, eye.z}));
+            ++leaves;
+        }
+        *toward = t / leaves;
+        *mirrored = m / leaves;
+    };
+    double off_t = 0, off_m = 0, on_t = 0, on_m = 0;
+    cells(false, &off_t, &off_m);
+    cells(true, &on_t, &on_m);
+    WARN("bins per floor cell: importance off " << off_t << " toward the eye, " << off_m
+                                                << " mirrored; on " << on_t << ", " << on_m);
+    CHECK(on_t * 2 < off_t);
+    CHECK(on_t * 2 < on_m);
+}
+
 TEST_CASE("importance: flows along cluster links as along element links", "[importance]") {
     // A closed room of 216 grey patches (ρ 0.5) lit by a ceiling patch, the camera seeing only
     // the floor. Every other wall matters only by lighting the floor, so all its importance
