@@ -22,6 +22,7 @@
 #include "scene/loader.h"
 #include "solver/solver.h"
 #include "solver/system.h"
+#include "solver/transport_extension.h"
 #include "test_util.h"
 #include "visibility/visibility.h"
 
@@ -554,4 +555,40 @@ TEST_CASE("importance: bad settings and a single pass are refused", "[importance
         return SolveImportance(s, vis, scene.camera, ImportanceSettings{}, nullptr);
     };
     CHECK_THROWS_AS(SolveHierarchical(sys, vis, hs, nullptr), SettingsError);
+}
+
+namespace {
+// A module that claims module nodes but cannot follow importance through them.
+class NoAdjointModule final : public TransportExtension {
+  public:
+    std::string_view name() const override { return "no adjoint"; }
+    LinkKind link_kind() const override { return LinkKind::Cluster; }
+    bool OwnsModuleNodes() const override { return true; }
+    std::unique_ptr<Oracle> WrapOracle(std::unique_ptr<Oracle> oracle, ErrorNorm) const override {
+        return oracle;
+    }
+    bool CanExchange(const RadiositySystem&, NodeId, NodeId) const override { return false; }
+    float EstimateVisibility(const RadiositySystem&, const Visibility&, NodeId, NodeId, int,
+                             std::uint64_t, std::uint64_t*) const override {
+        return 0;
+    }
+    std::size_t RecordSize() const override { return 1; }
+    void Coupling(const RadiositySystem&, NodeId, NodeId, float, std::span<float>) const override {}
+    void BeginGather(const RadiositySystem&) override {}
+    void Gather(const RadiositySystem&, std::size_t, std::span<float>) const override {}
+    double Pull(RadiositySystem&) override { return 0; }
+    std::size_t MemoryBytes() const override { return 0; }
+};
+}  // namespace
+
+TEST_CASE("importance: a module owning module nodes without an adjoint is refused",
+          "[importance]") {
+    // Importance through module nodes needs their module's adjoint (ModuleAdjoint): without
+    // one, the solve refuses rather than dropping what flows through them.
+    const Scene scene = BuiltinCornellBox();
+    const Visibility vis(scene);
+    RadiositySystem sys(scene, MakeBasis("haar"));
+    sys.AttachExtension(std::make_unique<NoAdjointModule>());
+    CHECK_THROWS_WITH(SolveImportance(sys, vis, scene.camera, ImportanceSettings{}, nullptr),
+                      Catch::Contains("'no adjoint' owns module nodes but has no adjoint"));
 }
