@@ -13,7 +13,8 @@
 // after each multigrid pass (RefineRepresentation()), splits every cell whose truncation error
 // in the solution just found, as a radiosity,
 //     π · max_bins∈cell max_channel |L_g(bin) − L̄_g(cell)|,
-// normalized like the oracle's link errors and weighted by importance, exceeds the pass's ε:
+// normalized like the oracle's link errors and weighted by the largest importance of the
+// cell's directions (ImportanceWeights::directional), exceeds the pass's ε:
 // cells are fine around highlights and coarse where the radiance is smooth or dark, per
 // element (cells only split, never merge). With clusters, surface roots keep the full grid
 // (their radiance feeds the clusters' intensity tables) and their children start again from

@@ -112,6 +112,18 @@ TEST_CASE("importance: weights follow the camera and flow back along links", "[i
     CHECK(oracle.Weight(sys, 1) == Approx(w[1]));
 }
 
+namespace {
+// A square Phong floor (ρ_d 0.2, K_s 0.5, n 20) of half-size `half` at y = 0 facing +y, the
+// scene's first surface.
+void AddPhongFloor(Scene& scene, double half) {
+    Material floor = test::MakeMaterial("floor", 0.2f);
+    floor.phong = PhongLobe{Rgb(0.5f), 20.0f};
+    const std::uint32_t glossy = scene.AddMaterial(floor);
+    scene.AddPolygon({{-half, 0, -half}, {-half, 0, half}, {half, 0, half}, {half, 0, -half}},
+                     glossy, "floor", {"test", 0, {}});
+}
+}  // namespace
+
 TEST_CASE("importance: a glossy floor passes its seen importance to the mirror direction",
           "[importance][glossy]") {
     // A unit Phong floor (ρ_d 0.2, K_s 0.5, n 20) seen by a narrow camera at 45° from −x, and
@@ -120,16 +132,15 @@ TEST_CASE("importance: a glossy floor passes its seen importance to the mirror d
     // albedo as a direction-independent proxy A and B get equal importance. Light from A
     // reaches the eye through the lobe's peak, π f_g = K_s (n + 2)/2 = 5.5, and light from B
     // through its tail, π f_g = 5.5 cos²⁰ 60° ≈ 5e-6, so the floor's seen importance goes
-    // back to A with 5.5 and to B with ρ_d alone: ψ_A / ψ_B ≈ (0.2 + 5.5) / 0.2 ≈ 28 with
-    // the first-bounce directional adjoint (less the share both get equally through ρ_d and
-    // what the floor passes on indirectly).
+    // back to A with 5.5 and to B with ρ_d alone: ψ_A / ψ_B ≈ (0.2 + 5.5) / 0.2 ≈ 28 (less
+    // the share both get equally through ρ_d and what the floor passes on indirectly). Under
+    // the radiosity transport (the lobe reflects only in the final gather) the first-bounce
+    // adjoint uses π f_g toward the eye's mean direction: measured 26.8. With the radiance
+    // transport the exact directional adjoint reads the floor's BRDF table, each bin's value
+    // averaged over the bin: 24.6.
     Scene scene;
-    Material floor = test::MakeMaterial("floor", 0.2f);
-    floor.phong = PhongLobe{Rgb(0.5f), 20.0f};
-    const std::uint32_t glossy = scene.AddMaterial(floor);
+    AddPhongFloor(scene, 0.5);
     const std::uint32_t grey = scene.AddMaterial(test::MakeMaterial("grey", 0.5f, 1));
-    scene.AddPolygon({{-0.5, 0, -0.5}, {-0.5, 0, 0.5}, {0.5, 0, 0.5}, {0.5, 0, -0.5}}, glossy,
-                     "floor", {"test", 0, {}});
     // A unit square centred at c, facing the origin.
     auto facing_origin = [&](const Vec3& c, const Vec3& u, const char* name) {
         const Vec3 v = Normalize(Cross(Normalize(-c), u)) * 0.5;
@@ -177,12 +188,8 @@ TEST_CASE("importance: glossy cells refine toward the directions the camera sees
     // importance 64 toward the eye and 44 mirrored, with importance 22 and 64; weighting all
     // of a leaf's directions by its node weight instead, 23 and 2.
     Scene scene;
-    Material floor = test::MakeMaterial("floor", 0.2f);
-    floor.phong = PhongLobe{Rgb(0.5f), 20.0f};
-    const std::uint32_t glossy = scene.AddMaterial(floor);
+    AddPhongFloor(scene, 1);
     const std::uint32_t light = scene.AddMaterial(test::MakeMaterial("light", 0.0f, 10.0f));
-    scene.AddPolygon({{-1, 0, -1}, {-1, 0, 1}, {1, 0, 1}, {1, 0, -1}}, glossy, "floor",
-                     {"test", 0, {}});
     scene.AddPolygon({{-0.5, 1, -0.5}, {0.5, 1, -0.5}, {0.5, 1, 0.5}, {-0.5, 1, 0.5}}, light,
                      "light", {"test", 0, {}});
     scene.camera.eye = {-2.5, 2.1, 0};
@@ -527,11 +534,11 @@ TEST_CASE("importance: lower glossy image error at equal links", "[importance][g
     // the Phong floor in front of the Ward tall block: the image shows the floor's reflection
     // of the blocks and the light, so what matters is the glossy elements' bins toward the
     // eye and what lights them. Importance passes on through glossy receivers toward the
-    // sources their lobe reflects to the eye (first bounce; deeper ones with the lobe's
-    // albedo); it must beat uniform refinement at equal links (measured 9.95% / 8.70% /
-    // 8.17% against 14.2% / 11.9% / 10.0%; the direct display reads a glossy leaf's exact
-    // full-grid radiance, not its cells: showing the cells, 16.6% / 13.1% / 9.5% against
-    // 26.9% / 17.1% / 15.9%).
+    // sources their lobe reflects to what matters, at every bounce (the directional adjoint);
+    // it must beat uniform refinement at equal links (measured 10.1% / 8.9% / 8.6% against
+    // 14.2% / 11.9% / 10.0%; with the first bounce directional and deeper ones through the
+    // lobe's albedo it was 9.95% / 8.70% / 8.17%, the display reading each glossy leaf's
+    // exact full-grid radiance, not its cells).
     CheckImportanceWins(BuiltinCornellBox(true), true, {278, 250, -100}, {330, 40, 300}, 40,
                         {1e-3, 4e-4, 1.6e-4});
 }
