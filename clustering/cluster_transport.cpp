@@ -646,6 +646,14 @@ double ClusterTransport::FormFactor(const RadiositySystem& system, NodeId receiv
     return spread / area * intensity * kInvPi;
 }
 
+bool ClusterTransport::LinkDirection(const RadiositySystem& system, std::size_t link_index,
+                                     Vec3* source_to_receiver) const {
+    const Link& l = system.links().links()[link_index];
+    const std::span<const float> rec = system.links().Block(l, kRecordSize);
+    *source_to_receiver = Vec3(rec[0], rec[1], rec[2]);
+    return true;
+}
+
 bool ClusterTransport::LinkIrradiance(const RadiositySystem& system, std::size_t link_index,
                                       IncomingIrradiance* out) const {
     const Link& l = system.links().links()[link_index];
@@ -692,8 +700,8 @@ double ClusterTransport::Pull(RadiositySystem& system) {
 // Σ_a H_a Σ_i A_i (n_i·a)₊² r_i / Σ_a H_a Σ_i A_i (n_i·a)₊², r_i surface i's reflected
 // importance: six sums per cluster, added up the cluster tree each sweep. This transposes the
 // diffuse transfer; the glossy intensity a source cluster adds (I_dir, Ω-links) takes the
-// same share, which the importance solve hands to the glossy surfaces' directions spread
-// evenly (importance.h), as it does with the directional reflection of a cluster's light.
+// same share, which the importance solve hands to the glossy surfaces' directions spread by
+// ∫cosθ dω (importance.h), as it does with the directional reflection of a cluster's light.
 class ClusterTransport::Adjoint final : public ModuleAdjoint {
   public:
     Adjoint(const RadiositySystem& system, const ClusterTransport& ct)

@@ -141,6 +141,8 @@ class ClusterTransport final : public TransportExtension {
                             std::span<float> down) const override;
     void DirectionalIrradiance(const RadiositySystem& system, std::uint32_t surface,
                                std::vector<IncomingIrradiance>& out) const override;
+    bool LinkDirection(const RadiositySystem& system, std::size_t link_index,
+                       Vec3* source_to_receiver) const override;
     bool LinkIrradiance(const RadiositySystem& system, std::size_t link_index,
                         IncomingIrradiance* out) const override;
     double LinkCoupling(const RadiositySystem& system, std::size_t link_index) const override;

@@ -1068,6 +1068,24 @@ class GlossyTransport::Adjoint final : public DirectionalAdjoint {
         if (area > 0) cell_gathered_[cell] += importance / area;
     }
 
+    void GatherToward(NodeId node, const Vec3& direction, double importance) override {
+        // As OutgoingRadiance() reads it: a leaf's full-grid bin, an inner node's cell.
+        const std::uint32_t slot = Slot(node);
+        const Hierarchy& h = system_.hierarchy();
+        const double area = h.node(node).area;
+        if (slot == kNoSlot || !(area > 0)) return;
+        const int bin = gt_.Bin(h.Surface(node), direction);
+        if (bin < 0) return;
+        if (h.node(node).IsLeaf()) {
+            gathered_[Base(slot) + std::size_t(bin)] += importance / area;
+        } else {
+            const BrdfTable& table = *gt_.surfaces_[h.Surface(node)].table;
+            cell_gathered_[gt_.cell_first_[slot] +
+                           gt_.CellIndex(slot, table.morton[std::size_t(bin)])] +=
+                importance / area;
+        }
+    }
+
     void GatherUniform(NodeId node, double importance) override {
         const std::uint32_t slot = Slot(node);
         const double area = system_.hierarchy().node(node).area;
@@ -1118,12 +1136,15 @@ class GlossyTransport::Adjoint final : public DirectionalAdjoint {
                     const double* direct = direct_.data() + base;
                     for (std::size_t b = 0; b < bins; ++b) {
                         psi[b] = direct[b] + total[b];
-                        scale[i] = std::max(scale[i], total[b]);
+                        // In the units of the weights (ψ π / ∫cosθ dω), comparable with ψ_B.
+                        scale[i] = std::max(scale[i], total[b] * kPi / table.projected[b]);
                     }
                 } else {
                     const double area = h.node(node).area;
                     std::fill(psi, psi + bins, 0.0);
                     for (NodeId child : h.Children(node)) {
+                        // Only nodes the module has synced take part (Pull() syncs them all).
+                        if (child >= gt_.slot_.size() || gt_.slot_[child] == kNoSlot) continue;
                         self(self, child);
                         const double w = area > 0 ? h.node(child).area / area : 0.25;
                         const double* pc = pulled.data() + (level + 1) * bins;
@@ -1133,7 +1154,8 @@ class GlossyTransport::Adjoint final : public DirectionalAdjoint {
                 double* kept = psi_.data() + base;
                 double sum = 0;
                 for (std::size_t b = 0; b < bins; ++b) {
-                    change[i] = std::max(change[i], std::abs(psi[b] - kept[b]));
+                    change[i] =
+                        std::max(change[i], std::abs(psi[b] - kept[b]) * kPi / table.projected[b]);
                     kept[b] = psi[b];
                     sum += psi[b];
                 }
@@ -1142,6 +1164,7 @@ class GlossyTransport::Adjoint final : public DirectionalAdjoint {
             };
             recurse(recurse, roots_[i]);
         });
+        if (roots_.empty()) return {0.0, 0.0};
         return {*std::max_element(change.begin(), change.end()),
                 *std::max_element(scale.begin(), scale.end())};
     }

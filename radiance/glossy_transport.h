@@ -55,9 +55,9 @@
 // solve (render/importance.h). A glossy element's importance is a density per bin; light
 // arriving from direction d passes back Σ_k π f_g(d, ω_k) ψ(k) through the same table rows and
 // bilinear weights, a link reading a source cell passes its importance to the cell's bins by
-// their ∫cosθ dω, and the push-pull is the forward one transposed. Cluster links, whose
-// directions the module does not see, pass importance to and from a glossy element spread over
-// its directions (a documented proxy).
+// their ∫cosθ dω, and the push-pull is the forward one transposed. Cluster links to and from
+// a glossy element follow their own direction; what clusters collect from or deliver to the
+// glossy surfaces below them is spread over their directions by ∫cosθ dω (a proxy).
 //
 // Oracle. Claimed links are judged by the element oracle (which weighs their light with the
 // receiver's lobe albedo, DirectionalAlbedo(), and the source's radiance toward the receiver,

@@ -565,12 +565,17 @@ TEST_CASE("importance: bad settings and a single pass are refused", "[importance
 }
 
 namespace {
-// A module that claims module nodes but cannot follow importance through them.
+// A module that claims module nodes (or keeps directional radiance) but cannot follow
+// importance through them.
 class NoAdjointModule final : public TransportExtension {
   public:
+    explicit NoAdjointModule(bool directional) : directional_(directional) {}
     std::string_view name() const override { return "no adjoint"; }
-    LinkKind link_kind() const override { return LinkKind::Cluster; }
-    bool OwnsModuleNodes() const override { return true; }
+    LinkKind link_kind() const override {
+        return directional_ ? LinkKind::Radiance : LinkKind::Cluster;
+    }
+    bool OwnsModuleNodes() const override { return !directional_; }
+    bool HasDirectionalRadiance() const override { return directional_; }
     std::unique_ptr<Oracle> WrapOracle(std::unique_ptr<Oracle> oracle, ErrorNorm) const override {
         return oracle;
     }
@@ -585,17 +590,25 @@ class NoAdjointModule final : public TransportExtension {
     void Gather(const RadiositySystem&, std::size_t, std::span<float>) const override {}
     double Pull(RadiositySystem&) override { return 0; }
     std::size_t MemoryBytes() const override { return 0; }
+
+  private:
+    bool directional_;
 };
 }  // namespace
 
-TEST_CASE("importance: a module owning module nodes without an adjoint is refused",
-          "[importance]") {
+TEST_CASE("importance: a module without the adjoint it needs is refused", "[importance]") {
     // Importance through module nodes needs their module's adjoint (ModuleAdjoint): without
     // one, the solve refuses rather than dropping what flows through them.
     const Scene scene = BuiltinCornellBox();
     const Visibility vis(scene);
     RadiositySystem sys(scene, MakeBasis("haar"));
-    sys.AttachExtension(std::make_unique<NoAdjointModule>());
+    sys.AttachExtension(std::make_unique<NoAdjointModule>(false));
     CHECK_THROWS_WITH(SolveImportance(sys, vis, scene.camera, ImportanceSettings{}, nullptr),
                       Catch::Contains("'no adjoint' owns module nodes but has no adjoint"));
+    // Likewise a module keeping directional radiance needs its DirectionalAdjoint.
+    RadiositySystem directional(scene, MakeBasis("haar"));
+    directional.AttachExtension(std::make_unique<NoAdjointModule>(true));
+    CHECK_THROWS_WITH(
+        SolveImportance(directional, vis, scene.camera, ImportanceSettings{}, nullptr),
+        Catch::Contains("'no adjoint' has directional radiance but no adjoint"));
 }

@@ -68,10 +68,11 @@ ImportanceFields SolveFields(const RadiositySystem& system, const Visibility& vi
     LinkKind directional_kind = LinkKind::Surface;
     for (const auto& ext : system.extensions()) {
         if (!ext->HasDirectionalRadiance()) continue;
-        if ((directional = ext->MakeDirectionalAdjoint(system))) {
-            directional_kind = ext->link_kind();
-            break;
-        }
+        if (!(directional = ext->MakeDirectionalAdjoint(system)))
+            throw SettingsError("importance: module '" + std::string(ext->name()) +
+                                "' has directional radiance but no adjoint");
+        directional_kind = ext->link_kind();
+        break;
     }
     std::vector<double> direct(n_nodes, 0.0);  // density on leaves
     std::vector<Vec3> eye(n_nodes);            // Σ density × direction toward the eye
@@ -123,7 +124,8 @@ ImportanceFields SolveFields(const RadiositySystem& system, const Visibility& vi
     // Each link's coupling for unit source radiosity (element links: the basis block's first
     // coefficient; module links, clusters included, as their module reports it).
     std::vector<float> coupling(links.size(), 0.0f);
-    // Without a directional adjoint, glossy lobes reflect only in the final gather: light a
+    // Without a module keeping directional radiance (the radiosity transport), glossy lobes
+    // reflect only in the final gather: light a
     // glossy element receives from direction d reaches the eye it is seen from with
     // π f_g(d, ω_eye), so its direct importance also passes back with that reflectance (the
     // first bounce's directional adjoint). Empty otherwise.
@@ -232,10 +234,15 @@ ImportanceFields SolveFields(const RadiositySystem& system, const Visibility& vi
                 // The radiance it sends toward the receiver: the cell the link reads (the
                 // directional module's links) or every direction (another module's).
                 if (directional && directional->IsDirectional(l.source)) {
-                    if (l.kind == directional_kind)
+                    Vec3 along;
+                    if (l.kind == directional_kind) {
                         directional->GatherAtSource(i, importance);
-                    else
+                    } else if (const TransportExtension* ext = system.ExtensionFor(l.kind);
+                               ext && ext->LinkDirection(system, i, &along)) {
+                        directional->GatherToward(l.source, along, importance);
+                    } else {
                         directional->GatherUniform(l.source, importance);
+                    }
                 }
             } else {
                 adjoint->GatherAtSource(i, importance);

@@ -47,8 +47,9 @@ struct Camera;
 struct ImportanceSettings {
     int rays_per_side = 128;  // primary rays: an n × n grid over the image
     int iterations = 30;      // at most this many Jacobi sweeps of the adjoint system
-    // Stop when the largest change of a node's importance falls below tolerance × the largest
-    // importance any node has from the links (beyond its direct importance).
+    // Stop when the largest change of a node's importance (or of a glossy bin's, in the units
+    // of its weight) falls below tolerance × the largest importance any node or bin has from
+    // the links (beyond its direct importance).
     double tolerance = 1e-4;
     double floor = 0.05;  // weights are clamped to [floor, 1 / floor]
 };

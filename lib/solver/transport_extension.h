@@ -104,11 +104,15 @@ class DirectionalAdjoint {
     // receiver's area × the importance the receiver passes back) on the radiance, as a
     // radiosity, that its directional source sends toward the receiver.
     virtual void GatherAtSource(std::size_t link_index, double importance) = 0;
-    // Another module's link read directional element `node`'s radiance in directions it does
+    // Another module's link read directional element `node`'s radiance toward unit world
+    // direction `direction` (OutgoingRadiance()): `importance` on that radiance.
+    virtual void GatherToward(NodeId node, const Vec3& direction, double importance) = 0;
+    // Another module's links read directional element `node`'s radiance in directions they do
     // not say: `importance` spread over its directions by their projected solid angle.
     virtual void GatherUniform(NodeId node, double importance) = 0;
     // End of a sweep: push-pull of what was gathered over the element trees. Returns the
-    // largest change of a bin's importance and the largest importance a bin has from links.
+    // largest change of a bin's importance and the largest importance a bin has from links,
+    // both in the units of BinWeights() (× mean), comparable with the importance of B.
     virtual std::pair<double, double> EndSweep() = 0;
     // Σ_bins ψ of element `node` (0 when not directional): how much the camera cares about
     // its radiance in any direction, comparable with the importance density of B.
@@ -274,12 +278,20 @@ class TransportExtension {
         return nullptr;
     }
     // The adjoint of this module's directional radiance (HasDirectionalRadiance()) for one
-    // importance solve; the default has none, and the importance solve then treats the
-    // module's elements as diffuse beyond their first bounce toward the eye.
+    // importance solve. A module with directional radiance must provide one (the importance
+    // solve refuses one that does not); the default has none.
     virtual std::unique_ptr<DirectionalAdjoint> MakeDirectionalAdjoint(
         const RadiositySystem& system) const {
         (void)system;
         return nullptr;
+    }
+    // The direction module link `links()[link_index]` carries light along, from its source
+    // toward its receiver (the one its source's OutgoingRadiance() is read in); false when
+    // the module cannot say.
+    virtual bool LinkDirection(const RadiositySystem& system, std::size_t link_index,
+                               Vec3* source_to_receiver) const {
+        (void)system, (void)link_index, (void)source_to_receiver;
+        return false;
     }
     // The irradiance module link `links()[link_index]` delivers to its element receiver and the
     // direction it comes from (the final gather's view of a link it does not re-integrate);
