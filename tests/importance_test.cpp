@@ -74,6 +74,63 @@ void SolveRoom(RadiositySystem& sys, const Visibility& vis, const char* transfer
     SolveHierarchical(sys, vis, hs, nullptr);
 }
 
+// The duality tests' camera: above a corner of the 4 m grid room, looking down across it.
+void CornerCamera(Scene& scene) {
+    scene.camera.eye = {0.4, 3.5, 0.4};
+    scene.camera.target = {3, 0.5, 3};
+    scene.camera.up = {0, 1, 0};
+    scene.camera.fov_deg = 50;
+    scene.camera.width = scene.camera.height = 64;
+}
+
+// Both sides of the duality identity on `sys`'s converged solution: the camera's mean of
+// B + π L_g (toward the eye, when `glossy` is set) over the importance solve's own n × n
+// primary rays, and Σ_emitters A ψ B_e (the emitters have ρ = 0: their B is B_e).
+struct Duality {
+    double seen = 0, seen_glossy = 0, emitted = 0;
+};
+Duality MeasureBothWays(const RadiositySystem& sys, const Visibility& vis,
+                        const GlossyTransport* glossy) {
+    const Scene& scene = sys.scene();
+    ImportanceSettings is;
+    is.rays_per_side = 64;
+    is.iterations = 300;
+    is.tolerance = 1e-7;
+    const std::vector<double> psi = SolveImportanceDensity(sys, vis, scene.camera, is, nullptr);
+    const Hierarchy& h = sys.hierarchy();
+    const CameraRays rays(scene.camera);
+    const int n = is.rays_per_side;
+    Duality out;
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            std::uint32_t s = 0;
+            Vec3 p;
+            const Vec3 d = rays.Direction((i + 0.5) * scene.camera.width / n,
+                                          (j + 0.5) * scene.camera.height / n);
+            if (!ResolveVisibleSurface(scene, vis, rays.eye(), d, &s, &p)) continue;
+            const Vec2 uv = scene.surfaces[s].shape.ParameterOf(p);
+            const NodeId leaf = h.Locate(s, uv.x, uv.y);
+            const double g =
+                glossy ? std::numbers::pi * glossy->OutgoingRadiance(sys, leaf, -d)[0] : 0.0;
+            out.seen += sys.solution().Average(leaf)[0] + g;
+            out.seen_glossy += g;
+        }
+    out.seen /= double(n) * n;
+    out.seen_glossy /= double(n) * n;
+    for (std::uint32_t s = 0; s < scene.surfaces.size(); ++s)
+        if (scene.materials[scene.surfaces[s].material].IsEmitter())
+            out.emitted += scene.surfaces[s].area * psi[s] * sys.solution().Average(s)[0];
+    return out;
+}
+
+// Jacobi iterated far past the defaults' tolerance, for identities of the discrete operators.
+IterationSettings TightIteration() {
+    IterationSettings tight;
+    tight.tolerance = 1e-6;
+    tight.max_iterations = 500;
+    return tight;
+}
+
 }  // namespace
 
 TEST_CASE("importance: weights follow the camera and flow back along links", "[importance]") {
@@ -314,51 +371,20 @@ TEST_CASE("importance: the camera measures the same light from the emission as f
     // links. Spreading importance evenly over a cluster's surfaces gives 4.6%; exact
     // only at the receiver end 1.7%, only at the source end 3.3%.
     Scene scene = LitGridRoom(4, 7);
-    scene.camera.eye = {0.4, 3.5, 0.4};
-    scene.camera.target = {3, 0.5, 3};
-    scene.camera.up = {0, 1, 0};
-    scene.camera.fov_deg = 50;
-    scene.camera.width = scene.camera.height = 64;
+    CornerCamera(scene);
     scene.Finalize();
     const Visibility vis(scene);
-    ImportanceSettings is;
-    is.rays_per_side = 64;
-    is.iterations = 300;
-    is.tolerance = 1e-7;
     for (const char* transfer : {"none", "oriented", "isotropic"}) {
         const bool clustered = std::string(transfer) != "none";
         RadiositySystem sys(scene, MakeBasis("haar"));
-        IterationSettings tight;
-        tight.tolerance = 1e-6;
-        tight.max_iterations = 500;
-        SolveRoom(sys, vis, transfer, tight);
-        const std::vector<double> psi = SolveImportanceDensity(sys, vis, scene.camera, is, nullptr);
-        // The forward measurement: the same n × n primary rays as the importance solve.
-        const Hierarchy& h = sys.hierarchy();
-        const CameraRays rays(scene.camera);
-        const int n = is.rays_per_side;
-        double seen = 0;
-        for (int j = 0; j < n; ++j)
-            for (int i = 0; i < n; ++i) {
-                std::uint32_t s = 0;
-                Vec3 p;
-                const Vec3 d = rays.Direction((i + 0.5) * scene.camera.width / n,
-                                              (j + 0.5) * scene.camera.height / n);
-                if (!ResolveVisibleSurface(scene, vis, rays.eye(), d, &s, &p)) continue;
-                const Vec2 uv = scene.surfaces[s].shape.ParameterOf(p);
-                seen += sys.solution().Average(h.Locate(s, uv.x, uv.y))[0];
-            }
-        seen /= double(n) * n;
-        double emitted = 0;  // the emitter has ρ = 0: its B is B_e
-        for (std::uint32_t s = 0; s < scene.surfaces.size(); ++s)
-            if (scene.materials[scene.surfaces[s].material].IsEmitter())
-                emitted += scene.surfaces[s].area * psi[s] * sys.solution().Average(s)[0];
+        SolveRoom(sys, vis, transfer, TightIteration());
+        const Duality m = MeasureBothWays(sys, vis, nullptr);
         const std::size_t cluster_links = sys.links().CountKind(LinkKind::Cluster);
         WARN(transfer << " clusters"
-                      << ": " << cluster_links << " cluster links, measured from B " << seen
-                      << ", from B_e " << emitted);
+                      << ": " << cluster_links << " cluster links, measured from B " << m.seen
+                      << ", from B_e " << m.emitted);
         CHECK(clustered == (cluster_links > 100));
-        CHECK(emitted == Approx(seen).epsilon(5e-4));
+        CHECK(m.emitted == Approx(m.seen).epsilon(5e-4));
     }
 }
 
@@ -389,54 +415,21 @@ TEST_CASE(
         if (surface.name.str() == "y1_14") surface.material = light;
         if (surface.name.str().rfind("y0_", 0) == 0) surface.material = floor;
     }
-    scene.camera.eye = {0.4, 3.5, 0.4};
-    scene.camera.target = {3, 0.5, 3};
-    scene.camera.up = {0, 1, 0};
-    scene.camera.fov_deg = 50;
-    scene.camera.width = scene.camera.height = 64;
+    CornerCamera(scene);
     scene.Finalize();
     const Visibility vis(scene);
-    ImportanceSettings is;
-    is.rays_per_side = 64;
-    is.iterations = 300;
-    is.tolerance = 1e-7;
     RadiositySystem sys(scene, MakeBasis("haar"));
     const GlossyTransport& glossy = GlossyTransport::Attach(sys);
-    IterationSettings tight;
-    tight.tolerance = 1e-6;
-    tight.max_iterations = 500;
-    SolveRoom(sys, vis, "none", tight);
-    const std::vector<double> psi = SolveImportanceDensity(sys, vis, scene.camera, is, nullptr);
-    const Hierarchy& h = sys.hierarchy();
-    const CameraRays rays(scene.camera);
-    const int n = is.rays_per_side;
-    double seen = 0, seen_glossy = 0;
-    for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i) {
-            std::uint32_t s = 0;
-            Vec3 p;
-            const Vec3 d = rays.Direction((i + 0.5) * scene.camera.width / n,
-                                          (j + 0.5) * scene.camera.height / n);
-            if (!ResolveVisibleSurface(scene, vis, rays.eye(), d, &s, &p)) continue;
-            const Vec2 uv = scene.surfaces[s].shape.ParameterOf(p);
-            const NodeId leaf = h.Locate(s, uv.x, uv.y);
-            const double g = std::numbers::pi * glossy.OutgoingRadiance(sys, leaf, -d)[0];
-            seen += sys.solution().Average(leaf)[0] + g;
-            seen_glossy += g;
-        }
-    seen /= double(n) * n;
-    seen_glossy /= double(n) * n;
-    double emitted = 0;
-    for (std::uint32_t s = 0; s < scene.surfaces.size(); ++s)
-        if (scene.materials[scene.surfaces[s].material].IsEmitter())
-            emitted += scene.surfaces[s].area * psi[s] * sys.solution().Average(s)[0];
+    SolveRoom(sys, vis, "none", TightIteration());
+    const Duality m = MeasureBothWays(sys, vis, &glossy);
     const std::size_t glossy_links = sys.links().CountKind(LinkKind::Radiance);
     WARN(glossy_links << " glossy links, " << glossy.cell_count() << " cells; measured from B "
-                      << seen << " (glossy part " << seen_glossy << "), from B_e " << emitted);
+                      << m.seen << " (glossy part " << m.seen_glossy << "), from B_e "
+                      << m.emitted);
     CHECK(glossy_links > 1000);
     CHECK(glossy.cell_count() > glossy.CellCount(0));  // directional cells were refined
-    CHECK(seen_glossy > 0.1 * seen);  // the glossy light is a sizeable part of the measurement
-    CHECK(emitted == Approx(seen).epsilon(5e-4));
+    CHECK(m.seen_glossy > 0.1 * m.seen);               // the glossy light is a sizeable part of it
+    CHECK(m.emitted == Approx(m.seen).epsilon(5e-4));
 }
 
 namespace {
