@@ -12,6 +12,7 @@ endif()
 option(WAVELUX_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(WAVELUX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(WAVELUX_WERROR "Treat warnings in project code as errors" ON)
+option(WAVELUX_FUZZ "Build the libFuzzer harnesses of the scene loaders (clang; adds ASan + UBSan)" OFF)
 
 # OpenVDB ships only a Find module; append (never prepend) so TBB and OpenEXR keep their
 # own config packages.
@@ -39,6 +40,15 @@ if(WAVELUX_WERROR)
   target_compile_options(wavelux_warnings INTERFACE -Werror)
 endif()
 
+if(WAVELUX_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "WAVELUX_FUZZ needs clang (CXX=clang++; Debian: clang, libclang-rt-14-dev)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 if(WAVELUX_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -47,9 +57,13 @@ endif()
 add_subdirectory(lib)
 add_subdirectory(clustering)
 add_subdirectory(radiance)
+add_subdirectory(lib/pipeline)
 add_subdirectory(tools)
 
 if(WAVELUX_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(WAVELUX_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

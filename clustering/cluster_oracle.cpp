@@ -5,7 +5,8 @@
 #include <numbers>
 
 #include "clustering/cluster_transport.h"
-#include "solver/system.h"
+#include "system/directional_radiance.h"
+#include "system/radiosity_system.h"
 
 namespace wavelux {
 namespace {
@@ -21,12 +22,8 @@ double BoxDistanceSquared(const Bounds3& a, const Bounds3& b) {
     return d2;
 }
 
-ClusterOracle::ClusterOracle(const ClusterTransport& transport,
-                             std::unique_ptr<Oracle> element_oracle, ErrorNorm norm)
-    : transport_(transport),
-      element_(std::move(element_oracle)),
-      norm_(norm),
-      name_("cluster+" + std::string(element_->name())) {}
+ClusterOracle::ClusterOracle(const ClusterTransport& transport, ErrorNorm norm)
+    : transport_(transport), norm_(norm) {}
 
 double CosineBound(const Vec3& normal, const Bounds3& from, const Bounds3& to) {
     // Every direction from a point of `from` to a point of `to` lies within angle
@@ -45,7 +42,6 @@ OracleEstimate ClusterOracle::Estimate(const RadiositySystem& system, NodeId rec
                                        NodeId source) const {
     const Hierarchy& h = system.hierarchy();
     const bool re = h.IsElement(receiver), se = h.IsElement(source);
-    if (re && se) return element_->Estimate(system, receiver, source);
     OracleEstimate e;
     const double ar = h.node(receiver).area, as = h.node(source).area;
     if (!re && !se)
@@ -61,9 +57,11 @@ OracleEstimate ClusterOracle::Estimate(const RadiositySystem& system, NodeId rec
                                      transport_.NodeCentre(system, source));
     // A glossy receiver reflects the link's light into a lobe: its peak reflectance counts
     // as far as the lobe is narrower than the spread of directions the link lumps together.
-    const double rho =
-        transport_.ReflectanceBound(system, receiver) +
-        system.DirectionalReflectance(receiver, size / std::sqrt(std::max(dc2, 1e-300)));
+    const DirectionalRadiance* directional = system.directional();
+    const double rho = transport_.ReflectanceBound(system, receiver) +
+                       (directional ? directional->DirectionalReflectance(
+                                          system, receiver, size / std::sqrt(std::max(dc2, 1e-300)))
+                                    : 0.0);
     const double intensity = transport_.PowerBound(system, source) / std::numbers::pi;
     if (!(rho > 0) || !(intensity > 0)) return e;  // nothing to carry: error 0
     const double d2 = BoxDistanceSquared(br, bs);
@@ -93,9 +91,7 @@ OracleEstimate ClusterOracle::Estimate(const RadiositySystem& system, NodeId rec
 double ClusterOracle::PartiallyVisibleError(const RadiositySystem& system, NodeId receiver,
                                             NodeId source, const OracleEstimate& estimate,
                                             double visibility) const {
-    const Hierarchy& h = system.hierarchy();
-    if (h.IsElement(receiver) && h.IsElement(source))
-        return element_->PartiallyVisibleError(system, receiver, source, estimate, visibility);
+    (void)system, (void)receiver, (void)source;
     // A partly occluded cluster link spreads one visible fraction over surfaces that are
     // occluded to different degrees; that misplaces at most the light it carries, the bound
     // times the visible fraction, so it refines while that is above ε. The volume model

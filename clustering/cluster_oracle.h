@@ -1,7 +1,7 @@
 #pragma once
-// ClusterOracle: the refinement oracle of a clustered solve. Element ← element links go to the
-// wrapped element oracle (BF, interpolation, …); a link with a cluster at either end is judged
-// by a Smits-style bound on the irradiance it carries (ALGORITHMS.md §4):
+// ClusterOracle: the refinement oracle of links with a cluster at either end (element ←
+// element links are judged by the element oracle), a Smits-style bound on the irradiance the
+// link carries (ALGORITHMS.md §4):
 //
 //   E ≤ ⌈I_s⌉ / d²_min,  ⌈I_s⌉ = Σ_s A_s B_s / π   (every cosine bounded by 1)
 //
@@ -34,9 +34,8 @@ class ClusterTransport;
 
 class ClusterOracle final : public Oracle {
   public:
-    ClusterOracle(const ClusterTransport& transport, std::unique_ptr<Oracle> element_oracle,
-                  ErrorNorm norm);
-    std::string_view name() const override { return name_; }
+    ClusterOracle(const ClusterTransport& transport, ErrorNorm norm);
+    std::string_view name() const override { return "cluster"; }
     OracleEstimate Estimate(const RadiositySystem& system, NodeId receiver,
                             NodeId source) const override;
     double PartiallyVisibleError(const RadiositySystem& system, NodeId receiver, NodeId source,
@@ -44,9 +43,7 @@ class ClusterOracle final : public Oracle {
 
   private:
     const ClusterTransport& transport_;
-    std::unique_ptr<Oracle> element_;
     ErrorNorm norm_;
-    std::string name_;
 };
 
 // Squared distance between two boxes (0 when they overlap or touch).

@@ -1,46 +1,30 @@
 #pragma once
 // ClusterTransport: octree volume clusters as NodeKind::Cluster nodes of a solve's hierarchy,
 // and the light transfer of links with a cluster at either end (ALGORITHMS.md §4; Sillion
-// 1995, Smits et al. 1994). It is the TransportExtension the core refiner and solver call for
-// those links.
+// 1995, Smits et al. 1994). It is a module with two roles (system/module.h): the node module
+// that adds the clusters, and the link transport of LinkKind::Cluster. docs/architecture.md
+// (Clustering) describes how it plugs into the refiner, the gather and the push-pull.
 //
-// Attach() builds the ClusterOctree over the input surfaces and adds one cluster node per
-// octree cluster above the surface roots (children: child clusters and direct surfaces), then
-// the initial linking is the root's self-link alone: it splits into every pair of children and
-// each child cluster's self-link, so the O(k²) pairs of input surfaces are never enumerated.
+// Attach() adds one cluster node per ClusterOctree cluster above the surface roots; the initial
+// linking is the root's self-link alone, so the O(k²) surface pairs are never enumerated.
 //
-// Transfer of a cluster link r ← s, from the area-weighted centres (c_r, c_s), d the unit
-// direction from c_s to c_r, at distance ℓ, and visibility V:
-//
+// Transfer of a cluster link r ← s along the unit direction d from the area-weighted centre c_s
+// to c_r, with visibility V; L_dir and I_dir are the DirectionalRadiance's (Ω-links):
 //   source intensity toward d (per channel, W/sr per unit area of radiosity):
 //     element      I = B_s A_s max(0, n_s·d) / π  + A_s max(0, n_s·d) L_dir,s(d)
 //     oriented     I = Σ_j A_j B_j max(0, n_j·d) / π + I_dir(d)   over the cluster's surfaces j
 //     isotropic    I = Σ_j A_j B_j / (4π) + I_dir(d)       (projected area ΣA/4)
-//   where L_dir and I_dir are the directional (glossy) radiance and intensity other extensions
-//   keep (RadiositySystem::OutgoingRadiance, DirectionalIntensity): with glossy radiance
-//   attached these are Christensen's Ω-links.
 //   irradiance delivered (gathered E, radiosity units, before reflection):
 //     element      E_r += I V G max(0, −n_r·d)
 //     oriented     each contained surface i: E_i += I V Σ_a (n_i·a)₊² H_a   (ambient cube)
 //     isotropic    each contained surface i: E_i += I V G / 4
 //   G and the ambient cube H_a (a = ±x, ±y, ±z) come from stratified point pairs of the two
-//   ends at link creation (Coupling): a ratio estimator that makes each link's total equal
-//   the ends' form-factor integral in expectation (far away G → 1/ℓ²), with the isotropic
-//   model's 1/4 kept at isotropic ends.
-//
-// Cluster receivers pass their irradiance down to the contained input surfaces
-// (ReceivedIrradiance walks each surface's ancestor clusters; DirectionalIrradiance gives the
-// same by direction for glossy receivers, and light a link brings to an element receiver is
-// also handed to RadiositySystem::ReceiveDirectional); after push-pull a cluster's
-// radiosity is the area-weighted mean of its surfaces' (Pull). The approximations are one
-// emission direction per link, one visible fraction for all its surfaces, and the smooth
-// ambient-cube spread at receivers; the cluster oracle (ClusterOracle) keeps them small by
-// refining until a link's transfer is negligible.
-//
-// Visibility: the fraction of unblocked segments between sampled points of the two ends whose
-// surfaces face each other (exact Embree rays), or, with ClusterVisibility::Volume and for
-// links longer than `exact_below_voxels` voxels, the mean transmittance exp(−∫κ) through the
-// DensityGrid along the same segments.
+//   ends (Coupling), so each link's total is the ends' form-factor integral in expectation.
+// Cluster receivers pass their irradiance down to the contained surfaces (ReceivedIrradiance,
+// DirectionalIrradiance); a cluster's radiosity is its surfaces' area mean (Pull). V is the
+// unblocked fraction of segments between sampled points of the ends (exact rays) or, with
+// ClusterVisibility::Volume beyond exact_below_voxels, the DensityGrid's transmittance. The
+// cluster oracle bounds what one direction and one visible fraction per link misplace.
 
 #include <array>
 #include <memory>
@@ -49,9 +33,12 @@
 #include <vector>
 
 #include "clustering/cluster_octree.h"
+#include "clustering/cluster_settings.h"
 #include "geometry/vec.h"
 #include "hierarchy/hierarchy.h"
-#include "solver/transport_extension.h"
+#include "system/link_transport.h"
+#include "system/module.h"
+#include "system/node_module.h"
 #include "util/rgb.h"
 
 namespace wavelux {
@@ -59,22 +46,6 @@ namespace wavelux {
 class RadiositySystem;
 class Interrupter;
 class DensityGrid;
-
-enum class ClusterTransfer : std::uint8_t { Isotropic, Oriented };
-enum class ClusterVisibility : std::uint8_t { Rays, Volume };
-ClusterTransfer ParseClusterTransfer(std::string_view name);      // throws SettingsError
-ClusterVisibility ParseClusterVisibility(std::string_view name);  // "rays" | "volume"
-const char* ToString(ClusterTransfer transfer);
-const char* ToString(ClusterVisibility visibility);
-
-struct ClusterSettings {
-    ClusterTransfer transfer = ClusterTransfer::Oriented;
-    ClusterVisibility visibility = ClusterVisibility::Rays;
-    ClusterOctreeSettings octree;
-    double voxel_size = 0;  // density grid voxel; 0: scene bounding diagonal / 256
-    // With volume visibility, links shorter than this many voxels still use exact rays.
-    double exact_below_voxels = 8;
-};
 
 // Per cluster node: what the transfer and the oracle need.
 struct ClusterNodeInfo {
@@ -90,7 +61,7 @@ struct ClusterNodeInfo {
     NodeId node = kNoNode;
 };
 
-class ClusterTransport final : public TransportExtension {
+class ClusterTransport final : public Module, public NodeModule, public LinkTransport {
   public:
     // Builds the clusters over `system`'s surfaces, adds the cluster nodes to its hierarchy
     // and attaches itself (dropping any links). Returns the attached transport.
@@ -118,49 +89,58 @@ class ClusterTransport final : public TransportExtension {
     float ModelError(const RadiositySystem& system, NodeId n) const;
     // Input surfaces below a node (an element: its own surface), as depth-first positions.
     std::uint32_t SurfacesBelow(const RadiositySystem& system, NodeId n) const;
-
-    // TransportExtension
-    std::string_view name() const override { return "clustering"; }
-    LinkKind link_kind() const override { return LinkKind::Cluster; }
-    bool OwnsModuleNodes() const override { return true; }
-    std::vector<std::pair<NodeId, NodeId>> InitialPairs(
-        const RadiositySystem& system) const override;
-    std::unique_ptr<Oracle> WrapOracle(std::unique_ptr<Oracle> element_oracle,
-                                       ErrorNorm norm) const override;
-    bool CanExchange(const RadiositySystem& system, NodeId receiver, NodeId source) const override;
-    float EstimateVisibility(const RadiositySystem& system, const Visibility& visibility,
-                             NodeId receiver, NodeId source, int ray_budget, std::uint64_t seed,
-                             std::uint64_t* rays) const override;
-    std::size_t RecordSize() const override { return 10; }
-    void Coupling(const RadiositySystem& system, NodeId receiver, NodeId source, float visibility,
-                  std::span<float> record) const override;
-    void BeginGather(const RadiositySystem& system) override;
-    void Gather(const RadiositySystem& system, std::size_t link_index,
-                std::span<float> gathered) const override;
-    void ReceivedIrradiance(const RadiositySystem& system, std::uint32_t surface,
-                            std::span<float> down) const override;
-    void DirectionalIrradiance(const RadiositySystem& system, std::uint32_t surface,
-                               std::vector<IncomingIrradiance>& out) const override;
-    bool LinkDirection(const RadiositySystem& system, std::size_t link_index,
-                       Vec3* source_to_receiver) const override;
-    bool LinkIrradiance(const RadiositySystem& system, std::size_t link_index,
-                        IncomingIrradiance* out) const override;
-    double LinkCoupling(const RadiositySystem& system, std::size_t link_index) const override;
-    // The exact adjoint of the transfer above (class Adjoint in the .cpp): importance a link
-    // takes back to a source cluster reaches surface j in the share (n_j·d)₊ A_j / P(d) with
-    // which j's radiosity makes the cluster's intensity toward d (A_j / A isotropic), and a
-    // cluster receiver passes back its surfaces' reflected importance weighted by the link's
-    // ambient cube, the share of its light each gets (the area mean isotropic).
-    std::unique_ptr<ModuleAdjoint> MakeAdjoint(const RadiositySystem& system) const override;
-    // A record whose form factor (FormFactor) exceeds ½: its samples met the near field.
-    bool CouplingUnreliable(const RadiositySystem& system, NodeId receiver, NodeId source,
-                            std::span<const float> record) const override;
     // The form factor of record `record` of link receiver ← source: the irradiance its receiver
     // gets for a uniform unit radiosity at the source, averaged over the receiver's area.
     double FormFactor(const RadiositySystem& system, NodeId receiver, NodeId source,
                       std::span<const float> record) const;
+
+    // Module
+    std::string_view name() const override { return "clustering"; }
+    const LinkTransport* link_transport() const override { return this; }
+    const NodeModule* node_module() const override { return this; }
+    void BeginGather(const RadiositySystem& system) override;
+    // Cluster radiosity = the area-weighted mean of its surfaces'.
     double Pull(RadiositySystem& system) override;
+    // The exact adjoint of the transfer (cluster_adjoint.cpp): importance a link takes back
+    // to a source cluster reaches surface j in the share (n_j·d)₊ A_j / P(d) with which j's
+    // radiosity makes the cluster's intensity toward d (A_j / A isotropic), and a cluster
+    // receiver passes back its surfaces' reflected importance weighted by the link's ambient
+    // cube, the share of its light each gets (the area mean isotropic).
+    std::unique_ptr<ModuleAdjoint> MakeAdjoint(const RadiositySystem& system,
+                                               ImportanceField& field) const override;
     std::size_t MemoryBytes() const override;
+
+    // NodeModule
+    LinkKind link_kind() const override { return LinkKind::Cluster; }
+    std::vector<std::pair<NodeId, NodeId>> InitialPairs(
+        const RadiositySystem& system) const override;
+    void ReceivedIrradiance(const RadiositySystem& system, std::uint32_t surface,
+                            std::span<float> down) const override;
+    void DirectionalIrradiance(const RadiositySystem& system, std::uint32_t surface,
+                               std::vector<IncomingIrradiance>& out) const override;
+
+    // LinkTransport
+    LinkKind kind() const override { return LinkKind::Cluster; }
+    std::unique_ptr<Oracle> MakeOracle(const Oracle& element_oracle, ErrorNorm norm) const override;
+    std::size_t RecordSize() const override { return 10; }
+    bool CanExchange(const RadiositySystem& system, NodeId receiver, NodeId source) const override;
+    float EstimateVisibility(const RadiositySystem& system, const Visibility& visibility,
+                             NodeId receiver, NodeId source, int rays, std::uint64_t seed,
+                             LinkSampling& sampling) const override;
+    void Couple(const RadiositySystem& system, NodeId receiver, NodeId source, float visibility,
+                const LinkSampling& sampling, std::span<float> record) const override;
+    // A record whose form factor (FormFactor) exceeds ½: its samples met the near field.
+    bool Unreliable(const RadiositySystem& system, NodeId receiver, NodeId source,
+                    std::span<const float> record) const override;
+    // Occluded cluster links are kept with a zero record and re-tested with 4× the rays on the
+    // next pass: a first pass sees dark sources, and re-refinement can open them once bright.
+    bool KeepsOccluded(const RadiositySystem&, NodeId, NodeId) const override { return true; }
+    bool RetestsOccluded() const override { return true; }
+    void Gather(const RadiositySystem& system, std::size_t first, std::size_t count,
+                std::span<float> gathered) const override;
+    double UnitCoupling(const RadiositySystem& system, std::size_t index) const override;
+    bool Irradiance(const RadiositySystem& system, std::size_t index,
+                    IncomingIrradiance* out) const override;
 
   private:
     class Adjoint;

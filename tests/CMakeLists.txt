@@ -3,10 +3,18 @@ include(Catch)
 file(GLOB WAVELUX_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(wavelux_tests ${WAVELUX_TEST_SOURCES})
 target_link_libraries(wavelux_tests PRIVATE wavelux_warnings wavelux::core wavelux::clustering
-                      wavelux::radiance Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
+                      wavelux::radiance wavelux::pipeline Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
 target_compile_definitions(wavelux_tests PRIVATE
-  WAVELUX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" WAVELUX_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
-# -w NoTests: a discovered name that matches no test case (e.g. one split at a ';') fails
-# instead of passing with nothing run.
-catch_discover_tests(wavelux_tests EXTRA_ARGS -w NoTests)
+  WAVELUX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# -w NoAssertions: a test that checks nothing fails; a discovered name that matches no test
+# case (e.g. one split at a ';') fails too, instead of passing with nothing run (Catch2 v2
+# takes one -w, so that one is caught from its message).
+# The fast default set, and the slow ones (tagged [slow]: statistical and closed-form checks of
+# whole solves, seconds each) with the ctest label "slow": `ctest -LE slow` runs the fast set,
+# `ctest -L slow` the slow one.
+set(WAVELUX_NO_MATCH "No test cases matched")
+catch_discover_tests(wavelux_tests TEST_SPEC "~[slow]" EXTRA_ARGS -w NoAssertions
+                     PROPERTIES FAIL_REGULAR_EXPRESSION "${WAVELUX_NO_MATCH}")
+catch_discover_tests(wavelux_tests TEST_SPEC "[slow]" TEST_PREFIX "slow: " EXTRA_ARGS -w NoAssertions
+                     PROPERTIES LABELS slow FAIL_REGULAR_EXPRESSION "${WAVELUX_NO_MATCH}")
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:wavelux>)

@@ -223,7 +223,7 @@ TEST_CASE("tree bases: the coupling block reproduces the point form factor to or
                 err2 += d * d / (grid * grid);
             }
         const double rms = std::sqrt(err2);
-        INFO(name << " rms " << rms);  // measured: haar 0.047, m2 0.014, m3 0.0030
+        INFO(name << " rms " << rms);
         CHECK(rms < 0.5 * previous);
         previous = rms;
         // Coefficient 0 is the area form factor in every basis (Howell C-11 offset by half:

@@ -38,7 +38,7 @@ expect_exit 0 "solve m2" "$W" solve --quiet --basis m2 --eps 1e-4 --render displ
 expect_in "$T/m2.json" '"basis": "m2"' "m2 report basis"
 expect_in "$T/m2.json" '"oracle": "interpolation"' "m2 default oracle"
 expect_exit 2 "unknown basis" "$W" solve --quiet --basis m7 --out "$T/m7.exr"
-expect_in "$T/err" "unknown basis 'm7'" "unknown basis message"
+expect_in "$T/err" "--basis: must be haar, f2, m2 or m3 (got 'm7')" "unknown basis message"
 [ -e "$T/m7.exr" ] && bad "unknown basis wrote an image" || ok
 # Flatland: a seed figure and a small sparsity table.
 expect_exit 0 "flatland matrix" "$W" flatland matrix --config perpendicular --n 16 --basis m2 --realization nonstandard --out "$T/fl.png"
@@ -148,16 +148,16 @@ expect_in "$T/scl.json" '"octree_depth"' "clustered report octree"
 expect_exit 0 "solve clustered volume" "$W" solve "$T/sc.json" --quiet --eps 1e-3 --clustering isotropic --cluster-visibility volume --render display --out "$T/scv.exr" --export-density "$T/scv.vdb"
 [ -s "$T/scv.vdb" ] && ok || bad "density grid not written"
 expect_exit 2 "unknown clustering" "$W" solve "$T/sc.json" --quiet --clustering anisotropic --out "$T/scx.exr"
-expect_in "$T/err" "unknown cluster transfer" "unknown clustering message"
+expect_in "$T/err" "--clustering: must be auto, none, isotropic or oriented" "unknown clustering message"
 expect_exit 2 "density without clustering" "$W" solve --quiet --clustering none --render display --out "$T/scn.exr" --export-density "$T/scn.vdb"
 expect_exit 2 "density not vdb" "$W" solve "$T/sc.json" --quiet --clustering oriented --out "$T/scy.exr" --export-density "$T/scy.png"
 [ -e "$T/scn.vdb" ] || [ -e "$T/scy.exr" ] || [ -e "$T/scy.png" ] && bad "rejected clustered solve wrote output" || ok
 expect_exit 2 "bad cluster visibility" "$W" solve --quiet --cluster-visibility fog --out "$T/scf.exr"
-expect_in "$T/err" "unknown cluster visibility" "bad cluster visibility message"
+expect_in "$T/err" "--cluster-visibility: must be rays or volume" "bad cluster visibility message"
 expect_exit 2 "negative memory budget" "$W" solve --quiet --memory-budget -1 --out "$T/scm.exr"
 expect_in "$T/err" "memory-budget" "negative memory budget message"
 expect_exit 2 "memory budget below the scene" "$W" solve --quiet --memory-budget 0.001 --out "$T/scb.exr"
-expect_in "$T/err" "below what the solve already holds" "memory budget below the scene message"
+expect_in "$T/err" "the solve needs .* before its links" "memory budget below the scene message"
 expect_exit 2 "bench negative warmup" "$W" bench --suite clustering --warmup -1
 [ -e "$T/scf.exr" ] || [ -e "$T/scm.exr" ] || [ -e "$T/scb.exr" ] && bad "rejected solve wrote an image" || ok
 expect_exit 2 "southwell with clusters" "$W" solve "$T/sc.json" --quiet --clustering oriented --solver southwell --out "$T/scs.exr"
@@ -185,7 +185,7 @@ expect_exit 2 "radiance with m2" "$W" solve builtin:cornell-glossy --quiet --tra
 expect_exit 2 "bad transport" "$W" solve --quiet --transport photons --out "$T/glb.exr"
 expect_exit 2 "radiance with southwell" "$W" solve builtin:cornell-glossy --quiet --transport radiance --solver southwell --clustering none --out "$T/gls.exr"
 expect_exit 2 "negative width" "$W" solve --quiet --width -1 --out "$T/glw.exr"
-expect_in "$T/err" "--width and --height must be positive" "negative width message"
+expect_in "$T/err" "--width: must be an integer in 0 … 16384 (got -1)" "negative width message"
 expect_exit 2 "importance single pass" "$W" solve --quiet --importance on --multigrid 1 --out "$T/imq.exr"
 expect_exit 2 "bad importance" "$W" solve --quiet --importance maybe --out "$T/imb.exr"
 expect_in "$T/gl.json" '"directions": "adaptive"' "adaptive directions by default"
@@ -193,7 +193,7 @@ expect_in "$T/gl.json" '"directional_cells"' "directional cells in the report"
 expect_exit 0 "uniform directions" "$W" solve builtin:cornell-glossy --quiet --eps 1e-3 --width 32 --directions uniform --out "$T/glu.exr" --report "$T/glu.json"
 expect_in "$T/glu.json" '"directions": "uniform"' "uniform directions in the report"
 expect_exit 2 "bad directions" "$W" solve builtin:cornell-glossy --quiet --directions sparse --out "$T/gld.exr"
-expect_in "$T/err" "--directions must be adaptive or uniform" "bad directions message"
+expect_in "$T/err" "--directions: must be adaptive or uniform (got 'sparse')" "bad directions message"
 # The shipped glossy white furnace: L = L_e / (1 − 0.3 − 0.5) = 5 toward the camera on every
 # wall, within 1% (measured 0.05%).
 expect_exit 0 "glossy furnace" "$W" solve "$SRC/scenes/furnace_glossy.json" --quiet --out "$T/fu.exr" --report "$T/fu.json"
@@ -202,6 +202,79 @@ if grep -A1 '"radiance_to_camera"' "$T/fu.json" | grep -v radiance_to_camera | g
     awk '{v = $1 + 0; n++; if (v < 4.95 || v > 5.05) bad_value = 1} END {exit !(n == 6 && !bad_value)}'
 then ok; else bad "glossy furnace: radiance toward the camera is not 5 within 1%"; fi
 for f in glx glm glb gls glw imq imb gld; do [ -e "$T/$f.exr" ] && bad "rejected solve wrote $f.exr" || ok; done
+
+# ---- Bad input never gets past the door: each class gives its exit code, one message naming
+# the file and line, the JSON path or the flag, and writes nothing.
+refused() {  # code description message-pattern command... (writes to $T/bad.exr)
+    local code="$1" what="$2" pattern="$3"
+    shift 3
+    rm -f "$T/bad.exr" "$T/bad.png" "$T/bad.json"
+    expect_exit "$code" "$what" "$@"
+    expect_in "$T/err" "$pattern" "$what: message"
+    [ "$(grep -c 'error' "$T/err")" -eq 1 ] && ok || bad "$what: not exactly one error line"
+    for f in bad.exr bad.png bad.json; do [ -e "$T/$f" ] && bad "$what: wrote $f" || ok; done
+}
+quad='"surfaces": [{"name": "a", "quad": [[0,0,0], [1,0,0], [1,1,0], [0,1,0]], "material": "m"}]'
+light='"m": {"diffuse": [0.5, 0.5, 0.5], "emission": [1, 1, 1]}'
+out=(--quiet --out "$T/bad.exr" --report "$T/bad.json")
+# Numbers past the range of a double, or of a setting.
+printf '{"surfaces": [{"name": "a", "quad": [[1e400,0,0], [1,0,0], [1,1,0], [0,1,0]], "material": "m"}],\n "materials": {%s}}\n' "$light" >"$T/huge.json"
+refused 2 "number past a double" "huge.json:1: number out of the range of a double: 1e400" "$W" solve "$T/huge.json" "${out[@]}"
+printf '{"flatland": true, "materials": {%s},\n "segments": [{"from": [0, 0], "to": [1e400, 0], "material": "m"}]}\n' "$light" >"$T/hugeflat.json"
+refused 2 "flatland number past a double" "hugeflat.json:2: number out of the range" "$W" flatland solve "$T/hugeflat.json" --quiet --report "$T/bad.json"
+printf '{%s, "materials": {"m": {"diffuse": [0.5, 0.5, 0.5], "emission": [1, 1, 1], "phong": {"specular": [0.3, 0.3, 0.3], "exponent": 1e300}}}}\n' "$quad" >"$T/phong.json"
+refused 2 "huge phong exponent" "phong.json: /materials/m: material 'm': phong exponent inf must be in" "$W" solve "$T/phong.json" "${out[@]}"
+# Counts that would size an allocation are bounded first.
+printf 'v a =\n\tp 0 0 0\nv b =\n\tp 1 0 0\nv c =\n\tp 1 1 0\nxf -a 100000 -t 1 0 0 -a 100000 -t 0 1 0\nf a b c\nxf\n' >"$T/arrays.mgf"
+refused 2 "MGF arrays" "arrays.mgf:7: transform arrays would make 1e+10 copies" "$W" solve "$T/arrays.mgf" "${out[@]}"
+printf '{"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],\n "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],\n "accessors": [{"componentType": 5126, "type": "VEC3", "count": 300000000}]}\n' >"$T/zeros.gltf"
+refused 2 "glTF accessor count" "zeros.gltf: /accessors/0/count: 300000000 elements is more than" "$W" solve "$T/zeros.gltf" "${out[@]}"
+refused 2 "image too large" "--width: must be an integer in 0 … 16384 (got 100000)" "$W" solve "${out[@]}" --width 100000 --height 100000
+refused 2 "image pixels" "an image of 9000 × 9000 pixels is more than" "$W" solve "${out[@]}" --width 9000 --height 9000
+# Empty or nonsense scenes are errors for every command that solves or renders.
+: >"$T/empty.obj"
+: >"$T/empty.mgf"
+head -c 4096 /dev/urandom >"$T/random.obj"
+printf '{}\n' >"$T/nothing.json"
+printf '{"surfaces": [{"name": "flat", "triangle": [[0,0,0], [1,0,0], [2,0,0]], "material": "m"}],\n "materials": {%s}}\n' "$light" >"$T/degenerate.json"
+mkdir -p "$T/folder"
+for scene in empty.obj empty.mgf random.obj nothing.json degenerate.json; do
+    refused 2 "no surface in $scene" "$scene: the scene has no surface" "$W" solve "$T/$scene" "${out[@]}"
+done
+refused 2 "no surface for reference" "empty.obj: the scene has no surface" "$W" reference "$T/empty.obj" --quiet --spp 1 --out "$T/bad.exr"
+refused 2 "directory as scene" "folder: is a directory, not a scene file" "$W" solve "$T/folder" "${out[@]}"
+printf '{"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0, "matrix": [1e308,0,0,0, 0,1e308,0,0, 0,0,1e308,0, 0,0,0,1]}],\n "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],\n "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],\n "bufferViews": [{"buffer": 0, "byteLength": 36}],\n "accessors": [{"bufferView": 0, "componentType": 5126, "type": "VEC3", "count": 3, "min": [0,0,0], "max": [1,1,0]}]}\n' >"$T/vast.gltf"
+refused 2 "glTF area overflow" "vast.gltf" "$W" solve "$T/vast.gltf" "${out[@]}"
+# Flags and the solver block are checked by one table, naming what the user typed.
+refused 2 "eps inf" "--eps: expected a finite number (got 'inf')" "$W" solve "${out[@]}" --eps inf
+refused 2 "negative threads" "--threads: must be an integer in 0 … 4096 (got -3)" "$W" solve "${out[@]}" --threads -3
+refused 2 "zero spp" "--spp: must be an integer in 1 … 65536 (got 0)" "$W" solve "${out[@]}" --spp 0
+refused 2 "negative spp" "--spp: must be an integer in 1 … 65536 (got -4)" "$W" solve "${out[@]}" --spp -4
+refused 2 "negative max links" "--max-links: must be an integer in 0" "$W" solve "${out[@]}" --max-links -1
+refused 2 "nan exposure" "--exposure: expected a finite number (got 'nan')" "$W" solve "${out[@]}" --exposure nan
+refused 2 "negative seed" "--seed: must be an integer in 0 … 2⁶⁴ − 1 (got -1)" "$W" solve "${out[@]}" --seed -1
+refused 2 "png as the image" "--out must name an OpenEXR .exr file" "$W" solve --quiet --out "$T/bad.png"
+refused 2 "reference spp 0" "--spp: must be an integer in 1 … 65536 (got 0)" "$W" reference --spp 0 --out "$T/bad.exr"
+printf '{%s, "materials": {%s}, "solver": {"eps": -1}}\n' "$quad" "$light" >"$T/eps.json"
+refused 2 "solver block eps" "eps.json: /solver/eps: must be in (0, 10] (got -1)" "$W" solve "$T/eps.json" "${out[@]}"
+printf '{%s, "materials": {%s}, "solver": {"max_links": -5}}\n' "$quad" "$light" >"$T/links.json"
+refused 2 "solver block max links" "links.json: /solver/max_links: must be an integer in 0" "$W" solve "$T/links.json" "${out[@]}"
+# Materials reflecting more than they receive.
+printf '{%s, "materials": {"m": {"diffuse": [0.5, 0.5, 0.5], "emission": [1, 1, 1], "ggx": {"reflectance": [0.7, 0.7, 0.7], "roughness": 0.3}}}}\n' "$quad" >"$T/hot.json"
+refused 2 "diffuse + GGX above 1" "hot.json: /materials/m: material 'm' reflects more light than it receives" "$W" solve "$T/hot.json" "${out[@]}"
+printf '{%s, "materials": {"m": {"diffuse": [0.6, 0.6, 0.6], "emission": [1, 1, 1], "ward": {"specular": [0.5, 0.5, 0.5], "alpha": 0.2}}}}\n' "$quad" >"$T/ward.json"
+refused 2 "diffuse + Ward above 1" "ward.json: /materials/m: material 'm' reflects more light than it receives" "$W" reference "$T/ward.json" --quiet --spp 1 --out "$T/bad.exr"
+# All outputs or none: an unwritable report leaves no image, and names that are not UTF-8
+# (a Latin-1 OBJ group) reach the report as valid UTF-8.
+refused 3 "unwritable report" "/proc/r.json" "$W" solve --quiet --width 16 --out "$T/bad.exr" --report /proc/r.json
+refused 3 "unwritable mesh" "/proc/m.ply" "$W" solve --quiet --width 16 --out "$T/bad.exr" --export-mesh /proc/m.ply
+printf 'mtllib latin.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\ng caf\xe9\nusemtl lamp\nf 1 2 3\n' >"$T/latin.obj"
+printf 'newmtl lamp\nKd 0.5 0.5 0.5\nKe 1 1 1\n' >"$T/latin.mtl"
+expect_exit 0 "Latin-1 names" "$W" solve "$T/latin.obj" --quiet --width 16 --out "$T/latin.exr" --report "$T/latin.json"
+python3 -c "import json, sys; json.load(open(sys.argv[1], encoding='utf-8'))" "$T/latin.json" && ok || bad "Latin-1 names: the report is not valid UTF-8 JSON"
+# Unreadable inputs are bad input (2), not an output failure.
+printf 'not an image' >"$T/junk.exr"
+refused 2 "compare unreadable input" "junk.exr: cannot read EXR" "$W" compare "$T/junk.exr" "$T/latin.exr" --json "$T/bad.json"
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -13,11 +13,13 @@
 #include "bsdf/hemisphere_map.h"
 #include "clustering/cluster_oracle.h"
 #include "clustering/cluster_transport.h"
+#include "oracle/link_kind_oracle.h"
+#include "pipeline/solve_run.h"
 #include "scene/scene.h"
 #include "solver/gather_push_pull.h"
 #include "solver/refiner.h"
 #include "solver/solver.h"
-#include "solver/system.h"
+#include "system/radiosity_system.h"
 #include "test_util.h"
 #include "util/error.h"
 #include "util/rng.h"
@@ -27,49 +29,28 @@ using namespace wavelux;
 
 namespace {
 
-HierarchicalSettings Settings(double eps, const Scene& scene, ErrorNorm norm) {
-    HierarchicalSettings hs;
-    hs.norm = norm;
-    hs.refine.eps = eps;
-    hs.refine.min_area = 1e-4 * scene.TotalArea();
-    hs.refine.min_visibility_area = hs.refine.min_area;
-    hs.refine.visibility_rays = 16;
-    hs.iteration.tolerance = 1e-6;
-    hs.iteration.max_iterations = 500;
-    return hs;
-}
-
-struct ClusteredSolve {
-    std::unique_ptr<Visibility> visibility;
-    std::unique_ptr<RadiositySystem> system;
-    ClusterTransport* clusters = nullptr;
-    HierarchicalResult result;
-};
-
-std::unique_ptr<ClusteredSolve> SolveScene(const Scene& scene, const HierarchicalSettings& hs,
-                                           const char* clustering) {
-    auto s = std::make_unique<ClusteredSolve>();
-    s->visibility = std::make_unique<Visibility>(scene);
-    s->system = std::make_unique<RadiositySystem>(scene, MakeBasis("haar"));
-    if (std::string(clustering) != "none") {
-        ClusterSettings cs;
-        cs.transfer = ParseClusterTransfer(clustering);
-        s->clusters = &ClusterTransport::Attach(*s->system, cs, nullptr);
-    }
-    s->result = SolveHierarchical(*s->system, *s->visibility, hs, nullptr);
+// The pipeline's settings of a solve at ε with the given clustering ("none", "isotropic" or
+// "oriented"), iterated to a tight tolerance; seed 0, the refiner's own default.
+SolveSettings Settings(double eps, ErrorNorm norm, const char* clustering) {
+    SolveSettings s;
+    s.seed = 0;
+    s.norm = norm;
+    s.eps = eps;
+    s.tolerance = 1e-6;
+    s.max_iterations = 500;
+    ApplySetting(s, *FindSetting("clustering"), clustering, "clustering");
     return s;
 }
 
 // A furnace solve at `eps` (power norm): it must converge with more than `min_share` of its
 // links on clusters, or the furnace would not test the cluster transfer.
-std::unique_ptr<ClusteredSolve> SolveFurnace(const Scene& scene, double eps, const char* transfer,
-                                             double min_share) {
-    auto s = SolveScene(scene, Settings(eps, scene, ErrorNorm::Power), transfer);
-    const std::size_t cluster_links = s->system->links().CountKind(LinkKind::Cluster);
-    INFO(transfer << ": " << s->system->links().size() << " links, " << cluster_links
+SolveRun SolveFurnace(const Scene& scene, double eps, const char* transfer, double min_share) {
+    SolveRun s = RunSolve(scene, Settings(eps, ErrorNorm::Power, transfer), nullptr);
+    const std::size_t cluster_links = s.system->links().CountKind(LinkKind::Cluster);
+    INFO(transfer << ": " << s.system->links().size() << " links, " << cluster_links
                   << " cluster links");
-    CHECK(s->result.converged);
-    CHECK(double(cluster_links) > min_share * double(s->system->links().size()));
+    CHECK(s.result.converged);
+    CHECK(double(cluster_links) > min_share * double(s.system->links().size()));
     return s;
 }
 
@@ -119,7 +100,7 @@ TEST_CASE("clusters: the root self-link covers every ordered pair of surfaces on
     CHECK(pairs[0].second == ct.root());
 
     const std::unique_ptr<Oracle> oracle =
-        ct.WrapOracle(std::make_unique<AcceptAll>(), ErrorNorm::Power);
+        std::make_unique<LinkKindOracle>(sys, std::make_unique<AcceptAll>(), ErrorNorm::Power);
     RefineSettings rs;
     rs.eps = 1;
     rs.visibility_rays = 4;
@@ -185,7 +166,7 @@ TEST_CASE("clusters: oriented and isotropic transfer from a cube match its proje
         scene.Finalize();
         RadiositySystem sys(scene, MakeBasis("haar"));
         ClusterSettings cs;
-        cs.transfer = ParseClusterTransfer(transfer);
+        cs.transfer = test::ClusterTransferNamed(transfer);
         ClusterTransport& ct = ClusterTransport::Attach(sys, cs, nullptr);
         // The smallest cluster holding all six cube faces.
         NodeId cube = sys.hierarchy().node(0).parent;
@@ -193,7 +174,7 @@ TEST_CASE("clusters: oriented and isotropic transfer from a cube match its proje
         REQUIRE(ct.info(cube).count == 6);
         const NodeId receiver = 6;
         std::vector<float> record(ct.RecordSize());
-        ct.Coupling(sys, receiver, cube, 1.0f, record);
+        ct.Couple(sys, receiver, cube, 1.0f, LinkSampling{}, record);
         Link l;
         l.receiver = receiver;
         l.source = cube;
@@ -214,8 +195,8 @@ TEST_CASE("clusters: oriented and isotropic transfer from a cube match its proje
 TEST_CASE("clusters: furnace L = L_e / (1 − ρ) on every surface, both transfers", "[clustering]") {
     // A closed room of 216 wall patches, every surface emitting L_e and reflecting ρ: each
     // point's hemisphere sees only surfaces of radiosity B, so B = B_e / (1 − ρ) everywhere.
-    // At this coarse ε (power norm) about a tenth of the links are cluster links carrying the
-    // far-wall exchanges; they must deliver each receiver's share of the hemisphere exactly
+    // At this coarse ε (power norm) over 5% of the links (asserted) are cluster links carrying
+    // the far-wall exchanges; they must deliver each receiver's share of the hemisphere exactly
     // once (the self-link tiling) with the right magnitude, as a 1% error in a surface's total
     // form factor shows as ρ/(1 − ρ) = 1 × that in its radiance. The convex room has no
     // occluders, so this checks the transfer itself (visibility is checked by agreement with
@@ -229,15 +210,15 @@ TEST_CASE("clusters: furnace L = L_e / (1 − ρ) on every surface, both transfe
     scene.Finalize();
     REQUIRE(scene.surfaces.size() == 216);
     for (const char* transfer : {"oriented", "isotropic"}) {
-        auto s = SolveFurnace(scene, 1.0, transfer, 0.05);
-        const std::size_t cluster_links = s->system->links().CountKind(LinkKind::Cluster);
+        const SolveRun s = SolveFurnace(scene, 1.0, transfer, 0.05);
+        const std::size_t cluster_links = s.system->links().CountKind(LinkKind::Cluster);
         double worst = 0, mean = 0;
         for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
-            const double d = Radiance(*s->system, i) / expected - 1;
+            const double d = Radiance(*s.system, i) / expected - 1;
             worst = std::max(worst, std::abs(d));
             mean += d / double(scene.surfaces.size());
         }
-        WARN("furnace with " << transfer << " clusters: " << s->system->links().size() << " links ("
+        WARN("furnace with " << transfer << " clusters: " << s.system->links().size() << " links ("
                              << cluster_links << " cluster), worst surface " << worst << ", mean "
                              << mean);
         if (std::string(transfer) == "oriented") {
@@ -248,9 +229,8 @@ TEST_CASE("clusters: furnace L = L_e / (1 − ρ) on every surface, both transfe
             // half of what its links carry is missing: the model, not a tiling error, and
             // the reason oriented clusters are the default. The cluster oracle scales its
             // bound by the contents' anisotropy (3 for a flat cluster), so a finer ε removes
-            // the error with the cluster links (−5% at ε 0.1; none left at 0.03); at this
-            // coarse ε it shows. Where the contents are isotropic the model conserves
-            // energy: see the furnace with a cloud of leaves below.
+            // the error with the cluster links; at this coarse ε it shows. Where the contents are
+            // isotropic the model conserves energy: see the furnace with a cloud of leaves below.
             CHECK(mean < -0.1);
         }
     }
@@ -263,13 +243,13 @@ TEST_CASE("clusters: furnace with isotropic contents holds in the mean, both tra
     // uniformly random orientations. Every ray from a front face still ends on a front face,
     // so B = B_e / (1 − ρ) on every surface, walls and leaves. A cluster of leaves sends about
     // ΣA/4 of projected area in every direction, as the isotropic model assumes, so its
-    // cluster links stay (half of all links at this ε) and must deliver each receiver's share
-    // of the hemisphere with the right magnitude: a 1% error in a group's total form factor
-    // shows as ρ/(1 − ρ) = 1 × that in its mean radiance. Each leaf receives its cluster's
-    // mean irradiance through a visibility measured between cluster sample points, not from
-    // the leaf itself, so a leaf shadowed by a touching neighbour gets too much and an exposed
-    // one too little: the area-weighted means conserve energy while single leaves scatter
-    // (RMS about 5% here, unclustered 0.75%; the worst leaves 20–30%).
+    // cluster links stay (over a third of all links at this ε, asserted) and must deliver each
+    // receiver's share of the hemisphere with the right magnitude: a 1% error in a group's total
+    // form factor shows as ρ/(1 − ρ) = 1 × that in its mean radiance. Each leaf receives its
+    // cluster's mean irradiance through a visibility measured between cluster sample points, not
+    // from the leaf itself, so a leaf shadowed by a touching neighbour gets too much and an exposed
+    // one too little: the area-weighted means conserve energy (within 1%, the form-factor
+    // argument above) while single leaves scatter, so their area RMS is only held below 10%.
     const float rho = 0.5f, le = 1.0f;
     const double expected = le / (1.0 - rho);
     Scene base;
@@ -293,11 +273,11 @@ TEST_CASE("clusters: furnace with isotropic contents holds in the mean, both tra
     scene.Finalize();
     REQUIRE(scene.surfaces.size() == 696);
     for (const char* transfer : {"oriented", "isotropic"}) {
-        auto s = SolveFurnace(scene, 0.1, transfer, 1.0 / 3);
-        const std::size_t cluster_links = s->system->links().CountKind(LinkKind::Cluster);
+        const SolveRun s = SolveFurnace(scene, 0.1, transfer, 1.0 / 3);
+        const std::size_t cluster_links = s.system->links().CountKind(LinkKind::Cluster);
         double area[2] = {0, 0}, mean[2] = {0, 0}, square[2] = {0, 0};
         for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
-            const double d = Radiance(*s->system, i) / expected - 1, a = scene.surfaces[i].area;
+            const double d = Radiance(*s.system, i) / expected - 1, a = scene.surfaces[i].area;
             const int g = scene.surfaces[i].material == wall ? 0 : 1;
             area[g] += a;
             mean[g] += a * d;
@@ -305,7 +285,7 @@ TEST_CASE("clusters: furnace with isotropic contents holds in the mean, both tra
         }
         const double wall_mean = mean[0] / area[0], leaf_mean = mean[1] / area[1];
         const double leaf_rms = std::sqrt(square[1] / area[1]);
-        WARN("furnace cloud, " << transfer << " clusters: " << s->system->links().size()
+        WARN("furnace cloud, " << transfer << " clusters: " << s.system->links().size()
                                << " links (" << cluster_links << " cluster); mean error walls "
                                << wall_mean << ", leaves " << leaf_mean << ", leaf RMS "
                                << leaf_rms);
@@ -316,15 +296,15 @@ TEST_CASE("clusters: furnace with isotropic contents holds in the mean, both tra
 }
 
 TEST_CASE("clusters: clustered and unclustered solutions agree per surface at a fine eps",
-          "[clustering]") {
+          "[clustering][slow]") {
     // A room of 150 grey wall patches lit by its centre ceiling patch, with 8 coloured blocks
     // (occluders: shadows, contacts). The cluster approximation (one direction per link, one
     // visible fraction spread over its surfaces) is only accepted where the oracle bounds its
     // transfer below ε, so at a fine ε every surface's radiance must match the unclustered
-    // solve (same element oracle, same ε) within 2%: measured 0.8% with oriented clusters.
-    // Isotropic clusters give light to block faces turned away from the source (that is the
-    // model); the cluster oracle counts the contents' anisotropy as model error and refines
-    // such links away, which brings them to 1.94% (8.8% without the anisotropy term).
+    // solve (same element oracle, same ε) within 2%. Isotropic clusters give light to block
+    // faces turned away from the source (that is the model); the cluster oracle counts the
+    // contents' anisotropy as model error and refines such links away, which brings them
+    // within the same 2%; without the anisotropy term they fail it.
     Scene base;
     const auto wall = base.AddMaterial(test::MakeMaterial("wall", 0.6f));
     const auto block = base.AddMaterial(test::MakeMaterial("block", 0.4f));
@@ -334,23 +314,23 @@ TEST_CASE("clusters: clustered and unclustered solutions agree per surface at a 
         if (surface.name.str() == "y1_12") surface.material = light;
     scene.Finalize();
     REQUIRE(scene.surfaces.size() == 198);
-    const HierarchicalSettings hs = Settings(1e-4, scene, ErrorNorm::Radiance);
-    auto reference = SolveScene(scene, hs, "none");
+    const SolveRun reference =
+        RunSolve(scene, Settings(1e-4, ErrorNorm::Radiance, "none"), nullptr);
     for (const char* transfer : {"oriented", "isotropic"}) {
-        auto s = SolveScene(scene, hs, transfer);
+        const SolveRun s = RunSolve(scene, Settings(1e-4, ErrorNorm::Radiance, transfer), nullptr);
         double worst = 0;
         std::uint32_t worst_surface = 0;
         for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
-            const double ref = Radiance(*reference->system, i);
+            const double ref = Radiance(*reference.system, i);
             if (ref <= 0) continue;
-            const double d = std::abs(Radiance(*s->system, i) / ref - 1);
+            const double d = std::abs(Radiance(*s.system, i) / ref - 1);
             if (d > worst) worst = d, worst_surface = i;
         }
-        WARN(transfer << " clusters: " << s->system->links().size() << " links ("
-                      << s->system->links().CountKind(LinkKind::Cluster) << " cluster) vs "
-                      << reference->system->links().size() << " unclustered; worst surface "
-                      << worst << " (" << scene.surfaces[worst_surface].name.str() << ")");
-        CHECK(s->system->links().CountKind(LinkKind::Cluster) > 0);
+        WARN(transfer << " clusters: " << s.system->links().size() << " links ("
+                      << s.system->links().CountKind(LinkKind::Cluster) << " cluster) vs "
+                      << reference.system->links().size() << " unclustered; worst surface " << worst
+                      << " (" << scene.surfaces[worst_surface].name.str() << ")");
+        CHECK(s.system->links().CountKind(LinkKind::Cluster) > 0);
         CHECK(worst < 0.02);
     }
 }
@@ -360,8 +340,8 @@ TEST_CASE("clusters: near-field cluster links refine, so a tight street stays bo
     // A block of 49 box buildings under a sky (an open scene), neighbours from a few
     // centimetres to 2 m apart. A cluster link lumps a pair along one direction with 128
     // sample pairs; across a narrow gap those pairs are a small fraction of the ends' size
-    // apart and the sampled form factor overshoots (0.78 here without the check; 50 and more
-    // between facades 12 cm apart in a 300k-polygon city, whose first pass then diverged).
+    // apart and the sampled form factor overshoots: here past the ½ asserted below, and between
+    // facades centimetres apart far past 1, enough to make the first pass diverge.
     // One pass links everything while the walls are still dark, so the oracle accepts
     // such links whatever the norm. The transport flags records whose form factor exceeds ½
     // and the refiner splits them: no cluster link left claims more than half a hemisphere,
@@ -393,11 +373,11 @@ TEST_CASE("clusters: near-field cluster links refine, so a tight street stays bo
             test::AddGridWall(scene, lo + Y, Z, X, 2, wall, n + "e");  // top, +y
         }
     scene.Finalize();
-    HierarchicalSettings hs = Settings(0.05, scene, ErrorNorm::Power);
-    hs.refine.min_area = hs.refine.min_visibility_area = 2e-3 * scene.TotalArea();
-    hs.multigrid_levels = 1;  // one pass: its links are linked while every wall is dark
-    auto s = SolveScene(scene, hs, "oriented");
-    const RadiositySystem& sys = *s->system;
+    SolveSettings settings = Settings(0.05, ErrorNorm::Power, "oriented");
+    settings.min_area = 2e-3;
+    settings.multigrid = 1;  // one pass: its links are linked while every wall is dark
+    const SolveRun s = RunSolve(scene, settings, nullptr);
+    const RadiositySystem& sys = *s.system;
     const double bound = rho * sky / (1 - rho);
     double largest = 0;
     for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i)
@@ -409,10 +389,10 @@ TEST_CASE("clusters: near-field cluster links refine, so a tight street stays bo
         const LinkKind kind = sys.links().links()[i].kind;
         if (kind != LinkKind::Cluster) continue;
         ++cluster_links;
-        largest_ff = std::max(largest_ff, s->clusters->LinkCoupling(sys, i));
+        largest_ff = std::max(largest_ff, s.clusters->UnitCoupling(sys, i));
     }
     std::size_t unreliable = 0;
-    for (const RefineStats& r : s->result.refinements) unreliable += r.split_unreliable;
+    for (const RefineStats& r : s.result.refinements) unreliable += r.split_unreliable;
     WARN("tight street: " << sys.links().size() << " links (" << cluster_links << " cluster), "
                           << unreliable << " unreliable splits, largest cluster"
                           << " form factor " << largest_ff << ", largest B " << largest
@@ -420,7 +400,7 @@ TEST_CASE("clusters: near-field cluster links refine, so a tight street stays bo
     CHECK(cluster_links > 0);
     CHECK(unreliable > 0);
     CHECK(largest_ff <= 0.5);
-    CHECK(s->result.converged);
+    CHECK(s.result.converged);
     CHECK(largest <= bound);
 }
 
@@ -432,8 +412,6 @@ TEST_CASE("clusters: bad requests are refused with a clear error", "[clustering]
     RadiositySystem sys(scene, MakeBasis("haar"));
     sys.hierarchy().Subdivide(0);
     CHECK_THROWS_AS(ClusterTransport::Attach(sys, {}, nullptr), SettingsError);
-    CHECK_THROWS_AS(ParseClusterTransfer("anisotropic"), SettingsError);
-    CHECK_THROWS_AS(ParseClusterVisibility("fog"), SettingsError);
 
     Scene flat;
     const auto fm = flat.AddMaterial(test::MakeMaterial("grey", 0.5f));
@@ -442,12 +420,9 @@ TEST_CASE("clusters: bad requests are refused with a clear error", "[clustering]
     RadiositySystem flat_system(flat, MakeBasis("haar"));
     CHECK_THROWS_AS(ClusterTransport::Attach(flat_system, {}, nullptr), SettingsError);
 
-    RadiositySystem fresh(scene, MakeBasis("haar"));
-    ClusterTransport::Attach(fresh, {}, nullptr);
-    Visibility vis(scene);
-    HierarchicalSettings hs = Settings(1e-2, scene, ErrorNorm::Power);
-    hs.iteration.kind = SolverKind::Southwell;
-    CHECK_THROWS_AS(SolveHierarchical(fresh, vis, hs, nullptr), SettingsError);
+    SolveSettings southwell = Settings(1e-2, ErrorNorm::Power, "oriented");
+    southwell.solver = SolverKind::Southwell;
+    CHECK_THROWS_AS(RunSolve(scene, southwell, nullptr), SettingsError);
 }
 
 TEST_CASE("clusters: box distance", "[clustering]") {

@@ -7,39 +7,27 @@
 #include <numbers>
 
 #include "kernel/kernel.h"
+#include "metrics/image_metrics.h"
+#include "pipeline/solve_run.h"
+#include "reference/path_tracer.h"
 #include "render/camera_rays.h"
 #include "render/display.h"
 #include "render/final_gather.h"
-#include "render/image_metrics.h"
-#include "render/path_tracer.h"
 #include "scene/loader.h"
 #include "solver/solver.h"
-#include "solver/system.h"
+#include "system/radiosity_system.h"
 #include "test_util.h"
 #include "visibility/visibility.h"
 
 using namespace wavelux;
 
 namespace {
-struct Solved {
-    Scene scene;
-    std::unique_ptr<Visibility> vis;
-    std::unique_ptr<RadiositySystem> sys;
-};
-
-std::unique_ptr<Solved> SolveScene(Scene scene, double eps, ErrorNorm norm) {
-    auto s = std::make_unique<Solved>();
-    s->scene = std::move(scene);
-    s->vis = std::make_unique<Visibility>(s->scene);
-    s->sys = std::make_unique<RadiositySystem>(s->scene, MakeBasis("haar"));
-    HierarchicalSettings hs;
-    hs.norm = norm;
-    hs.refine.eps = eps;
-    hs.refine.min_area = 1e-4 * s->scene.TotalArea();
-    hs.refine.min_visibility_area = hs.refine.min_area;
-    hs.iteration.tolerance = 1e-6;
-    SolveHierarchical(*s->sys, *s->vis, hs, nullptr);
-    return s;
+SolveRun SolveScene(Scene scene, double eps, ErrorNorm norm) {
+    SolveSettings settings;
+    settings.norm = norm;
+    settings.eps = eps;
+    settings.tolerance = 1e-6;
+    return RunSolve(std::move(scene), settings, nullptr);
 }
 Scene FurnaceScene() {
     Scene scene;
@@ -64,28 +52,30 @@ TEST_CASE("furnace: the final gather is exact for the exact solution", "[gather]
     // Every pixel re-gathers all its links with Lambert's exact point form factors, which sum
     // to 1 over the hemisphere of a closed box: given the furnace answer B = B_e/(1−ρ) on every
     // node, each pixel must show L_e/(1−ρ) = 2 (up to the float couplings), whatever the links.
-    auto s = SolveScene(FurnaceScene(), 1e-2, ErrorNorm::Radiance);
+    SolveRun s = SolveScene(FurnaceScene(), 1e-2, ErrorNorm::Radiance);
     const float b = float(2.0 * std::numbers::pi);
-    for (float& v : s->sys->solution().B) v = b;
+    for (float& v : s.system->solution().B) v = b;
     FinalGatherSettings gs;
     gs.sources = GatherSources::All;
     gs.spp = 1;
-    const FinalGatherImages img = RenderFinalGather(*s->sys, *s->vis, s->scene.camera, gs, nullptr);
+    const FinalGatherImages img =
+        RenderFinalGather(*s.system, *s.visibility, s.scene.camera, gs, nullptr);
     const double worst = WorstFurnacePixel(img.image);
     INFO("largest pixel deviation " << worst);
     CHECK(worst < 0.005);
 }
 
-TEST_CASE("furnace: final gather of the solved system", "[gather]") {
+TEST_CASE("furnace: final gather of the solved system", "[gather][slow]") {
     // End to end, the pixel values inherit the element errors of the Haar solution, averaged
-    // over the hemisphere by the gather. Measured largest pixel deviations (bf oracle, radiance
-    // norm): 1.8% at ε = 5e-3 (0.8 M links), 0.9% at 2e-3 (2.9 M), 0.50% at 1e-3 (6.5 M links,
-    // 36 s — too slow for a unit test). This checks the ε = 5e-3 point of that curve.
-    auto s = SolveScene(FurnaceScene(), 5e-3, ErrorNorm::Radiance);
+    // over the hemisphere by the gather, so the deviation shrinks with ε. This checks ε = 5e-3
+    // (bf oracle, radiance norm) against a 2% bound on the largest pixel deviation; finer ε
+    // is too slow for a unit test.
+    SolveRun s = SolveScene(FurnaceScene(), 5e-3, ErrorNorm::Radiance);
     FinalGatherSettings gs;
     gs.sources = GatherSources::All;
     gs.spp = 1;
-    const FinalGatherImages img = RenderFinalGather(*s->sys, *s->vis, s->scene.camera, gs, nullptr);
+    const FinalGatherImages img =
+        RenderFinalGather(*s.system, *s.visibility, s.scene.camera, gs, nullptr);
     const double worst = WorstFurnacePixel(img.image);
     WARN("furnace gather at eps 5e-3: largest pixel deviation " << worst);
     CHECK(worst < 0.02);
@@ -106,11 +96,12 @@ TEST_CASE("two squares: gathered radiance matches ρ F_point L_e", "[gather]") {
     scene.camera.fov_deg = 50;
     scene.camera.width = scene.camera.height = 16;
     scene.Finalize();
-    auto s = SolveScene(std::move(scene), 1e-3, ErrorNorm::Power);
+    SolveRun s = SolveScene(std::move(scene), 1e-3, ErrorNorm::Power);
     FinalGatherSettings gs;
     gs.spp = 16;  // 4×4 strata, matching the 4×4 sub-points of the expected value
-    const FinalGatherImages img = RenderFinalGather(*s->sys, *s->vis, s->scene.camera, gs, nullptr);
-    const Polygon emitter = s->scene.surfaces[1].shape;
+    const FinalGatherImages img =
+        RenderFinalGather(*s.system, *s.visibility, s.scene.camera, gs, nullptr);
+    const Polygon emitter = s.scene.surfaces[1].shape;
     double worst = 0;
     // The pixel centre's ray hits the receiver at a known point: invert the pinhole.
     const double t = std::tan(0.5 * 50 * std::numbers::pi / 180);
@@ -136,7 +127,7 @@ TEST_CASE("two squares: gathered radiance matches ρ F_point L_e", "[gather]") {
 }
 
 TEST_CASE("Cornell box: final gather agrees with the path tracer, display is worse at contacts",
-          "[gather]") {
+          "[gather][slow]") {
     // Final gather against an unbiased path-traced reference of the same scene and camera
     // (64×64). The reference's per-pixel standard errors are subtracted from the squared error
     // so its noise does not count as disagreement. Pixels covering a silhouette or an emitter
@@ -144,34 +135,28 @@ TEST_CASE("Cornell box: final gather agrees with the path tracer, display is wor
     // and their sampling noise (not the solution) would dominate the comparison.
     Scene scene = BuiltinCornellBox();
     scene.camera.width = scene.camera.height = 64;
-    auto s = std::make_unique<Solved>();
-    s->scene = std::move(scene);
-    s->vis = std::make_unique<Visibility>(s->scene);
-    s->sys = std::make_unique<RadiositySystem>(s->scene, MakeBasis("haar"));
-    HierarchicalSettings hs;
-    hs.refine.eps = 2e-5;  // the `solve` defaults
-    hs.refine.min_area = 1e-4 * s->scene.TotalArea();
-    hs.refine.min_visibility_area = hs.refine.min_area;
-    SolveHierarchical(*s->sys, *s->vis, hs, nullptr);
+    // The `solve` defaults.
+    const SolveRun s = RunSolve(std::move(scene), SolveSettings{}, nullptr);
     FinalGatherSettings gs;
     gs.spp = 16;
     const Image emitters_only =
-        RenderFinalGather(*s->sys, *s->vis, s->scene.camera, gs, nullptr).image;
+        RenderFinalGather(*s.system, *s.visibility, s.scene.camera, gs, nullptr).image;
     gs.sources = GatherSources::All;
-    const Image gathered = RenderFinalGather(*s->sys, *s->vis, s->scene.camera, gs, nullptr).image;
+    const Image gathered =
+        RenderFinalGather(*s.system, *s.visibility, s.scene.camera, gs, nullptr).image;
     DisplaySettings ds;
     ds.spp = 16;
-    const Image display = RenderDisplay(*s->sys, *s->vis, s->scene.camera, ds, nullptr);
+    const Image display = RenderDisplay(*s.system, *s.visibility, s.scene.camera, ds, nullptr);
     ReferenceSettings rs;
     rs.spp = 1024;
     rs.seed = 5;
     Image stderr_img;
     const Image reference =
-        RenderReference(s->scene, *s->vis, s->scene.camera, rs, nullptr, &stderr_img);
+        RenderReference(s.scene, *s.visibility, s.scene.camera, rs, nullptr, &stderr_img);
 
     const std::vector<std::uint8_t> interior =
-        InteriorPixelMask(s->scene, *s->vis, s->scene.camera);
-    const CameraRays rays(s->scene.camera);
+        InteriorPixelMask(s.scene, *s.visibility, s.scene.camera);
+    const CameraRays rays(s.scene.camera);
     std::vector<std::uint8_t> contact(reference.pixels.size(), 0);
     std::size_t contact_pixels = 0;
     for (int y = 0; y < 64; ++y) {
@@ -181,11 +166,11 @@ TEST_CASE("Cornell box: final gather agrees with the path tracer, display is wor
             std::uint32_t surf = 0;
             Vec3 p;
             if (!interior[i] ||
-                !ResolveVisibleSurface(s->scene, *s->vis, rays.eye(),
+                !ResolveVisibleSurface(s.scene, *s.visibility, rays.eye(),
                                        rays.Direction(x + 0.5, y + 0.5), &surf, &p) ||
-                s->scene.surfaces[surf].name != "floor")
+                s.scene.surfaces[surf].name != "floor")
                 continue;
-            for (const Surface& b : s->scene.surfaces) {
+            for (const Surface& b : s.scene.surfaces) {
                 if (b.name.str().find("block") == std::string::npos || std::abs(b.normal.y) > 0.5)
                     continue;
                 const double d = Dot(p - b.shape.v[0], b.normal);

@@ -233,10 +233,10 @@ TEST_CASE("flatland: the non-standard realization keeps fewer entries", "[flatla
                   Kept(c, "m3", 64, Realization::kStandard, eps));
         }
     }
-    // Parallel Haar, n = 256, eps = 1e-3: 188 non-standard against 196 standard entries. The
-    // margin is small because this kernel is smooth: with Haar's single vanishing moment the
-    // P_i G Q_i blocks decay only like 2^(−2i), and at eps = 1e-4 the order reverses (about 2300
-    // against 1400). Kept as a regression check of the numbers in docs/flatland.md.
+    // Parallel Haar, n = 256, eps = 1e-3: non-standard keeps fewer entries, by a small margin
+    // because this kernel is smooth: with Haar's single vanishing moment the P_i G Q_i blocks
+    // decay only like 2^(−2i), and at eps = 1e-4 the order reverses. Kept as a regression
+    // check of the table in docs/flatland.md.
     const Configuration c = Configuration::kParallel;
     const std::uint64_t nonstandard = Kept(c, "haar", 256, Realization::kNonStandard, 1e-3);
     const std::uint64_t standard = Kept(c, "haar", 256, Realization::kStandard, 1e-3);

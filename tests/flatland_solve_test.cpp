@@ -16,7 +16,7 @@
 #include "scene/loader.h"
 #include "solver/gather_push_pull.h"
 #include "solver/solver.h"
-#include "solver/system.h"
+#include "system/radiosity_system.h"
 #include "test_util.h"
 #include "uniform_refinement.h"
 #include "util/rng.h"
@@ -70,7 +70,7 @@ std::unique_ptr<Solved> Solve(Scene scene, const char* basis, double eps, double
     auto s = std::make_unique<Solved>();
     s->scene = std::move(scene);
     HierarchicalSettings hs;
-    hs.oracle = std::string(basis) == "haar" ? "bf" : "interpolation";
+    hs.oracle = std::string(basis) == "haar" ? OracleKind::Bf : OracleKind::Interpolation;
     hs.norm = norm;
     hs.refine.eps = eps;
     hs.refine.min_area = min_length_rel * s->scene.TotalArea();
@@ -427,7 +427,7 @@ TEST_CASE("flatland JSON scenes: segments, materials, checked keys", "[flatland]
     }
 }
 
-TEST_CASE("flatland: two-sided segments and the other oracles", "[flatland]") {
+TEST_CASE("flatland: two-sided segments and the other oracles", "[flatland][slow]") {
     // A two-sided segment gets a back copy with reversed end points (normal flipped).
     Scene s;
     Material paper = test::MakeMaterial("paper", 0.5f);
@@ -442,7 +442,7 @@ TEST_CASE("flatland: two-sided segments and the other oracles", "[flatland]") {
     CHECK(s.surfaces[1].area == Approx(1));
 
     // The variation and form-factor oracles refine segments as well.
-    for (const char* oracle : {"variation", "ff"}) {
+    for (const OracleKind oracle : {OracleKind::Variation, OracleKind::FormFactor}) {
         for (const bool perpendicular : {false, true}) {
             auto solved = std::make_unique<Solved>();
             solved->scene = TwoSegments(perpendicular);
@@ -457,7 +457,8 @@ TEST_CASE("flatland: two-sided segments and the other oracles", "[flatland]") {
             solved->result = SolveHierarchical(*solved->system, *solved->visibility, hs, nullptr);
             const double be = solved->system->EmittedRadiosity(1)[0];
             const double f = solved->system->solution().Average(0)[0] / (0.5 * be);
-            INFO(oracle << (perpendicular ? " perpendicular" : " parallel") << ": F " << f);
+            INFO(ToString(oracle) << (perpendicular ? " perpendicular" : " parallel") << ": F "
+                                  << f);
             CHECK(std::abs(f - (perpendicular ? kPerpendicular : kParallel)) < 1e-4);
         }
     }

@@ -14,18 +14,18 @@
 #include "bsdf/brdf.h"
 #include "bsdf/hemisphere_map.h"
 #include "clustering/cluster_transport.h"
+#include "pipeline/solve_run.h"
 #include "radiance/glossy_transport.h"
 #include "scene/loader.h"
 #include "scene/scene.h"
 #include "solver/solver.h"
-#include "solver/system.h"
+#include "system/radiosity_system.h"
 #include "test_util.h"
+#include "util/math.h"
 #include "visibility/visibility.h"
 
 namespace wavelux {
 namespace {
-
-constexpr double kPi = std::numbers::pi;
 
 // A square of side `a` centred at `c` whose front faces along unit `n`.
 void AddSquare(Scene& scene, const Vec3& c, const Vec3& n, double a, std::uint32_t material,
@@ -37,36 +37,30 @@ void AddSquare(Scene& scene, const Vec3& c, const Vec3& n, double a, std::uint32
                      material, name, {"test", 0, {}});
 }
 
-struct GlossySolve {
-    std::unique_ptr<Visibility> visibility;
-    std::unique_ptr<RadiositySystem> system;
-    GlossyTransport* glossy = nullptr;
-    HierarchicalResult result;
-};
-
-// `clustering`: "none" or a cluster transfer, attached before the glossy transport.
-GlossySolve Solve(const Scene& scene, double eps, ErrorNorm norm, int levels = 1,
-                  const char* clustering = "none", const GlossySettings& glossy = {}) {
-    GlossySolve s;
-    s.visibility = std::make_unique<Visibility>(scene);
-    s.system = std::make_unique<RadiositySystem>(scene, MakeBasis("haar"));
-    if (std::string(clustering) != "none") {
-        ClusterSettings cs;
-        cs.transfer = ParseClusterTransfer(clustering);
-        ClusterTransport::Attach(*s.system, cs, nullptr);
-    }
-    s.glossy = &GlossyTransport::Attach(*s.system, glossy);
-    HierarchicalSettings hs;
-    hs.norm = norm;
-    hs.refine.eps = eps;
-    hs.refine.min_area = 1e-3 * scene.TotalArea();
-    hs.refine.min_visibility_area = hs.refine.min_area;
-    hs.refine.visibility_rays = 16;
-    hs.iteration.tolerance = 1e-7;
-    hs.iteration.max_iterations = 500;
-    hs.multigrid_levels = levels;
-    s.result = SolveHierarchical(*s.system, *s.visibility, hs, nullptr);
+// The pipeline's settings of a glossy solve at ε: radiance transport with `glossy`'s
+// resolutions and adaptivity, elements down to 1e-3 of the area, `levels` multigrid passes,
+// `clustering` ("none" or a cluster transfer), a tight tolerance; seed 0, the refiner's own.
+SolveSettings GlossySolveSettings(double eps, ErrorNorm norm, int levels = 1,
+                                  const char* clustering = "none",
+                                  const GlossySettings& glossy = {}) {
+    SolveSettings s;
+    s.seed = 0;
+    s.norm = norm;
+    s.eps = eps;
+    s.min_area = 1e-3;
+    s.tolerance = 1e-7;
+    s.max_iterations = 500;
+    s.multigrid = std::uint64_t(levels);
+    ApplySetting(s, *FindSetting("clustering"), clustering, "clustering");
+    s.transport = TransportMode::Radiance;
+    s.glossy = glossy;
+    s.directions = glossy.adaptive ? DirectionMode::Adaptive : DirectionMode::Uniform;
     return s;
+}
+
+SolveRun Solve(const Scene& scene, double eps, ErrorNorm norm, int levels = 1,
+               const char* clustering = "none", const GlossySettings& glossy = {}) {
+    return RunSolve(scene, GlossySolveSettings(eps, norm, levels, clustering, glossy), nullptr);
 }
 
 // Power balance of a solve in a closed scene: per input surface the irradiance it gathered,
@@ -75,7 +69,7 @@ GlossySolve Solve(const Scene& scene, double eps, ErrorNorm norm, int levels = 1
 struct PowerBalance {
     double incident = 0, outgoing = 0, glossy = 0;
 };
-PowerBalance Balance(const GlossySolve& s) {
+PowerBalance Balance(const SolveRun& s) {
     const RadiositySystem& sys = *s.system;
     const Hierarchy& h = sys.hierarchy();
     PowerBalance p;
@@ -132,10 +126,10 @@ TEST_CASE("glossy: three-patch transfer against the midpoint closed form", "[glo
     const double b_d = 0.5 * h_d;
 
     // The transfer is checked on the full directional grid (uniform) and with adaptive cells
-    // at the fine ε, where G's cell toward D must have split down to the bin. At ε = 1 the
-    // adaptive cells stay 4 × 4, as ε allows: G's own OutgoingRadiance() (a leaf: the exact
-    // full-grid value) still gives 14.66, but D receives G's cell, the lobe averaged over 16
-    // bins (B_D 0.0124 against 0.0263), so that case is not asserted.
+    // at the fine ε, where G's cell toward D must have split down to the bin. Adaptive cells at
+    // ε = 1 are not asserted: they stay 4 × 4, as ε allows, and D receives G's cell, the lobe
+    // averaged over 16 bins, not the bin's value (G's own OutgoingRadiance() of a leaf is still
+    // the exact full-grid value).
     struct Case {
         double eps;
         bool adaptive;
@@ -144,7 +138,7 @@ TEST_CASE("glossy: three-patch transfer against the midpoint closed form", "[glo
         const double eps = c.eps;
         GlossySettings gs;
         gs.adaptive = c.adaptive;
-        GlossySolve s = Solve(scene, eps, ErrorNorm::Radiance, 1, "none", gs);
+        SolveRun s = Solve(scene, eps, ErrorNorm::Radiance, 1, "none", gs);
         const Rgb lg = s.glossy->OutgoingRadiance(*s.system, 1, Normalize(to_d));
         const double bd = s.system->solution().Average(2).Average();
         // The bin of ω_D and the lobe averaged over it (16 × 16 midpoint rule with the map's
@@ -243,8 +237,8 @@ TEST_CASE("glossy: directional cells split at the highlight within the truncatio
     constexpr double kEps = 1e-3;
     GlossySettings uniform_settings;
     uniform_settings.adaptive = false;
-    GlossySolve adaptive = Solve(scene, kEps, ErrorNorm::Power);
-    GlossySolve uniform = Solve(scene, kEps, ErrorNorm::Power, 1, "none", uniform_settings);
+    SolveRun adaptive = Solve(scene, kEps, ErrorNorm::Power);
+    SolveRun uniform = Solve(scene, kEps, ErrorNorm::Power, 1, "none", uniform_settings);
     const RadiositySystem& sa = *adaptive.system;
     const RadiositySystem& su = *uniform.system;
     REQUIRE(adaptive.result.converged);
@@ -289,8 +283,8 @@ TEST_CASE("glossy: furnace bounds and power closure", "[glossy]") {
     // for the directional bins. Independently, the box is closed: every watt leaving a wall
     // lands on a wall, so Σ A·H (gathered irradiance) equals Σ A·(B + ∫L_g cosθ dω) (diffuse
     // plus glossy radiosity). A glossy part that was reflected but not transported (or
-    // transported twice) breaks the balance by its share, about 30% here. Tolerance 1.5% (the
-    // links' form-factor quadrature).
+    // transported twice) breaks the balance by its share, asserted to be over a fifth of the
+    // outgoing power. Tolerance 1.5% (the links' form-factor quadrature).
     Scene scene;
     Material wall = test::MakeMaterial("wall", 0.3f, 1.0f);
     wall.phong = PhongLobe{Rgb(0.5f), 8.0f};
@@ -310,9 +304,9 @@ TEST_CASE("glossy: furnace bounds and power closure", "[glossy]") {
     const double lo = 1 / (1 - a_min), hi = 1 / (1 - a_max);
 
     // On the full directional grid at a coarse ε, and with adaptive cells at an ε where they
-    // split: at ε = 0.05 they stay 4 × 4 and the closure is off by 1.9% (a link reads its
-    // source's cell at one direction, so piecewise-constant cells meet point-sampled link
-    // directions; 0.9% at ε = 0.02, 0.1% at 0.01).
+    // split. Cells that stay 4 × 4 (as at ε = 0.05) break the closure beyond the tolerance: a
+    // link reads its source's cell at one direction, so piecewise-constant cells meet
+    // point-sampled link directions; the mismatch shrinks as the cells split with finer ε.
     struct Case {
         double eps;
         bool adaptive;
@@ -320,7 +314,7 @@ TEST_CASE("glossy: furnace bounds and power closure", "[glossy]") {
     for (const Case c : {Case{0.05, false}, Case{0.02, true}}) {
         GlossySettings gs;
         gs.adaptive = c.adaptive;
-        GlossySolve s = Solve(scene, c.eps, ErrorNorm::Power, 1, "none", gs);
+        SolveRun s = Solve(scene, c.eps, ErrorNorm::Power, 1, "none", gs);
         INFO((c.adaptive ? "adaptive" : "uniform")
              << " directions, eps " << c.eps << ", " << s.glossy->cell_count() << " cells");
         REQUIRE(s.result.converged);
@@ -365,7 +359,7 @@ TEST_CASE("glossy: furnace bounds and power closure", "[glossy]") {
 }
 
 TEST_CASE("glossy: white furnace L = L_e / (1 − a) with a direction-independent albedo",
-          "[glossy]") {
+          "[glossy][slow]") {
     // A closed unit box whose walls all emit L_e = 1 and reflect with ρ_d = 0.3 plus the
     // constant-albedo lobe ρ_g = 0.5, f_g = ρ_g (1 − wi_t·wo_t)/π (bsdf/brdf.h). Its albedo is
     // a = 0.8 toward every direction, so L = L_e + a L has the uniform solution
@@ -375,14 +369,13 @@ TEST_CASE("glossy: white furnace L = L_e / (1 − a) with a direction-independen
     // vanishes toward grazing retro-reflection), so the directional tables must reflect a
     // uniform incident field uniformly. Dropping the glossy transfer would give 1/(1 − 0.3) =
     // 1.43 instead of 5; a directional bias of the tables shows as spread over directions.
-    // At ε 0.002 (radiance norm, 122k links) measured over every leaf and every bin centre:
-    // on the 8 × 8 grid (the lobe's own resolution) L within −0.5% … +0.9% (area RMS 0.19%),
-    // the glossy part within −1.1% … +1.6% (RMS 0.35%), one leaf's directions spread by at most
-    // 2.7%; on a 16 × 16 grid −0.3% … +0.6%, −0.7% … +1.1% and 1.7%. Asserted: 1.5%, 2.5%, RMS
-    // 0.5% and 0.5%, spread 4%. Before the tables kept every entry above 1% of the lobe's
-    // peak, the 16 × 16 grid lost 30% of the glossy part toward its grazing corner bins; before
-    // the element oracle weighed the glossy part of a link's light (110k links), L was within
-    // −0.9% … +1.8% (RMS 0.41%). The diffuse furnace with ρ 0.8 at the same ε is within ±0.1%.
+    // At ε 0.002 (radiance norm), over every leaf and every bin centre, on the 8 × 8 grid (the
+    // lobe's own resolution, uniform and adaptive) and on a 16 × 16 grid: L within 1.5% and the
+    // glossy part within 2.5% of exact, both with an area RMS below 0.5%, and one leaf's
+    // directions spread by less than 4%. The 16 × 16 grid fails these if the tables drop the
+    // small entries toward the grazing corner bins (each row keeps every entry above 1% of its
+    // largest, radiance/brdf_table.h); an element oracle that ignores the glossy part of a
+    // link's light leaves L outside the 1.5% bound.
     Scene scene;
     Material wall = test::MakeMaterial("wall", 0.3f, 1.0f);
     wall.constant_albedo = ConstantAlbedoLobe{Rgb(0.5f)};
@@ -398,7 +391,7 @@ TEST_CASE("glossy: white furnace L = L_e / (1 − a) with a direction-independen
         GlossySettings gs;
         gs.adaptive = adaptive;
         gs.min_resolution = gs.max_resolution = c.resolution;
-        GlossySolve s = Solve(scene, 0.002, ErrorNorm::Radiance, 1, "none", gs);
+        SolveRun s = Solve(scene, 0.002, ErrorNorm::Radiance, 1, "none", gs);
         REQUIRE(s.result.converged);
         const RadiositySystem& sys = *s.system;
         const Hierarchy& h = sys.hierarchy();
@@ -449,16 +442,16 @@ TEST_CASE("glossy: white furnace L = L_e / (1 − a) with a direction-independen
     }
 }
 
-TEST_CASE("glossy: ε buys a glossy furnace the links of a diffuse one as bright", "[glossy]") {
+TEST_CASE("glossy: ε buys a glossy furnace the links of a diffuse one as bright",
+          "[glossy][slow]") {
     // The white furnace above (ρ_d 0.3 + a constant-albedo lobe 0.5, L = 5 everywhere) and a
     // diffuse one with ρ 0.8 have the same light on every link and the same reflected power:
     // the element oracle must weigh their links alike, ρ_r · (what the source sends toward r),
     // with the glossy receiver's lobe albedo added to ρ_d and the glossy source's radiance
     // toward the receiver added to B (RadiositySystem::LinkBrightness()), and the glossy oracle
-    // only adds to that. So at one ε the glossy solve needs at least the diffuse one's links.
-    // Measured at ε 0.005 (radiance norm): 99,336 glossy links against 98,472 diffuse ones,
-    // area RMS error of L 1.15% against 1.2%. Weighing only ρ_d and B (before), the glossy
-    // solve had 48,720 links and 3.2%.
+    // only adds to that. So at one ε the glossy solve needs at least the diffuse one's links
+    // (asserted with 5% slack). An oracle weighing only ρ_d and B gives the glossy furnace far
+    // fewer links and fails.
     auto furnace = [](bool glossy) {
         Scene scene;
         Material wall = test::MakeMaterial("wall", glossy ? 0.3f : 0.8f, 1.0f);
@@ -468,22 +461,14 @@ TEST_CASE("glossy: ε buys a glossy furnace the links of a diffuse one as bright
         return scene;
     };
     const Scene glossy_scene = furnace(true), diffuse_scene = furnace(false);
-    const GlossySolve glossy = Solve(glossy_scene, 0.005, ErrorNorm::Radiance);
-    const Visibility vis(diffuse_scene);
-    RadiositySystem diffuse(diffuse_scene, MakeBasis("haar"));
-    HierarchicalSettings hs;
-    hs.norm = ErrorNorm::Radiance;
-    hs.refine.eps = 0.005;
-    hs.refine.min_area = 1e-3 * diffuse_scene.TotalArea();
-    hs.refine.min_visibility_area = hs.refine.min_area;
-    hs.refine.visibility_rays = 16;
-    hs.iteration.tolerance = 1e-7;
-    hs.iteration.max_iterations = 500;
-    hs.multigrid_levels = 1;
-    REQUIRE(SolveHierarchical(diffuse, vis, hs, nullptr).converged);
+    const SolveRun glossy = Solve(glossy_scene, 0.005, ErrorNorm::Radiance);
+    SolveSettings same = GlossySolveSettings(0.005, ErrorNorm::Radiance);
+    same.transport = TransportMode::Radiosity;
+    const SolveRun diffuse = RunSolve(diffuse_scene, same, nullptr);
+    REQUIRE(diffuse.result.converged);
     REQUIRE(glossy.result.converged);
     const std::size_t glossy_links = glossy.system->links().size();
-    const std::size_t diffuse_links = diffuse.links().size();
+    const std::size_t diffuse_links = diffuse.system->links().size();
     WARN("furnaces at eps 0.005: " << glossy_links << " glossy links, " << diffuse_links
                                    << " diffuse links");
     CHECK(double(glossy_links) >= 0.95 * double(diffuse_links));
@@ -496,9 +481,9 @@ TEST_CASE("glossy clusters: Ω-links keep a clustered glossy furnace in balance"
     // is closed: every watt a wall sends lands on a wall, so Σ A·H = Σ A·(B + G) (see
     // Balance). A cluster link that carried only the diffuse B of its source, or whose glossy
     // receivers reflected its light diffusely only, would break the balance by the glossy
-    // share of the light those links carry (over 30% of all light here is glossy). Tolerance
-    // 2%: the oriented cluster transfer's own accuracy (the diffuse clustered furnace is
-    // within 1%) plus the directional bins. The leaves must also stay inside the furnace
+    // share of the light those links carry (over a fifth of all light is glossy, asserted).
+    // Tolerance 2%: the oriented cluster transfer's own accuracy (the diffuse clustered furnace is
+    // held to 1%) plus the directional bins. The leaves must also stay inside the furnace
     // bracket L_e/(1 − a_min) … L_e/(1 − a_max) (a_min ≥ 0.3 from ρ_d alone; a_max ≤ 0.81,
     // checked on the single box above), with the same 2% margin.
     Scene base;
@@ -508,7 +493,7 @@ TEST_CASE("glossy clusters: Ω-links keep a clustered glossy furnace in balance"
     Scene scene = test::GridRoom(6, 0, mat, mat, std::move(base), 5);
     scene.Finalize();
     REQUIRE(scene.surfaces.size() == 216);
-    GlossySolve s = Solve(scene, 0.5, ErrorNorm::Power, 1, "oriented");
+    SolveRun s = Solve(scene, 0.5, ErrorNorm::Power, 1, "oriented");
     REQUIRE(s.result.converged);
     const LinkStore& links = s.system->links();
     const std::size_t cluster_links = links.CountKind(LinkKind::Cluster);
@@ -541,14 +526,14 @@ TEST_CASE("glossy clusters: Ω-links keep a clustered glossy furnace in balance"
     CHECK(high <= 1.02 / (1 - 0.81));
 }
 
-TEST_CASE("glossy clusters: clustered and unclustered glossy solutions agree", "[glossy]") {
+TEST_CASE("glossy clusters: clustered and unclustered glossy solutions agree", "[glossy][slow]") {
     // A closed room of 216 patches (6 × 6 per wall) lit by four ceiling patches, with a Phong
     // floor (ρ_d 0.2, K_s 0.6, n 30) and a Ward-glossy wall (ρ_d 0.3, ρ_s 0.3, α 0.15): glossy
     // receivers and glossy sources at both ends of cluster links. The room is convex, so the
     // two solves differ only by the transfer of the links, not by visibility estimates. The
     // clustered solve starts from the root's self-link instead of all k² pairs; the cluster
     // oracle (with the glossy receivers' peak reflectance) keeps a cluster link only where its
-    // transfer is bounded below ε, here a few dozen links between far corners of the room.
+    // transfer is bounded below ε, here links between far corners of the room.
     // Every surface's outgoing power (diffuse B plus glossy ∫L_g cosθ dω) and the radiance a
     // camera looking along (0, −1, −1)/√2 sees (B/π + L_g toward it) must match the
     // unclustered solve within 2%, the bound the diffuse clustered-vs-unclustered test holds.
@@ -579,8 +564,8 @@ TEST_CASE("glossy clusters: clustered and unclustered glossy solutions agree", "
     // camera is compared without the adaptive cells' truncation on either side.
     GlossySettings full;
     full.adaptive = false;
-    GlossySolve reference = Solve(scene, eps, ErrorNorm::Radiance, 2, "none", full);
-    GlossySolve clustered = Solve(scene, eps, ErrorNorm::Radiance, 2, "oriented");
+    SolveRun reference = Solve(scene, eps, ErrorNorm::Radiance, 2, "none", full);
+    SolveRun clustered = Solve(scene, eps, ErrorNorm::Radiance, 2, "oriented");
     REQUIRE(reference.result.converged);
     REQUIRE(clustered.result.converged);
     const Vec3 eye = Normalize(Vec3{0, 1, 1});  // direction from a surface toward the camera
@@ -588,14 +573,14 @@ TEST_CASE("glossy clusters: clustered and unclustered glossy solutions agree", "
     std::string worst_name;
     for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
         if (scene.materials[scene.surfaces[i].material].emission.Max() > 0) continue;
-        auto power = [&](const GlossySolve& s) {
+        auto power = [&](const SolveRun& s) {
             return s.system->solution().Average(i).Average() +
                    s.glossy->ReflectedRadiosity(*s.system, i).Average();
         };
         const double d = std::abs(power(clustered) / power(reference) - 1);
         if (d > worst_power) worst_power = d, worst_name = scene.surfaces[i].name.str();
         if (Dot(scene.surfaces[i].normal, eye) <= 0) continue;
-        auto seen = [&](const GlossySolve& s) {
+        auto seen = [&](const SolveRun& s) {
             return s.system->solution().Average(i).Average() / kPi +
                    s.glossy->OutgoingRadiance(*s.system, i, eye).Average();
         };

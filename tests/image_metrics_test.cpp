@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "render/image_metrics.h"
+#include "metrics/image_metrics.h"
 #include "util/error.h"
 
 using namespace wavelux;

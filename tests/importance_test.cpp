@@ -12,17 +12,19 @@
 #include <utility>
 
 #include "clustering/cluster_transport.h"
+#include "metrics/image_metrics.h"
 #include "oracle/importance_oracle.h"
 #include "radiance/glossy_transport.h"
+#include "reference/path_tracer.h"
 #include "render/camera_rays.h"
 #include "render/display.h"
-#include "render/image_metrics.h"
 #include "render/importance.h"
-#include "render/path_tracer.h"
 #include "scene/loader.h"
 #include "solver/solver.h"
-#include "solver/system.h"
-#include "solver/transport_extension.h"
+#include "system/directional_radiance.h"
+#include "system/module.h"
+#include "system/node_module.h"
+#include "system/radiosity_system.h"
 #include "test_util.h"
 #include "visibility/visibility.h"
 
@@ -61,7 +63,7 @@ void SolveRoom(RadiositySystem& sys, const Visibility& vis, const char* transfer
                const IterationSettings& iteration = {}) {
     if (std::string(transfer) != "none") {
         ClusterSettings cs;
-        cs.transfer = ParseClusterTransfer(transfer);
+        cs.transfer = test::ClusterTransferNamed(transfer);
         ClusterTransport::Attach(sys, cs, nullptr);
     }
     HierarchicalSettings hs;
@@ -164,9 +166,9 @@ TEST_CASE("importance: weights follow the camera and flow back along links", "[i
     CHECK(w[0] == Approx(psi_a / mean).epsilon(1e-3));
     CHECK(w[1] == Approx(psi_b / mean).epsilon(1e-3));
     // The oracle scales errors by the receiver's weight (children inherit it).
-    const std::unique_ptr<Oracle> bf = MakeOracle("bf");
+    const std::unique_ptr<Oracle> bf = MakeOracle(OracleKind::Bf);
     const ImportanceOracle oracle(*bf, ImportanceWeights{w, {}});
-    CHECK(oracle.Weight(sys, 1) == Approx(w[1]));
+    CHECK(oracle.weights().Weight(sys.hierarchy(), 1) == Approx(w[1]));
 }
 
 namespace {
@@ -190,11 +192,12 @@ TEST_CASE("importance: a glossy floor passes its seen importance to the mirror d
     // reaches the eye through the lobe's peak, π f_g = K_s (n + 2)/2 = 5.5, and light from B
     // through its tail, π f_g = 5.5 cos²⁰ 60° ≈ 5e-6, so the floor's seen importance goes
     // back to A with 5.5 and to B with ρ_d alone: ψ_A / ψ_B ≈ (0.2 + 5.5) / 0.2 ≈ 28 (less
-    // the share both get equally through ρ_d and what the floor passes on indirectly). Under
-    // the radiosity transport (the lobe reflects only in the final gather) the first-bounce
-    // adjoint uses π f_g toward the eye's mean direction: measured 26.8. With the radiance
+    // the share both get equally through ρ_d and what the floor passes on indirectly), so the
+    // ratio is asserted between 10 and 28.5, where the direction-independent proxy gives 1.
+    // Under the radiosity transport (the lobe reflects only in the final gather) the
+    // first-bounce adjoint uses π f_g toward the eye's mean direction; with the radiance
     // transport the exact directional adjoint reads the floor's BRDF table, each bin's value
-    // averaged over the bin: 24.6.
+    // averaged over the bin, which lowers the peak below the point value.
     Scene scene;
     AddPhongFloor(scene, 0.5);
     const std::uint32_t grey = scene.AddMaterial(test::MakeMaterial("grey", 0.5f, 1));
@@ -241,9 +244,9 @@ TEST_CASE("importance: glossy cells refine toward the directions the camera sees
     // toward the eye at the top weight and the rest at the floor, so on the leaves the camera
     // sees the cells toward the eye must be finer than without importance and finer than
     // toward the eye's mirror image across the plane x = 0, where nothing the camera sees
-    // looks. Measured (mean bins per cell on the seen leaves of a 32 × 32 grid): without
-    // importance 64 toward the eye and 44 mirrored, with importance 22 and 64; weighting all
-    // of a leaf's directions by its node weight instead, 23 and 2.
+    // looks: asserted, the mean bins per cell on the seen leaves toward the eye under half of
+    // either. Weighting all of a leaf's directions by its node weight instead refines the
+    // mirrored directions as finely and fails the second check.
     Scene scene;
     AddPhongFloor(scene, 1);
     const std::uint32_t light = scene.AddMaterial(test::MakeMaterial("light", 0.0f, 10.0f));
@@ -306,15 +309,13 @@ TEST_CASE("importance: flows along cluster links as along element links", "[impo
     // arrives backward along links; in the clustered solve some of those are cluster links
     // (far wall patches to floor clusters), followed through the clustering module's adjoint.
     // Each unseen surface must get the importance the unclustered solve's element links give
-    // it within a factor of 2, with an area-weighted RMS below 35%. Measured −39% … +93%, RMS
-    // 26%. The adjoint is exact for the clustered operator (next test), so what remains is
-    // the clustered forward model's own error: a link has one direction, from centroid to
-    // centroid, so the light a ceiling-corner cluster sends to the floor below is credited to
-    // its ceiling patches, which face that direction (up to +93%), not to the wall patches
-    // beside them, which see the floor obliquely (down to −39%). Spreading importance evenly
-    // over a cluster's surfaces, as before the exact adjoint, happened to offset that (RMS
-    // 18%, but the measurement identity off by 4.6%). Not following the cluster links at all
-    // gives an RMS of 71% and leaves the surfaces they alone connect at the floor weight.
+    // it within a factor of 2, with an area-weighted RMS below 35%. The adjoint is exact for
+    // the clustered operator (next test), so these bounds cover the clustered forward model's
+    // own error: a link has one direction, from centroid to centroid, so the light a
+    // ceiling-corner cluster sends to the floor below is credited to its ceiling patches,
+    // which face that direction (too much importance), not to the wall patches beside them,
+    // which see the floor obliquely (too little). Not following the cluster links at all
+    // leaves the surfaces they alone connect at the floor weight and fails the RMS bound.
     Scene scene = LitGridRoom(0, 3);
     scene.camera.eye = {2, 3.5, 2};
     scene.camera.target = {2, 0, 2};
@@ -366,10 +367,10 @@ TEST_CASE("importance: the camera measures the same light from the emission as f
     // (ρ 0.5) with four blocks, lit by one ceiling patch, seen from a corner; clustered, its
     // links out of clusters that mix orientations (block faces, room corners) collect their
     // surfaces' light by (n·d)₊ and spread it at receivers by the ambient cube, and the
-    // adjoint must follow both (isotropic clusters: their even spread at both ends). Measured:
-    // 2.5e-5 with element links, 2.7e-5 with 363 oriented and 5e-6 with 363 isotropic cluster
-    // links. Spreading importance evenly over a cluster's surfaces gives 4.6%; exact
-    // only at the receiver end 1.7%, only at the source end 3.3%.
+    // adjoint must follow both (isotropic clusters: their even spread at both ends). Asserted
+    // to 5e-4 relative, with both iterations run to 1e-6 (TightIteration()); an adjoint that
+    // spreads importance evenly over a cluster's surfaces, or is exact at only one end, misses
+    // by far more.
     Scene scene = LitGridRoom(4, 7);
     CornerCamera(scene);
     scene.Finalize();
@@ -392,7 +393,7 @@ TEST_CASE(
     "importance: the camera measures the same glossy light from the emission as from the "
     "solution",
     "[importance][glossy]") {
-    // Duality with directional radiance: the camera now measures (1/n²) Σ_pixels (B + π L_g(ω
+    // Duality with directional radiance: the camera measures (1/n²) Σ_pixels (B + π L_g(ω
     // toward the eye)) at the leaf each ray hits, and the adjoint carries a density per bin on
     // glossy elements back through the BRDF tables, the source cells and the push-pull
     // (GlossyTransport's DirectionalAdjoint). The identity M = Σ_emitters A ψ_B B_e holds for
@@ -513,7 +514,7 @@ void CheckImportanceWins(Scene scene, bool glossy, const Vec3& eye, const Vec3& 
 
 }  // namespace
 
-TEST_CASE("importance: lower image error at equal links", "[importance]") {
+TEST_CASE("importance: lower image error at equal links", "[importance][slow]") {
     // The camera looks down at the short block and the floor around it: most of the box is out
     // of view. Uniform refinement spends links everywhere; importance spends them on what the
     // image shows and what lights it, so the importance curve must lie below the uniform one
@@ -522,16 +523,13 @@ TEST_CASE("importance: lower image error at equal links", "[importance]") {
                         {1e-3, 3e-4, 1e-4});
 }
 
-TEST_CASE("importance: lower glossy image error at equal links", "[importance][glossy]") {
+TEST_CASE("importance: lower glossy image error at equal links", "[importance][glossy][slow]") {
     // The same comparison on the glossy Cornell box with the radiance transport, the camera on
     // the Phong floor in front of the Ward tall block: the image shows the floor's reflection
     // of the blocks and the light, so what matters is the glossy elements' bins toward the
     // eye and what lights them. Importance passes on through glossy receivers toward the
     // sources their lobe reflects to what matters, at every bounce (the directional adjoint);
-    // it must beat uniform refinement at equal links (measured 10.1% / 8.9% / 8.6% against
-    // 14.2% / 11.9% / 10.0%; with the first bounce directional and deeper ones through the
-    // lobe's albedo it was 9.95% / 8.70% / 8.17%, the display reading each glossy leaf's
-    // exact full-grid radiance, not its cells).
+    // it must beat uniform refinement at equal links.
     CheckImportanceWins(BuiltinCornellBox(true), true, {278, 250, -100}, {330, 40, 300}, 40,
                         {1e-3, 4e-4, 1.6e-4});
 }
@@ -558,31 +556,59 @@ TEST_CASE("importance: bad settings and a single pass are refused", "[importance
 }
 
 namespace {
-// A module that claims module nodes (or keeps directional radiance) but cannot follow
-// importance through them.
-class NoAdjointModule final : public TransportExtension {
+// A module that adds module nodes, or keeps directional radiance, but cannot follow
+// importance through them: it plays the role and makes no adjoint.
+class NoAdjointModule final : public Module,
+                              public NodeModule,
+                              public LinkTransport,
+                              public DirectionalRadiance {
   public:
     explicit NoAdjointModule(bool directional) : directional_(directional) {}
     std::string_view name() const override { return "no adjoint"; }
-    LinkKind link_kind() const override {
-        return directional_ ? LinkKind::Radiance : LinkKind::Cluster;
+    const NodeModule* node_module() const override { return directional_ ? nullptr : this; }
+    const LinkTransport* link_transport() const override { return directional_ ? nullptr : this; }
+    const DirectionalRadiance* directional_radiance() const override {
+        return directional_ ? this : nullptr;
     }
-    bool OwnsModuleNodes() const override { return !directional_; }
-    bool HasDirectionalRadiance() const override { return directional_; }
-    std::unique_ptr<Oracle> WrapOracle(std::unique_ptr<Oracle> oracle, ErrorNorm) const override {
-        return oracle;
+    std::size_t MemoryBytes() const override { return 0; }
+    // NodeModule (a node module transports its own links: Cluster, which it leaves empty).
+    LinkKind link_kind() const override { return LinkKind::Cluster; }
+    std::vector<std::pair<NodeId, NodeId>> InitialPairs(const RadiositySystem&) const override {
+        return {};
     }
+    void ReceivedIrradiance(const RadiositySystem&, std::uint32_t,
+                            std::span<float> down) const override {
+        std::fill(down.begin(), down.end(), 0.0f);
+    }
+    void DirectionalIrradiance(const RadiositySystem&, std::uint32_t,
+                               std::vector<IncomingIrradiance>&) const override {}
+    // LinkTransport of the node module's (absent) links.
+    LinkKind kind() const override { return LinkKind::Cluster; }
+    std::size_t RecordSize() const override { return 1; }
     bool CanExchange(const RadiositySystem&, NodeId, NodeId) const override { return false; }
     float EstimateVisibility(const RadiositySystem&, const Visibility&, NodeId, NodeId, int,
-                             std::uint64_t, std::uint64_t*) const override {
+                             std::uint64_t, LinkSampling&) const override {
         return 0;
     }
-    std::size_t RecordSize() const override { return 1; }
-    void Coupling(const RadiositySystem&, NodeId, NodeId, float, std::span<float>) const override {}
-    void BeginGather(const RadiositySystem&) override {}
-    void Gather(const RadiositySystem&, std::size_t, std::span<float>) const override {}
-    double Pull(RadiositySystem&) override { return 0; }
-    std::size_t MemoryBytes() const override { return 0; }
+    void Couple(const RadiositySystem&, NodeId, NodeId, float, const LinkSampling&,
+                std::span<float>) const override {}
+    bool KeepsOccluded(const RadiositySystem&, NodeId, NodeId) const override { return false; }
+    void Gather(const RadiositySystem&, std::size_t, std::size_t, std::span<float>) const override {
+    }
+    double UnitCoupling(const RadiositySystem&, std::size_t) const override { return 0; }
+    // DirectionalRadiance
+    bool IsDirectional(std::uint32_t) const override { return false; }
+    Rgb OutgoingRadiance(const RadiositySystem&, NodeId, const Vec3&) const override { return {}; }
+    float MaxOutgoingRadiance(const RadiositySystem&, NodeId) const override { return 0; }
+    Rgb DirectionalIntensity(const RadiositySystem&, NodeId, const Vec3&) const override {
+        return {};
+    }
+    double DirectionalReflectance(const RadiositySystem&, NodeId, double) const override {
+        return 0;
+    }
+    Rgb DirectionalAlbedo(const RadiositySystem&, NodeId) const override { return {}; }
+    void ReceiveDirectional(const RadiositySystem&, NodeId, const Vec3&,
+                            const Rgb&) const override {}
 
   private:
     bool directional_;
@@ -590,17 +616,17 @@ class NoAdjointModule final : public TransportExtension {
 }  // namespace
 
 TEST_CASE("importance: a module without the adjoint it needs is refused", "[importance]") {
-    // Importance through module nodes needs their module's adjoint (ModuleAdjoint): without
+    // Importance through module nodes needs their module's adjoint (NodeAdjoint): without
     // one, the solve refuses rather than dropping what flows through them.
     const Scene scene = BuiltinCornellBox();
     const Visibility vis(scene);
     RadiositySystem sys(scene, MakeBasis("haar"));
-    sys.AttachExtension(std::make_unique<NoAdjointModule>(false));
+    sys.Attach(std::make_unique<NoAdjointModule>(false));
     CHECK_THROWS_WITH(SolveImportance(sys, vis, scene.camera, ImportanceSettings{}, nullptr),
                       Catch::Contains("'no adjoint' owns module nodes but has no adjoint"));
     // Likewise a module keeping directional radiance needs its DirectionalAdjoint.
     RadiositySystem directional(scene, MakeBasis("haar"));
-    directional.AttachExtension(std::make_unique<NoAdjointModule>(true));
+    directional.Attach(std::make_unique<NoAdjointModule>(true));
     CHECK_THROWS_WITH(
         SolveImportance(directional, vis, scene.camera, ImportanceSettings{}, nullptr),
         Catch::Contains("'no adjoint' has directional radiance but no adjoint"));

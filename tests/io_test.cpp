@@ -256,21 +256,21 @@ TEST_CASE("EXR overwrite replaces the old file atomically", "[io]") {
     CHECK(dir.Entries() == std::vector<std::string>{"a.exr"});
 }
 
-TEST_CASE("Reading a missing EXR layer throws IoError naming the file", "[io]") {
+TEST_CASE("Reading a missing EXR layer throws SceneError naming the file", "[io]") {
     TempDir dir;
     const std::string path = dir.File("main_only.exr");
     Image img(2, 2, Rgb(0.5f));
     Image display(2, 2);
     WriteExr(path, img, {{"display", &display}});
-    CHECK_THROWS_AS(ReadExr(path, "samples"), IoError);
+    CHECK_THROWS_AS(ReadExr(path, "samples"), SceneError);
     CHECK_THROWS_WITH(ReadExr(path, "samples"), Catch::Contains(path) &&
                                                     Catch::Contains("samples.R") &&
                                                     Catch::Contains("display"));
-    CHECK_THROWS_AS(ReadExr(dir.File("does_not_exist.exr")), IoError);
+    CHECK_THROWS_AS(ReadExr(dir.File("does_not_exist.exr")), SceneError);
 
     const std::string garbage = dir.File("garbage.exr");
     WriteFileAtomic(garbage, "this is not an EXR file");
-    CHECK_THROWS_AS(ReadExr(garbage), IoError);
+    CHECK_THROWS_AS(ReadExr(garbage), SceneError);
     CHECK_THROWS_WITH(ReadExr(garbage), Catch::Contains(garbage));
 }
 
@@ -309,7 +309,7 @@ TEST_CASE("EXR reader converts half channels to float", "[io]") {
     // A file lacking B must be rejected with the file name in the message.
     const std::string partial = dir.File("rg_only.exr");
     WriteFileAtomic(partial, HalfExr(1, 1, {"G", "R"}, {0x3C00, 0x3C00}));
-    CHECK_THROWS_AS(ReadExr(partial), IoError);
+    CHECK_THROWS_AS(ReadExr(partial), SceneError);
     CHECK_THROWS_WITH(ReadExr(partial), Catch::Contains(partial) && Catch::Contains("'B'"));
 }
 
@@ -384,7 +384,7 @@ TEST_CASE("WritePng8 round-trips raw bytes and validates input", "[io]") {
 
     CHECK_THROWS_AS(WritePng8(dir.File("short.png"), w, h, std::vector<uint8_t>(10)), IoError);
     CHECK_THROWS_AS(WritePng8(dir.File("empty.png"), 0, 0, {}), IoError);
-    CHECK_THROWS_AS(ReadPng8(dir.File("missing.png"), rw, rh), IoError);
+    CHECK_THROWS_AS(ReadPng8(dir.File("missing.png"), rw, rh), SceneError);
     WriteFileAtomic(dir.File("fake.png"), "not a png");
     CHECK_THROWS_WITH(ReadPng8(dir.File("fake.png"), rw, rh),
                       Catch::Contains(dir.File("fake.png")));
@@ -393,6 +393,6 @@ TEST_CASE("WritePng8 round-trips raw bytes and validates input", "[io]") {
     const std::string full = ReadText(path);
     const std::string cut = dir.File("cut.png");
     WriteFileAtomic(cut, full.substr(0, full.size() / 2));
-    CHECK_THROWS_AS(ReadPng8(cut, rw, rh), IoError);
+    CHECK_THROWS_AS(ReadPng8(cut, rw, rh), SceneError);
     CHECK_THROWS_WITH(ReadPng8(cut, rw, rh), Catch::Contains(cut));
 }

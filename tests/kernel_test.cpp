@@ -13,12 +13,12 @@
 #include "kernel/form_factor.h"
 #include "kernel/kernel.h"
 #include "kernel/quadrature.h"
+#include "test_util.h"
+#include "util/math.h"
 #include "util/rng.h"
 
 namespace wavelux {
 namespace {
-
-constexpr double kPi = std::numbers::pi;
 
 // A quad with vertices in the given cyclic order, reversed if needed so that its normal (from
 // the vertex order) points along `facing`.
@@ -34,17 +34,6 @@ Polygon Rect(const Vec3& o, const Vec3& e1, const Vec3& e2, const Vec3& facing) 
 
 double RelErr(double value, double ref) {
     return std::abs(value / ref - 1);
-}
-
-// Howell C-11: directly opposed parallel a×b rectangles at distance c.
-double HowellParallel(double a, double b, double c) {
-    const double X = a / c, Y = b / c;
-    const double X2 = X * X, Y2 = Y * Y;
-    return 2 / (kPi * X * Y) *
-           (std::log(std::sqrt((1 + X2) * (1 + Y2) / (1 + X2 + Y2))) +
-            X * std::sqrt(1 + Y2) * std::atan(X / std::sqrt(1 + Y2)) +
-            Y * std::sqrt(1 + X2) * std::atan(Y / std::sqrt(1 + X2)) - X * std::atan(X) -
-            Y * std::atan(Y));
 }
 
 // Howell C-14: perpendicular rectangles sharing an edge of length l, from the w-plate to the
@@ -285,7 +274,7 @@ TEST_CASE("Lambert point-to-polygon form factor: horizon clipping", "[kernel]") 
 // Area-to-area form factors (no visibility)
 
 // Howell C-11, directly opposed unit squares: within 1e-4 of the quoted 6-digit values and
-// 1e-6 relative of the closed form (measured ~1e-8).
+// 1e-6 relative of the closed form.
 TEST_CASE("Area form factor: parallel rectangles (Howell C-11)", "[kernel]") {
     const Polygon r = Rect({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1});
     for (auto [c, ref] :
@@ -293,17 +282,17 @@ TEST_CASE("Area form factor: parallel rectangles (Howell C-11)", "[kernel]") {
         const Polygon s = Rect({0, 0, c}, {1, 0, 0}, {0, 1, 0}, {0, 0, -1});
         const double f = AreaFormFactor(r, s);
         CHECK(RelErr(f, ref) < 1e-4);
-        CHECK(RelErr(f, HowellParallel(1, 1, c)) < 1e-6);
+        CHECK(RelErr(f, test::HowellParallel(1, 1, c)) < 1e-6);
     }
     // A non-square case of the closed form.
     const Polygon r2 = Rect({0, 0, 0}, {2, 0, 0}, {0, 0.5, 0}, {0, 0, 1});
     const Polygon s2 = Rect({0, 0, 0.7}, {2, 0, 0}, {0, 0.5, 0}, {0, 0, -1});
-    CHECK(RelErr(AreaFormFactor(r2, s2), HowellParallel(2, 0.5, 0.7)) < 1e-6);
+    CHECK(RelErr(AreaFormFactor(r2, s2), test::HowellParallel(2, 0.5, 0.7)) < 1e-6);
 }
 
 // Howell C-14, perpendicular rectangles with a common edge (touching: the point form factor has
 // a log-singular derivative at the shared edge). 1e-3 relative of the quoted values; 1e-5 of the
-// closed form (measured ~1e-8).
+// closed form.
 TEST_CASE("Area form factor: perpendicular rectangles with a common edge (Howell C-14)",
           "[kernel]") {
     struct Case {
@@ -320,7 +309,7 @@ TEST_CASE("Area form factor: perpendicular rectangles with a common edge (Howell
 }
 
 // Two unit squares hinged on a shared edge at dihedral angle α (touching): 1e-3 relative of the
-// §9 table (measured below 2e-5, the table's own rounding).
+// §9 table's 6-digit values.
 TEST_CASE("Area form factor: hinged unit squares", "[kernel]") {
     const Polygon r = Rect({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1});
     for (auto [deg, ref] :
@@ -336,7 +325,7 @@ TEST_CASE("Area form factor: hinged unit squares", "[kernel]") {
 }
 
 // Closed unit cube, all faces facing inward: the form factors from one face to the other five
-// sum to 1 (enclosure rule) within 1e-3 (measured ~1e-8); faces never see themselves or
+// sum to 1 (enclosure rule) within 1e-3; faces never see themselves or
 // coplanar/back-facing polygons.
 TEST_CASE("Area form factor: closed cube enclosure sums to one", "[kernel]") {
     const Vec3 ex{1, 0, 0}, ey{0, 1, 0}, ez{0, 0, 1};
@@ -357,7 +346,7 @@ TEST_CASE("Area form factor: closed cube enclosure sums to one", "[kernel]") {
 
 // Reciprocity A_i F_ij = A_j F_ji for unequal, non-parallel rectangles: the two sides are
 // computed by different integrations (receiver quadrature × exact source), so agreement tests
-// both. 1e-5 relative (measured ~1e-9). The second pair has each polygon partly behind the
+// both. 1e-5 relative. The second pair has each polygon partly behind the
 // other's plane, which exercises clipping on both sides.
 TEST_CASE("Area form factor: reciprocity", "[kernel]") {
     const Polygon a = Rect({0, 0, 0}, {2, 0, 0}, {0, 1, 0}, {0, 0, 1});
@@ -417,8 +406,8 @@ std::vector<std::pair<double, double>> Nodes1D(bool graded) {
 }
 
 // Flatland form factors by double quadrature of cosθx cosθy / (2r) against Hottel's crossed
-// strings: parallel unit segments at distance 1 → √2 − 1 (1e-4; measured ~1e-15), perpendicular
-// unit segments sharing an endpoint → 1 − √2/2 (touching; graded mesh; 1e-3, measured ~1e-12).
+// strings: parallel unit segments at distance 1 → √2 − 1 (1e-4), perpendicular unit segments
+// sharing an endpoint → 1 − √2/2 (touching; graded mesh; 1e-3).
 TEST_CASE("Flatland kernel reproduces Hottel's crossed strings", "[kernel]") {
     const auto uni = Nodes1D(false);
     double par = 0;
@@ -446,7 +435,7 @@ TEST_CASE("Flatland kernel reproduces Hottel's crossed strings", "[kernel]") {
 // factor is Lambert's formula on (shadow ∩ source); integrating that over the receiver (smooth
 // on the four quarters, Gauss-8 composite) gives F_blocked to ~1e-10, and
 // F_occluded = F_unoccluded − F_blocked. The nested adaptive quadrature at rel_tol 1e-3 must
-// match within 1e-4 absolute (~1e-3 relative; measured ~5e-6). A Monte Carlo estimate of
+// match within 1e-4 absolute (~1e-3 relative). A Monte Carlo estimate of
 // F_blocked (200k point pairs, fixed seed) must agree with both within 4 standard errors.
 struct OccluderScene {
     Polygon receiver = Rect({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1});
@@ -481,7 +470,7 @@ TEST_CASE("Area form factor with an occluder", "[kernel]") {
                 for (int j = 0; j < g.n; ++j)
                     blocked += g.w[i] * g.w[j] / (cells * cells) *
                                sc.BlockedAt((a + g.x[i]) / cells, (b + g.x[j]) / cells);
-    const double unoccluded = HowellParallel(1, 1, 1);
+    const double unoccluded = test::HowellParallel(1, 1, 1);
     const double expected = unoccluded - blocked;
     CHECK(blocked == Approx(0.10031860).margin(1e-7));  // regression value of this reference
 
@@ -519,12 +508,11 @@ TEST_CASE("Area form factor with an occluder", "[kernel]") {
 
 // With nothing in the way the nested visibility quadrature must reproduce the unoccluded form
 // factor, including touching surfaces (Howell's perpendicular squares) and polygons that cross
-// each other's planes (clipping on both sides). 1e-3 relative at rel_tol 1e-3 (measured
-// 1e-6 .. 1e-4).
+// each other's planes (clipping on both sides). 1e-3 relative at rel_tol 1e-3.
 TEST_CASE("Area form factor with clear visibility equals the unoccluded one", "[kernel]") {
     const VisibilityFn clear = [](const Vec3&, const Vec3&) { return true; };
     const OccluderScene sc;
-    CHECK(RelErr(AreaFormFactor(sc.receiver, sc.source, &clear, 1e-3), HowellParallel(1, 1, 1)) <
+    CHECK(RelErr(AreaFormFactor(sc.receiver, sc.source, &clear, 1e-3), test::HowellParallel(1, 1, 1)) <
           1e-3);
     const Polygon r = Rect({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1});
     const Polygon h = Rect({0, 0, 0}, {1, 0, 0}, {0, 0, 1}, {0, 1, 0});

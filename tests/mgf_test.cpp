@@ -11,6 +11,7 @@
 
 #include "scene/loader.h"
 #include "test_util.h"
+#include "util/math.h"
 
 using namespace wavelux;
 using test::SceneErrorOf;
@@ -18,25 +19,10 @@ using test::TempDir;
 
 namespace {
 
-// RenderPark's example scenes live in the project's shared/ folder beside the checkout (CI has
-// it there); WAVELUX_SHARED_DIR in the environment points elsewhere. Without it the tests that
-// read those files say so and do nothing else.
-std::string SharedDir() {
-    const char* env = std::getenv("WAVELUX_SHARED_DIR");
-    return env && *env ? std::string(env) : std::string(WAVELUX_SHARED_DIR);
-}
-const std::string kMgfDir = SharedDir() + "/scenes/mgf/";
-bool HaveSharedScenes() {
-    return std::filesystem::exists(kMgfDir + "cube.mgf");
-}
-#define REQUIRE_SHARED_SCENES()                                                    \
-    do {                                                                           \
-        if (!HaveSharedScenes()) {                                                 \
-            WARN("skipped: " << kMgfDir << " not found (set WAVELUX_SHARED_DIR)"); \
-            return;                                                                \
-        }                                                                          \
-    } while (0)
-constexpr double kPi = 3.14159265358979323846;
+// RenderPark's example scenes, shipped with the tests (tests/data/mgf); a test that needs
+// them fails when they are missing.
+const std::string kMgfDir = std::string(WAVELUX_SOURCE_DIR) + "/tests/data/mgf/";
+#define REQUIRE_SHARED_SCENES() REQUIRE(std::filesystem::exists(kMgfDir + "cube.mgf"))
 
 Scene LoadMgf(const std::string& path, int segments = 24) {
     Scene s;

@@ -15,9 +15,9 @@
 
 #include "bsdf/brdf.h"
 #include "kernel/kernel.h"
+#include "reference/path_tracer.h"
 #include "render/camera_rays.h"
 #include "render/display.h"
-#include "render/path_tracer.h"
 #include "scene/loader.h"
 #include "test_util.h"
 #include "util/error.h"
@@ -181,10 +181,9 @@ TEST_CASE("Reference furnace: every pixel is L_e / (1 - rho)", "[reference]") {
     // Per pixel, the studentized mean (value − 2)/se is not quite normal: roulette makes the
     // path values skewed (a rare surviving path carries 1/q times the throughput), so a pixel
     // that happens to draw few long paths has both a low mean and a low sample variance, which
-    // gives a heavy lower tail at small spp (at 64 spp, |z| > 5 occurs in ~1e-3 of the pixels).
-    // With 1024 paths per pixel the tail is close to normal again (measured over 10 seeds of
-    // 256 pixels: |z| > 4 in 4e-4 of the pixels, never > 5), so 5 standard errors fail with
-    // probability well below 1 % per image. The seed is fixed, so the test is deterministic.
+    // gives a heavy lower tail at small spp. With 1024 paths per pixel the tail is close to
+    // normal again, so 5 standard errors per pixel fail with probability well below 1 % per
+    // image. The seed is fixed, so the test is deterministic.
     const Scene scene = FurnaceScene();
     const Visibility vis(scene);
     const Camera cam = MakeCamera({0.5, 0.75, 1.0}, {0.9, 0.6, 2.0}, {0, 1, 0}, 100, 32, 32);
@@ -205,18 +204,16 @@ TEST_CASE("Reference furnace: every pixel is L_e / (1 - rho)", "[reference]") {
 }
 
 TEST_CASE("Reference glossy furnace: the constant-albedo lobe gives L_e / (1 - rho_d - rho_g)",
-          "[reference][glossy]") {
+          "[reference][glossy][slow]") {
     // The same closed box with walls of ρ_d = 0.3 plus the constant-albedo lobe ρ_g = 0.2
     // (bsdf/brdf.h): its albedo is 0.5 toward every direction, so the radiance is again
     // L_e / (1 − 0.5) = 2 everywhere. The lobe is sampled by cosine like the diffuse part (so
     // the mixture pdf is cos/π whatever its weights), but every path weight and every NEE
     // contribution evaluates it, and MIS weighs with its Pdf(): a wrong glossy evaluation or
     // pdf moves the mean. 1024 paths per pixel on 16 × 16 pixels, the mean within 4 standard
-    // errors (below 1% of the value), every pixel within 5, Russian roulette off: with
-    // it, the image mean over 12 seeds scattered by 1.6 of its estimated standard errors (one
-    // seed at −3.9), the roulette skew of the furnace comment, stronger here because the
-    // throughput now varies from bounce to bounce; without it the 12 seeds fall within ±1.6.
-    // Measured at this seed: 0.7 standard errors.
+    // errors (below 1% of the value), every pixel within 5, Russian roulette off: its skew (see
+    // the furnace above) is stronger here because the throughput varies from bounce to bounce,
+    // so with it the estimated standard errors understate the mean's scatter over seeds.
     Scene scene;
     Material wall = test::MakeMaterial("wall", 0.3f, 1.0f);
     wall.constant_albedo = ConstantAlbedoLobe{Rgb(0.2f)};
@@ -330,12 +327,10 @@ TEST_CASE("Reference glossy highlight matches a quadrature over the light", "[re
     // bounded for a light away from the floor, and the MIS weight bounds the BRDF-sampled term by
     // f·cos·p_bsdf/p_light²), so the pixel means of 16384 paths are very nearly normal and their
     // sample variances accurate; the mean over the 9 independent pixels then lies within 4
-    // standard errors of its expectation except with probability ~6e-5 (a one-pixel version of
-    // this scene, 60 seeds per lobe at 65536 paths, gave mean z within 0.3 of 0 and rms z ≈ 1.1,
-    // with no trend at 300 seeds). The deterministic part of the tolerance is |Q(200) − Q(400)|
-    // (three times the midpoint rule's h² error estimate of Q(400)) plus the whole box-filter
-    // correction (its own remainder is fourth order); both are checked to stay below 1e-4 of
-    // the value. Seeds are fixed, so the test is deterministic.
+    // standard errors of its expectation except with probability ~6e-5. The deterministic part of
+    // the tolerance is |Q(200) − Q(400)| (three times the midpoint rule's h² error estimate of
+    // Q(400)) plus the whole box-filter correction (its own remainder is fourth order); both are
+    // checked to stay below 1e-4 of the value. Seeds are fixed, so the test is deterministic.
     struct Case {
         const char* name;
         Material material;

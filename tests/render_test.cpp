@@ -11,7 +11,7 @@
 #include "render/mesh_export.h"
 #include "render/solution_field.h"
 #include "solver/solver.h"
-#include "solver/system.h"
+#include "system/radiosity_system.h"
 #include "test_util.h"
 #include "visibility/visibility.h"
 

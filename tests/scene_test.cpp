@@ -177,7 +177,9 @@ TEST_CASE("JSON scene: inline surfaces, includes, overrides, assign, camera", "[
     CHECK(furnace.IsGlossy());
     CHECK(s.camera.width == 64);
     CHECK(s.camera.height == 48);
-    CHECK(s.solver_settings_json.find("eps") != std::string::npos);
+    REQUIRE(s.solver_settings.size() == 1);
+    CHECK(s.solver_settings[0].key == "eps");
+    CHECK(s.solver_settings[0].kind == SceneSetting::Kind::Number);
     // The back copy of the two-sided sheet faces the other way.
     const Surface& front = s.surfaces[1];
     REQUIRE(front.twin >= 0);
@@ -250,6 +252,16 @@ TEST_CASE("garbage geometry never crashes", "[scene][errors]") {
     s.Finalize();
     for (const Surface& surf : s.surfaces) CHECK(std::isfinite(surf.area));
     CHECK(s.warnings.size() >= 1);
+}
+
+TEST_CASE("fuzzer findings stay fixed: malformed OBJ vertex lines give a located error",
+          "[scene][errors]") {
+    // A file the OBJ fuzzer made: the parser's reading of its broken vertex lines indexed past
+    // the vertex array (a heap overflow under ASan). It must give the loader's own error.
+    const std::string path =
+        std::string(WAVELUX_SOURCE_DIR) + "/tests/data/obj_vertex_index_overflow.obj";
+    CHECK_THROWS_WITH(LoadScene(path), Catch::Contains("obj_vertex_index_overflow.obj:"));
+    CHECK_THROWS_AS(LoadScene(path), SceneError);
 }
 
 TEST_CASE("OBJ export round-trips a scene", "[scene]") {

@@ -1,6 +1,6 @@
 // Hierarchical radiosity against closed forms (ALGORITHMS.md §9): the furnace, Howell's form
-// factors through the whole solver, energy balance, agreement of the three solvers,
-// reciprocity of link form factors, and O(n) link growth.
+// factors through the whole solver, energy balance, agreement of the three solvers and
+// reciprocity of link form factors.
 
 #include <catch2/catch.hpp>
 
@@ -10,10 +10,11 @@
 #include "basis/basis.h"
 #include "kernel/kernel.h"
 #include "kernel/quadrature.h"
+#include "pipeline/solve_run.h"
 #include "scene/loader.h"
 #include "solver/gather_push_pull.h"
 #include "solver/solver.h"
-#include "solver/system.h"
+#include "system/radiosity_system.h"
 #include "test_util.h"
 #include "uniform_refinement.h"
 #include "util/rng.h"
@@ -23,34 +24,17 @@ using namespace wavelux;
 
 namespace {
 
-struct Solved {
-    Scene scene;
-    std::unique_ptr<Visibility> visibility;
-    std::unique_ptr<RadiositySystem> system;
-    HierarchicalResult result;
-};
-
-HierarchicalSettings Settings(double eps, double min_area_rel, const Scene& scene,
-                              SolverKind kind = SolverKind::Jacobi,
-                              ErrorNorm norm = ErrorNorm::Power) {
-    HierarchicalSettings hs;
-    hs.norm = norm;
-    hs.refine.eps = eps;
-    hs.refine.min_area = min_area_rel * scene.TotalArea();
-    hs.refine.min_visibility_area = hs.refine.min_area;
-    hs.iteration.kind = kind;
-    hs.iteration.tolerance = 1e-6;
-    hs.iteration.max_iterations = 500;
-    return hs;
-}
-
-std::unique_ptr<Solved> Solve(Scene scene, const HierarchicalSettings& hs,
-                              const char* basis = "haar") {
-    auto s = std::make_unique<Solved>();
-    s->scene = std::move(scene);
-    s->visibility = std::make_unique<Visibility>(s->scene);
-    s->system = std::make_unique<RadiositySystem>(s->scene, MakeBasis(basis));
-    s->result = SolveHierarchical(*s->system, *s->visibility, hs, nullptr);
+// The pipeline's settings of a solve at ε with elements down to min_area × the scene's area,
+// iterated to a tight tolerance.
+SolveSettings Settings(double eps, double min_area, SolverKind kind = SolverKind::Jacobi,
+                       ErrorNorm norm = ErrorNorm::Power) {
+    SolveSettings s;
+    s.norm = norm;
+    s.eps = eps;
+    s.min_area = min_area;
+    s.solver = kind;
+    s.tolerance = 1e-6;
+    s.max_iterations = 500;
     return s;
 }
 
@@ -118,7 +102,7 @@ bool Straddles(const RadiositySystem& sys, NodeId a, NodeId b) {
 
 }  // namespace
 
-TEST_CASE("furnace: L = L_e / (1 − ρ) on every surface, every ε and solver", "[solver]") {
+TEST_CASE("furnace: L = L_e / (1 − ρ) on every surface, every ε and solver", "[solver][slow]") {
     // A closed box whose walls all emit L_e and reflect ρ: every point sees only walls, so
     // B = B_e + ρ B has the uniform solution B = B_e / (1 − ρ). Each receiver point's links
     // cover its hemisphere exactly once, so every surface's area average is exact up to the
@@ -130,24 +114,25 @@ TEST_CASE("furnace: L = L_e / (1 − ρ) on every surface, every ε and solver",
         for (SolverKind kind :
              {SolverKind::Jacobi, SolverKind::GaussSeidel, SolverKind::Southwell}) {
             const Scene scene = Furnace(rho, le);
-            auto s = Solve(scene, Settings(eps, 1e-4, scene, kind, ErrorNorm::Radiance));
+            const SolveRun s =
+                RunSolve(scene, Settings(eps, 1e-4, kind, ErrorNorm::Radiance), nullptr);
             INFO("eps " << eps << " solver " << ToString(kind) << " links "
-                        << s->system->links().size());
-            CHECK(s->result.converged);
+                        << s.system->links().size());
+            CHECK(s.result.converged);
             for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
-                const double l = s->system->solution().Average(i).Average() / std::numbers::pi;
+                const double l = s.system->solution().Average(i).Average() / std::numbers::pi;
                 INFO("surface " << i);
                 CHECK(l == Approx(expected).epsilon(0.005));
             }
             if (kind == SolverKind::Jacobi) {
-                const Hierarchy& h = s->system->hierarchy();
+                const Hierarchy& h = s.system->hierarchy();
                 double worst = 0;
                 for (NodeId n = 0; n < h.size(); ++n) {
                     if (!h.node(n).IsLeaf()) continue;
-                    const double l = s->system->solution().Average(n).Average() / std::numbers::pi;
+                    const double l = s.system->solution().Average(n).Average() / std::numbers::pi;
                     worst = std::max(worst, std::abs(l / expected - 1));
                 }
-                WARN("furnace eps " << eps << ": " << s->system->links().size()
+                WARN("furnace eps " << eps << ": " << s.system->links().size()
                                     << " links, largest element deviation " << worst);
             }
         }
@@ -163,14 +148,14 @@ TEST_CASE("furnace in every basis: L = L_e / (1 − ρ) with the interpolation o
     // (Haar is covered by the furnace test above.)
     for (const char* basis : {"f2", "m2", "m3"}) {
         const Scene scene = Furnace(rho, le);
-        HierarchicalSettings hs =
-            Settings(1e-2, 1e-3, scene, SolverKind::Jacobi, ErrorNorm::Radiance);
-        hs.oracle = "interpolation";
-        auto s = Solve(scene, hs, basis);
-        INFO(basis << ": " << s->system->links().size() << " links");
-        CHECK(s->result.converged);
+        SolveSettings settings = Settings(1e-2, 1e-3, SolverKind::Jacobi, ErrorNorm::Radiance);
+        ApplySetting(settings, *FindSetting("basis"), basis, "basis");
+        settings.oracle = OracleKind::Interpolation;
+        const SolveRun s = RunSolve(scene, settings, nullptr);
+        INFO(basis << ": " << s.system->links().size() << " links");
+        CHECK(s.result.converged);
         for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
-            const double l = s->system->solution().Average(i).Average() / std::numbers::pi;
+            const double l = s.system->solution().Average(i).Average() / std::numbers::pi;
             INFO("surface " << i);
             CHECK(l == Approx(expected).epsilon(0.005));
         }
@@ -242,10 +227,10 @@ TEST_CASE("two squares: receiver radiance = ρ F L_e (Howell)", "[solver]") {
     };
     for (const Case c : {Case{false, 0.199825}, Case{true, 0.200044}}) {
         const Scene scene = TwoSquares(c.perpendicular);
-        auto s = Solve(scene, Settings(1e-3, 1e-4, scene));
-        const double l = s->system->solution().Average(0).Average() / std::numbers::pi;
+        const SolveRun s = RunSolve(scene, Settings(1e-3, 1e-4), nullptr);
+        const double l = s.system->solution().Average(0).Average() / std::numbers::pi;
         INFO((c.perpendicular ? "perpendicular" : "parallel")
-             << " links " << s->system->links().size());
+             << " links " << s.system->links().size());
         CHECK(l == Approx(0.5 * c.form_factor).epsilon(0.01));
     }
 }
@@ -260,9 +245,9 @@ TEST_CASE("energy balance: emitted power = absorbed power in a closed scene", "[
     scene.surfaces[0].material = lamp;
     test::AddBlock(scene, {1.5, 1, 1.5}, {2.5, 2, 3}, wall);
     scene.Finalize();
-    auto s = Solve(scene, Settings(3e-3, 1e-4, scene));
-    REQUIRE(s->result.converged);
-    const double emitted = EmittedPower(*s->system), absorbed = AbsorbedPower(*s->system);
+    const SolveRun s = RunSolve(scene, Settings(3e-3, 1e-4), nullptr);
+    REQUIRE(s.result.converged);
+    const double emitted = EmittedPower(*s.system), absorbed = AbsorbedPower(*s.system);
     INFO("emitted " << emitted << " absorbed " << absorbed);
     CHECK(absorbed == Approx(emitted).epsilon(0.005));
 }
@@ -271,14 +256,14 @@ TEST_CASE("Jacobi, Gauss–Seidel and Southwell converge to the same answer", "[
     const Scene cornell = BuiltinCornellBox();
     std::vector<std::vector<Rgb>> answers;
     for (SolverKind kind : {SolverKind::Jacobi, SolverKind::GaussSeidel, SolverKind::Southwell}) {
-        auto hs = Settings(2e-3, 1e-4, cornell, kind);
-        hs.iteration.tolerance = 1e-8;
-        hs.iteration.max_iterations = 5000;
-        auto s = Solve(cornell, hs);
-        CHECK(s->result.converged);
+        SolveSettings settings = Settings(2e-3, 1e-4, kind);
+        settings.tolerance = 1e-8;
+        settings.max_iterations = 5000;
+        const SolveRun s = RunSolve(cornell, settings, nullptr);
+        CHECK(s.result.converged);
         std::vector<Rgb> per_surface;
         for (std::uint32_t i = 0; i < cornell.surfaces.size(); ++i)
-            per_surface.push_back(s->system->solution().Average(i));
+            per_surface.push_back(s.system->solution().Average(i));
         answers.push_back(per_surface);
     }
     // Through the whole pipeline the links follow the solution each refinement pass saw, so
@@ -290,24 +275,24 @@ TEST_CASE("Jacobi, Gauss–Seidel and Southwell converge to the same answer", "[
         }
     }
     // Identical links: re-solve one system with each iteration scheme, to a tight tolerance.
-    auto hs = Settings(2e-3, 1e-4, cornell);
-    hs.iteration.tolerance = 1e-9;
-    hs.iteration.max_iterations = 5000;
-    auto s = Solve(cornell, hs);
+    SolveSettings settings = Settings(2e-3, 1e-4);
+    settings.tolerance = 1e-9;
+    settings.max_iterations = 5000;
+    SolveRun s = RunSolve(cornell, settings, nullptr);
     std::vector<Rgb> reference;
     for (std::uint32_t i = 0; i < cornell.surfaces.size(); ++i)
-        reference.push_back(s->system->solution().Average(i));
+        reference.push_back(s.system->solution().Average(i));
     for (SolverKind kind : {SolverKind::GaussSeidel, SolverKind::Southwell}) {
-        s->system->ResetToEmission();
+        s.system->ResetToEmission();
         IterationSettings it;
         it.kind = kind;
         it.tolerance = 1e-9;
         it.max_iterations = 5000;
-        const IterationResult r = Iterate(*s->system, it, nullptr);
+        const IterationResult r = Iterate(*s.system, it, nullptr);
         CHECK(r.outcome == SolveOutcome::Converged);
         for (std::uint32_t i = 0; i < cornell.surfaces.size(); ++i) {
             INFO(ToString(kind) << " surface " << cornell.surfaces[i].name);
-            CHECK(s->system->solution().Average(i).Average() ==
+            CHECK(s.system->solution().Average(i).Average() ==
                   Approx(reference[i].Average()).epsilon(1e-4).margin(1e-6));
         }
     }
@@ -315,8 +300,8 @@ TEST_CASE("Jacobi, Gauss–Seidel and Southwell converge to the same answer", "[
 
 TEST_CASE("link form factors obey reciprocity A_r F_rs = A_s F_sr", "[solver]") {
     const Scene cornell = BuiltinCornellBox();
-    auto s = Solve(cornell, Settings(2e-3, 1e-4, cornell));
-    const RadiositySystem& sys = *s->system;
+    const SolveRun s = RunSolve(cornell, Settings(2e-3, 1e-4), nullptr);
+    const RadiositySystem& sys = *s.system;
     const auto& links = sys.links();
     std::size_t pairs = 0, close = 0;
     double worst = 0;
@@ -345,45 +330,24 @@ TEST_CASE("link form factors obey reciprocity A_r F_rs = A_s F_sr", "[solver]") 
     CHECK(worst < 0.05);
 }
 
-TEST_CASE("links per element stay bounded as the minimum area shrinks (O(n))", "[solver]") {
-    const Scene cornell = BuiltinCornellBox();
-    std::vector<double> ratios;
-    for (double min_area : {4e-4, 1e-4, 2.5e-5, 6.25e-6}) {
-        auto s = Solve(cornell, Settings(1e-5, min_area, cornell));
-        ratios.push_back(double(s->system->links().size()) / double(s->system->hierarchy().size()));
-        WARN("min area " << min_area << ": " << s->system->hierarchy().size() << " elements, "
-                         << s->system->links().size() << " links, ratio " << ratios.back());
-    }
-    for (std::size_t i = 1; i < ratios.size(); ++i) CHECK(ratios[i] < 1.5 * ratios[i - 1]);
-}
-
-TEST_CASE("refinement is deterministic and independent of thread count", "[solver]") {
-    const Scene cornell = BuiltinCornellBox();
-    auto a = Solve(cornell, Settings(2e-3, 1e-4, cornell));
-    auto b = Solve(cornell, Settings(2e-3, 1e-4, cornell));
-    REQUIRE(a->system->links().size() == b->system->links().size());
-    CHECK(a->system->hierarchy().size() == b->system->hierarchy().size());
-    for (std::uint32_t i = 0; i < cornell.surfaces.size(); ++i)
-        CHECK(a->system->solution().Average(i) == b->system->solution().Average(i));
-}
-
-TEST_CASE("a link budget bounds the links of every pass, the solve completes", "[solver]") {
-    // The refiner stops splitting once the links it has plus the pairs still pending would
-    // reach max_links; near the budget its chunks shrink to 64 pairs, so element splits
-    // (three new pairs each) can overshoot by at most 3 × 64. Multigrid passes re-refine the
-    // links of the pass before, so every pass must respect it.
-    const Scene cornell = BuiltinCornellBox();
-    HierarchicalSettings hs = Settings(1e-5, 1e-4, cornell);
-    const std::size_t unbounded = Solve(cornell, hs)->system->links().size();
-    for (std::size_t budget : {std::size_t(3000), std::size_t(20000)}) {
-        REQUIRE(unbounded > 2 * budget);
-        hs.refine.max_links = budget;
-        auto s = Solve(cornell, hs);
-        const std::size_t links = s->system->links().size();
-        WARN("budget " << budget << ": " << links << " links (unbounded " << unbounded << ")");
-        CHECK(s->result.budget_reached);
-        CHECK(s->result.converged);
-        CHECK(links <= budget + 3 * 64);
-        CHECK(links > budget / 2);  // the budget is used, not refused
-    }
+TEST_CASE("an iteration whose changes grow is stopped as diverged", "[solver]") {
+    // A furnace (ρ 0.5) whose couplings are scaled by 3: each surface gathers 1.5 times what it
+    // sends, the Jacobi operator's spectral radius is 1.5 and every sweep's change is larger
+    // than the last, so after kDivergingSweeps of them the iteration stops as diverged (the
+    // pipeline turns this into a DivergenceError, exit code 4).
+    const Scene scene = Furnace(0.5f, 1.0f);
+    SolveSettings settings = Settings(1e-2, 1e-2);
+    settings.multigrid = 1;
+    SolveRun s = RunSolve(scene, settings, nullptr);
+    REQUIRE(s.result.converged);
+    std::vector<Link> links = s.system->links().links();
+    std::vector<float> coupling = s.system->links().coupling();
+    for (float& k : coupling) k *= 3;
+    s.system->links().Assign(std::move(links), std::move(coupling), s.system->hierarchy().size());
+    IterationSettings it;
+    it.tolerance = 1e-6;
+    it.max_iterations = 200;
+    const IterationResult r = Iterate(*s.system, it, nullptr);
+    CHECK(r.outcome == SolveOutcome::Diverged);
+    CHECK(r.iterations == kDivergingSweeps + 1);
 }

@@ -2,13 +2,18 @@
 // Helpers shared by the test files (header-only): temporary directories, small analytic
 // scenes, and the SceneError expectation.
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "bsdf/hemisphere_map.h"
+#include "clustering/cluster_settings.h"
 #include "scene/scene.h"
 
 #include <catch2/catch.hpp>
@@ -45,6 +50,32 @@ class TempDir {
 };
 
 Material MakeMaterial(const std::string& name, float rho, float emission = 0);
+// Uniform on the upper hemisphere, strictly above the horizon.
+inline Vec3 RandomUpper(Rng& rng) {
+    const double z = 1 - rng.Uniform(), phi = 2 * std::numbers::pi * rng.Uniform();
+    const double s = std::sqrt(std::max(0.0, 1 - z * z));
+    return {s * std::cos(phi), s * std::sin(phi), z};
+}
+
+// Midpoint rule on an n × n grid over Christensen's square [−1, 1]²: calls g(ω, dω) with
+// dω = J dx dy (bsdf/hemisphere_map.h).
+template <typename G>
+void ForEachQuadraturePoint(int n, G&& g) {
+    const double h = 2.0 / n;
+    for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+            const Vec2 p{-1 + (i + 0.5) * h, -1 + (j + 0.5) * h};
+            g(SquareToHemisphere(p), SquareToHemisphereJacobian(p) * h * h);
+        }
+    }
+}
+
+// Howell C-11: the form factor between directly opposed parallel a×b rectangles at distance c.
+double HowellParallel(double a, double b, double c);
+// The cluster transfer named "isotropic" or "oriented" (the tests' parameter lists).
+inline ClusterTransfer ClusterTransferNamed(std::string_view name) {
+    return name == "isotropic" ? ClusterTransfer::Isotropic : ClusterTransfer::Oriented;
+}
 
 // Axis-aligned box [lo, hi] with inward-facing walls (a closed enclosure), one material.
 void AddClosedBox(Scene& scene, const Vec3& lo, const Vec3& hi, std::uint32_t material,
@@ -54,6 +85,16 @@ void AddBlock(Scene& scene, const Vec3& lo, const Vec3& hi, std::uint32_t materi
               const std::string& name = "block");
 
 // ---- implementation ----
+
+inline double HowellParallel(double a, double b, double c) {
+    const double X = a / c, Y = b / c;
+    const double X2 = X * X, Y2 = Y * Y;
+    return 2 / (std::numbers::pi * X * Y) *
+           (std::log(std::sqrt((1 + X2) * (1 + Y2) / (1 + X2 + Y2))) +
+            X * std::sqrt(1 + Y2) * std::atan(X / std::sqrt(1 + Y2)) +
+            Y * std::sqrt(1 + X2) * std::atan(Y / std::sqrt(1 + X2)) - X * std::atan(X) -
+            Y * std::atan(Y));
+}
 
 inline TempDir::TempDir() {
     std::string pattern = (std::filesystem::temp_directory_path() / "wavelux_test_XXXXXX").string();

@@ -9,7 +9,7 @@
 
 #include "kernel/quadrature.h"
 #include "solver/gather_push_pull.h"
-#include "solver/system.h"
+#include "system/radiosity_system.h"
 
 namespace wavelux::test {
 

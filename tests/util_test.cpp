@@ -6,7 +6,7 @@
 
 #include "scene/loader.h"
 #include "solver/solver.h"
-#include "solver/system.h"
+#include "system/radiosity_system.h"
 #include "util/error.h"
 #include "util/interrupter.h"
 #include "util/rng.h"

@@ -34,5 +34,6 @@ void RegisterConvert(CLI::App& app, CommandRegistry& registry);
 void RegisterGenerate(CLI::App& app, CommandRegistry& registry);
 void RegisterFlatland(CLI::App& app, CommandRegistry& registry);
 void RegisterStudy(CLI::App& app, CommandRegistry& registry);
+void RegisterSettings(CLI::App& app, CommandRegistry& registry);
 
 }  // namespace wavelux::tools

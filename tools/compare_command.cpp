@@ -6,22 +6,21 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "commands.h"
-#include "io/atomic_file.h"
 #include "io/exr.h"
 #include "io/png.h"
-#include "render/image_metrics.h"
+#include "metrics/image_metrics.h"
+#include "output_files.h"
+#include "report_reader.h"
 #include "terminal.h"
 #include "util/error.h"
 #include "util/log.h"
@@ -41,24 +40,12 @@ struct CompareOptions {
     bool quiet = false;
 };
 
-void CheckOutputDirectory(const std::string& path) {
-    if (path.empty()) return;
-    const auto dir = std::filesystem::path(path).parent_path();
-    if (!dir.empty() && !std::filesystem::is_directory(dir))
-        throw IoError(path, "output directory does not exist");
-}
-
-// JSON numbers cannot be infinite; write those as null.
-json Number(double v) {
-    return std::isfinite(v) ? json(v) : json(nullptr);
-}
-
 json ErrorsJson(const ChannelErrors& e) {
-    return {{"rmse", Number(e.rmse)},
-            {"relative_rmse", Number(e.relative_rmse)},
-            {"mean_abs_relative_error", Number(e.mean_abs_relative_error)},
-            {"max_abs_error", Number(e.max_abs_error)},
-            {"reference_mean", Number(e.reference_mean)}};
+    return {{"rmse", JsonNumber(e.rmse)},
+            {"relative_rmse", JsonNumber(e.relative_rmse)},
+            {"mean_abs_relative_error", JsonNumber(e.mean_abs_relative_error)},
+            {"max_abs_error", JsonNumber(e.max_abs_error)},
+            {"reference_mean", JsonNumber(e.reference_mean)}};
 }
 
 // ---- images ---------------------------------------------------------------------------------
@@ -166,7 +153,7 @@ int CompareImageFiles(const CompareOptions& opt) {
         j["overall"] = ErrorsJson(cmp.overall);
         if (noise_rms >= 0) j["reference_stderr_rms"] = noise_rms;
         if (!opt.heatmap.empty()) j["heatmap"] = {{"file", opt.heatmap}, {"scale", scale}};
-        WriteFileAtomic(opt.json_out, j.dump(2) + "\n");
+        WriteJsonFile(opt.json_out, j);
     }
     return 0;
 }
@@ -177,29 +164,13 @@ struct SurfaceEntry {
     std::uint64_t index = 0;
     std::string name, side;
     double area = 0;
-    double radiance[3] = {0, 0, 0};
+    std::array<double, 3> radiance{};
 };
-
-json ReadJsonFile(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw IoError(path, "cannot open");
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (in.bad()) throw IoError(path, "read failed");
-    try {
-        return json::parse(text.str());
-    } catch (const json::parse_error& e) {
-        throw SceneError({path, 0, ""}, fmt::format("not valid JSON ({})", e.what()));
-    }
-}
 
 std::vector<SurfaceEntry> ReadReportSurfaces(const std::string& path) {
     const json j = ReadJsonFile(path);
-    if (!j.is_object() || !j.contains("surfaces") || !j["surfaces"].is_array())
-        throw SceneError({path, 0, "/surfaces"},
-                         "not a `wavelux solve --report` file: no \"surfaces\" array");
+    const json& surfaces = ReportSurfaces(j, path);
     std::vector<SurfaceEntry> out;
-    const json& surfaces = j["surfaces"];
     for (std::size_t k = 0; k < surfaces.size(); ++k) {
         const json& s = surfaces[k];
         const std::string at = fmt::format("/surfaces/{}", k);
@@ -208,9 +179,7 @@ std::vector<SurfaceEntry> ReadReportSurfaces(const std::string& path) {
         };
         if (!s.is_object()) fail("", "expected an object");
         SurfaceEntry e;
-        if (!s.contains("index") || !s["index"].is_number_unsigned())
-            fail("index", "expected a non-negative integer");
-        e.index = s["index"].get<std::uint64_t>();
+        e.index = ReportSurfaceIndex(s, path, k);
         if (!s.contains("name") || !s["name"].is_string()) fail("name", "expected a string");
         e.name = s["name"].get<std::string>();
         if (!s.contains("side") || !s["side"].is_string()) fail("side", "expected a string");
@@ -218,14 +187,7 @@ std::vector<SurfaceEntry> ReadReportSurfaces(const std::string& path) {
         if (!s.contains("area") || !s["area"].is_number()) fail("area", "expected a number");
         e.area = s["area"].get<double>();
         if (!std::isfinite(e.area) || e.area < 0) fail("area", "expected a finite area >= 0");
-        if (!s.contains("radiance") || !s["radiance"].is_array() || s["radiance"].size() != 3)
-            fail("radiance", "expected an array of 3 numbers");
-        for (int c = 0; c < 3; ++c) {
-            const json& v = s["radiance"][std::size_t(c)];
-            if (!v.is_number() || !std::isfinite(v.get<double>()))
-                fail(fmt::format("radiance/{}", c), "expected a finite number");
-            e.radiance[c] = v.get<double>();
-        }
+        e.radiance = ReportSurfaceRadiance(s, path, k);
         out.push_back(std::move(e));
     }
     return out;
@@ -373,7 +335,7 @@ int CompareReports(const CompareOptions& opt) {
                  {"relative_difference", {row.rel[0], row.rel[1], row.rel[2]}}});
         }
         j["surfaces"] = std::move(list);
-        WriteFileAtomic(opt.json_out, j.dump(2) + "\n");
+        WriteJsonFile(opt.json_out, j);
     }
     return 0;
 }

@@ -1,13 +1,12 @@
 // `wavelux convert SCENE --out SCENE.obj`: any loaded scene as OBJ + MTL.
 
 #include <cstdio>
-#include <filesystem>
 
 #include "commands.h"
+#include "output_files.h"
+#include "pipeline/report.h"
 #include "scene/obj_writer.h"
-#include "scene_json.h"
 #include "terminal.h"
-#include "util/error.h"
 
 namespace wavelux::tools {
 
@@ -25,11 +24,8 @@ void RegisterConvert(CLI::App& app, CommandRegistry& registry) {
     sub->add_flag("--quiet,-q", opt->quiet, "No informational output");
     registry.Add(sub, [opt]() {
         InstallStderrLog(opt->quiet, false);
-        const std::filesystem::path out(opt->out);
-        if (out.extension() != ".obj") throw SettingsError("--out must name an .obj file");
-        if (!out.parent_path().empty() && !std::filesystem::is_directory(out.parent_path()))
-            throw IoError(opt->out, "output directory does not exist");
-        const Scene scene = LoadSceneVerbose(opt->scene);
+        CheckOutputFile(opt->out, ".obj", "--out must name an .obj file");
+        const Scene scene = LoadSceneLogged(opt->scene);
         const ObjWriteStats st = WriteObj(scene, opt->out);
         if (!opt->quiet)
             std::fprintf(stderr, "wrote %s (%zu faces, %zu vertices) and %s (%zu materials)\n",

@@ -12,7 +12,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <filesystem>
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -22,10 +21,11 @@
 #include "basis/two_scale.h"
 #include "commands.h"
 #include "flatland/operator_matrix.h"
-#include "io/atomic_file.h"
 #include "io/png.h"
-#include "scene_json.h"
-#include "solve_pipeline.h"
+#include "output_files.h"
+#include "pipeline/report.h"
+#include "pipeline/solve_run.h"
+#include "setting_flags.h"
 #include "terminal.h"
 #include "util/error.h"
 #include "util/log.h"
@@ -37,15 +37,6 @@ namespace wavelux::tools {
 namespace {
 
 using flatland::Realization;
-
-// ---- shared helpers -------------------------------------------------------------------------
-
-void CheckOutputDirectory(const std::string& path) {
-    if (path.empty()) return;
-    const auto dir = std::filesystem::path(path).parent_path();
-    if (!dir.empty() && !std::filesystem::is_directory(dir))
-        throw IoError(path, "output directory does not exist");
-}
 
 // Largest nodal size N = n·M the commands accept: sparsity stores N² floats (1 GiB at 16384),
 // the picture draws N² dots.
@@ -159,9 +150,7 @@ void RegisterMatrix(CLI::App& group, CommandRegistry& registry) {
             throw SettingsError("--scale must be linear or log (got '" + opt->scale + "')");
         if (!(opt->decades > 0 && opt->decades <= 16))
             throw SettingsError("--decades must lie in (0, 16]");
-        if (std::filesystem::path(opt->out).extension() != ".png")
-            throw SettingsError("--out must name a .png file");
-        CheckOutputDirectory(opt->out);
+        CheckOutputFile(opt->out, ".png", "--out must name a .png file");
 
         TerminalProgress progress(opt->quiet);
         const std::vector<double> a = flatland::PyramidLayout(
@@ -297,8 +286,7 @@ void RegisterSparsity(CLI::App& group, CommandRegistry& registry) {
                 auto& e = exponents[flatland::Name(flatland::kRealizations[r])];
                 e.push_back({{"eps", opt->eps[k]},
                              {"exponent", p},
-                             {"last_octave",
-                              std::isfinite(last) ? nlohmann::json(last) : nlohmann::json(nullptr)},
+                             {"last_octave", JsonNumber(last)},
                              {"last_octave_added", added}});
             }
             std::printf("\n");
@@ -332,7 +320,7 @@ void RegisterSparsity(CLI::App& group, CommandRegistry& registry) {
             j["rows"] = std::move(list);
             j["exponents"] = std::move(exponents);
             j["nlogn_exponent"] = flatland::GrowthExponent(ns, nlogn);
-            WriteFileAtomic(opt->json_out, j.dump(2) + "\n");
+            WriteJsonFile(opt->json_out, j);
         }
         return 0;
     });
@@ -370,63 +358,41 @@ nlohmann::json SegmentsJson(const SolveRun& run) {
 
 void RegisterSolveFlatland(CLI::App& group, CommandRegistry& registry) {
     struct Options {
-        SolveCliOptions solve;
-        bool stats = false;
+        std::string scene, report;
+        SettingFlags settings;
+        bool quiet = false, stats = false;
     };
     auto opt = std::make_shared<Options>();
     CLI::App* sub = group.add_subcommand(
         "solve",
         "Solve a flatland scene (JSON segments with \"flatland\": true) by hierarchical or "
         "wavelet radiosity with the same refiner and solver as `wavelux solve`");
-    SolveCliOptions& o = opt->solve;
-    SolveSettings& f = o.flags;
-    sub->add_option("scene", o.scene, "JSON flatland scene")->required();
-    o.o_basis = sub->add_option("--basis", f.basis,
-                                "haar (constant), f2 (flatlets), m2 (linear), m3 (quadratic)")
-                    ->capture_default_str();
-    o.o_oracle = sub->add_option("--oracle", f.oracle,
-                                 "auto (bf for haar, interpolation otherwise), bf, variation, "
-                                 "interpolation or ff")
-                     ->capture_default_str();
-    o.o_norm = sub->add_option("--norm", f.norm, "power or radiance")->capture_default_str();
-    o.o_eps = sub->add_option("--eps", f.eps, "Oracle threshold ε")->capture_default_str();
-    o.o_min_area = sub->add_option("--min-length", f.min_area,
-                                   "Smallest element length, relative to the total length")
-                       ->capture_default_str();
-    o.o_solver = sub->add_option("--solver", f.solver, "jacobi, gauss-seidel or southwell")
-                     ->capture_default_str();
-    o.o_tolerance = sub->add_option("--tolerance", f.tolerance,
-                                    "Stop when the largest radiosity change is below this")
-                        ->capture_default_str();
-    o.o_max_iter = sub->add_option("--max-iterations", f.max_iterations, "Iteration limit")
-                       ->capture_default_str();
-    o.o_rays = sub->add_option("--visibility-rays", f.visibility_rays, "Shadow rays per link")
-                   ->capture_default_str();
-    o.o_levels = sub->add_option("--multigrid", f.multigrid_levels, "Multigridding passes")
-                     ->capture_default_str();
-    o.o_seed = sub->add_option("--seed", f.seed, "Random seed")->capture_default_str();
-    sub->add_option("--threads", o.threads, "Worker threads (0: all cores)")->capture_default_str();
-    sub->add_option("--report", o.report,
+    sub->add_option("scene", opt->scene, "JSON flatland scene")->required();
+    opt->settings.Add(*sub,
+                      {"basis", "oracle", "norm", "eps", "min_area", "solver", "tolerance",
+                       "max_iterations", "visibility_rays", "multigrid", "seed", "threads"},
+                      {{"min_area", "--min-length"}});
+    sub->add_option("--report", opt->report,
                     "JSON report: per-segment average radiosity, elements, links, time per phase");
-    sub->add_flag("--quiet,-q", o.quiet, "No progress or informational output");
+    sub->add_flag("--quiet,-q", opt->quiet, "No progress or informational output");
     sub->add_flag("--stats", opt->stats, "Print named counters at the end");
     registry.Add(sub, [opt]() {
-        const SolveCliOptions& o = opt->solve;
+        const Options& o = *opt;
         InstallStderrLog(o.quiet, false);
-        if (o.threads < 0) throw SettingsError("--threads must be >= 0");
+        const SolveSettings flags = o.settings.Resolve(nullptr);
         CheckOutputDirectory(o.report);
-        const ThreadLimit threads(o.threads);
+        const ThreadLimit threads(int(flags.threads));
         stats::ResetAll();
         Timer total, load;
-        Scene scene = LoadSceneVerbose(o.scene);
+        Scene scene = LoadSceneLogged(o.scene);
         if (!scene.flatland)
             throw SettingsError(o.scene +
                                 " is not a flatland scene (give \"flatland\": true and "
                                 "\"segments\"); use `wavelux solve` for 3D scenes");
         const double load_seconds = load.Seconds();
-        const SolveSettings settings = ResolveSettings(scene, o);
+        const SolveSettings settings = o.settings.Resolve(&scene);
         TerminalProgress progress(o.quiet);
-        SolveRun run = RunSolveOnScene(std::move(scene), settings, &progress);
+        SolveRun run = RunSolve(std::move(scene), settings, &progress);
         run.times["load"] = load_seconds;
         run.times["total"] = total.Seconds();
         const RadiositySystem& sys = *run.system;
@@ -449,13 +415,13 @@ void RegisterSolveFlatland(CLI::App& group, CommandRegistry& registry) {
             j["times"] = run.times;
             j["counters"] = CountersJson();
             j["segments"] = SegmentsJson(run);
-            WriteFileAtomic(o.report, j.dump(2) + "\n");
+            WriteJsonFile(o.report, j);
         }
         if (!o.quiet) {
             std::printf(
                 "flatland solve %s: basis %s, oracle %s, eps %g: %zu elements, %zu links, "
                 "%d iterations%s, %.3f s\n",
-                run.scene.source.c_str(), run.settings.basis.c_str(), run.settings.oracle.c_str(),
+                run.scene.source.c_str(), ToString(run.settings.basis), ToString(run.oracle),
                 run.settings.eps, sys.hierarchy().size(), sys.links().size(),
                 run.result.total_iterations, run.result.converged ? "" : " (not converged)",
                 run.times["total"]);

@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "io/atomic_file.h"
 #include "large_scene_generator.h"
+#include "output_files.h"
 #include "scene/obj_writer.h"
 #include "terminal.h"
 #include "util/error.h"
@@ -39,10 +39,8 @@ void RegisterGenerate(CLI::App& app, CommandRegistry& registry) {
         const LargeSceneKind kind = ParseLargeSceneKind(opt->kind);
         if (opt->polygons < 64 || opt->polygons > 20'000'000)
             throw SettingsError("--polygons must be in 64 … 20,000,000");
+        CheckOutputFile(opt->out, ".obj", "--out must name an .obj file");
         const std::filesystem::path out(opt->out);
-        if (out.extension() != ".obj") throw SettingsError("--out must name an .obj file");
-        if (!out.parent_path().empty() && !std::filesystem::is_directory(out.parent_path()))
-            throw IoError(opt->out, "output directory does not exist");
         const Scene scene = GenerateLargeScene(kind, opt->polygons, opt->seed);
         const ObjWriteStats st = WriteObj(scene, opt->out);
         std::filesystem::path json_path = out;
@@ -56,9 +54,7 @@ void RegisterGenerate(CLI::App& app, CommandRegistry& registry) {
                                     {"fov_deg", c.fov_deg},
                                     {"width", 512},
                                     {"height", 384}}}};
-        AtomicFile file(json_path.string());
-        file.Write(j.dump(2) + "\n");
-        file.Commit();
+        WriteJsonFile(json_path.string(), j);
         if (!opt->quiet)
             std::fprintf(stderr, "wrote %s (%zu faces), %s and %s\n", opt->out.c_str(), st.faces,
                          st.mtl_path.c_str(), json_path.string().c_str());

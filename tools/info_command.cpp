@@ -5,7 +5,7 @@
 #include <cstdio>
 
 #include "commands.h"
-#include "scene_json.h"
+#include "pipeline/report.h"
 #include "terminal.h"
 
 namespace wavelux::tools {
@@ -22,7 +22,7 @@ void RegisterInfo(CLI::App& app, CommandRegistry& registry) {
     sub->add_flag("--json", opt->json, "Print the statistics as JSON");
     registry.Add(sub, [opt]() {
         InstallStderrLog(opt->json, false);
-        const Scene scene = LoadSceneVerbose(opt->scene);
+        const Scene scene = LoadSceneLogged(opt->scene);
         const nlohmann::json j = SceneStatsJson(scene);
         if (opt->json) {
             std::printf("%s\n", j.dump(2).c_str());

@@ -5,8 +5,10 @@
 
 #include <cstdio>
 #include <iostream>
+#include <new>
 
 #include "commands.h"
+#include "io/output_transaction.h"
 #include "util/check.h"
 #include "util/error.h"
 #include "util/log.h"
@@ -26,6 +28,7 @@ int main(int argc, char** argv) {
     tools::RegisterGenerate(app, registry);
     tools::RegisterFlatland(app, registry);
     tools::RegisterStudy(app, registry);
+    tools::RegisterSettings(app, registry);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -33,7 +36,12 @@ int main(int argc, char** argv) {
         return code == 0 ? 0 : 2;
     }
     try {
-        return registry.Run();
+        // A command's outputs are renamed into place together once it succeeded; on an error
+        // or a cancellation none is left.
+        OutputTransaction outputs;
+        const int code = registry.Run();
+        if (code == 0) outputs.Commit();
+        return code;
     } catch (const SceneError& e) {
         std::fprintf(stderr, "wavelux: error: %s\n", e.what());
         return 2;
@@ -43,14 +51,23 @@ int main(int argc, char** argv) {
     } catch (const IoError& e) {
         std::fprintf(stderr, "wavelux: error: %s\n", e.what());
         return 3;
+    } catch (const DivergenceError& e) {
+        std::fprintf(stderr, "wavelux: error: %s\n", e.what());
+        return 4;
     } catch (const Cancelled&) {
         std::fprintf(stderr, "wavelux: cancelled\n");
         return 130;
     } catch (const InternalError& e) {
-        std::fprintf(stderr, "wavelux: internal error: %s\n", e.what());
+        std::fprintf(stderr, "wavelux: internal error (a bug in wavelux; please report it): %s\n",
+                     e.what());
         return 70;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr,
+                     "wavelux: error: out of memory (set --memory-budget or reduce the image)\n");
+        return 5;
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "wavelux: error: %s\n", e.what());
-        return 1;
+        std::fprintf(stderr, "wavelux: internal error (a bug in wavelux; please report it): %s\n",
+                     e.what());
+        return 70;
     }
 }

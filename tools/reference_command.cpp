@@ -11,10 +11,11 @@
 #include <string>
 
 #include "commands.h"
-#include "io/exr.h"
-#include "io/png.h"
-#include "render/path_tracer.h"
-#include "scene_json.h"
+#include "output_files.h"
+#include "pipeline/report.h"
+#include "pipeline/settings.h"
+#include "reference/path_tracer.h"
+#include "setting_flags.h"
 #include "terminal.h"
 #include "util/error.h"
 #include "util/log.h"
@@ -28,38 +29,29 @@ namespace {
 
 struct ReferenceOptions {
     std::string scene;
-    ReferenceSettings settings;
+    SettingFlags settings;
     std::string out = "reference.exr";
-    int width = 0, height = 0;  // 0: the scene camera's
-    double exposure = 0;
-    int threads = 0;
     bool quiet = false, verbose = false, stats = false;
 };
-
-void CheckOutputPath(const std::string& out) {
-    const std::filesystem::path path(out);
-    if (path.filename().empty()) throw IoError(out, "output is not a file name");
-    const auto dir = path.parent_path();
-    if (!dir.empty() && !std::filesystem::is_directory(dir))
-        throw IoError(out, "output directory does not exist");
-    if (path.extension() == ".png" || path.extension() == ".PNG")
-        throw SettingsError(fmt::format(
-            "--out {}: the image is OpenEXR; the PNG preview is written beside it", out));
-}
 
 int RunReference(const ReferenceOptions& opt) {
     InstallStderrLog(opt.quiet, opt.verbose);
     TerminalProgress progress(opt.quiet);
-    const ThreadLimit threads(opt.threads);
+    const SolveSettings settings = opt.settings.Resolve(nullptr);
+    const ThreadLimit threads(int(settings.threads));
     stats::ResetAll();
     Timer total;
 
     // Check everything cheap before the render so a typo does not cost the whole run.
-    CheckOutputPath(opt.out);
-    WithImageSize(Camera{}, opt.width, opt.height);  // validates the sizes
-
-    const Scene scene = LoadSceneVerbose(opt.scene);
-    const Camera camera = WithImageSize(scene.camera, opt.width, opt.height);
+    CheckImageOutput(opt.out, "--out");
+    const Scene scene = LoadSceneLogged(opt.scene);
+    RequireSurfaces(scene);
+    const Camera camera = ImageCamera(settings, scene);
+    ReferenceSettings rs;
+    rs.spp = int(settings.spp);
+    rs.seed = settings.seed;
+    rs.max_depth = int(settings.max_depth);
+    rs.rr_depth = int(settings.rr_depth);
 
     const Visibility visibility(scene);
     Log::Info("scene    {}: {} surfaces, BVH built in {:.3f} s", scene.source,
@@ -67,15 +59,11 @@ int RunReference(const ReferenceOptions& opt) {
 
     Timer render_timer;
     Image standard_error;
-    const Image image =
-        RenderReference(scene, visibility, camera, opt.settings, &progress, &standard_error);
+    const Image image = RenderReference(scene, visibility, camera, rs, &progress, &standard_error);
     const double render_seconds = render_timer.Seconds();
 
-    WriteExr(opt.out, image, {{"stderr", &standard_error}});
-    std::filesystem::path png = opt.out;
-    png.replace_extension(".png");
-    WritePngPreview(png.string(), image, opt.exposure);
-    Log::Info("wrote {} and {}", opt.out, png.string());
+    WriteImageAndPreview(opt.out, image, {{"stderr", &standard_error}}, settings.exposure);
+    Log::Info("wrote {} and {}", opt.out, PreviewPath(opt.out));
 
     if (!opt.quiet) {
         // Mean relative standard error of the pixel means (over pixels with signal).
@@ -93,9 +81,9 @@ int RunReference(const ReferenceOptions& opt) {
         std::fprintf(stderr,
                      "%s: %dx%d, %d spp, %.2f s render (%.3f s per spp), image mean %.4g, mean "
                      "relative standard error %.2f%%, %.2f s total\n",
-                     scene.source.c_str(), camera.width, camera.height, opt.settings.spp,
-                     render_seconds, render_seconds / opt.settings.spp, mean,
-                     n > 0 ? 100.0 * rel / double(n) : 0.0, total.Seconds());
+                     scene.source.c_str(), camera.width, camera.height, rs.spp, render_seconds,
+                     render_seconds / rs.spp, mean, n > 0 ? 100.0 * rel / double(n) : 0.0,
+                     total.Seconds());
     }
     if (opt.stats) PrintStats();
     return 0;
@@ -109,25 +97,14 @@ void RegisterReference(CLI::App& app, CommandRegistry& registry) {
         "reference", "Render an unbiased path-traced reference image of the radiosity model");
     sub->add_option("scene", opt->scene,
                     "OBJ, MGF or JSON scene, or builtin:NAME (default: builtin:cornell)");
-    sub->add_option("--spp", opt->settings.spp, "Paths per pixel")
-        ->capture_default_str()
-        ->check(CLI::PositiveNumber);
-    sub->add_option("--seed", opt->settings.seed, "Random seed")->capture_default_str();
-    sub->add_option("--max-depth", opt->settings.max_depth, "Maximum number of bounces")
-        ->capture_default_str()
-        ->check(CLI::PositiveNumber);
-    sub->add_option("--rr-depth", opt->settings.rr_depth, "Bounces before Russian roulette")
-        ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+    SolveSettings defaults;
+    defaults.spp = 64;
+    opt->settings.Add(
+        *sub, {"spp", "seed", "max_depth", "rr_depth", "width", "height", "exposure", "threads"},
+        {}, defaults);
     sub->add_option(
            "--out", opt->out,
            "Output image (OpenEXR, with a 'stderr' layer); a PNG preview is written beside it")
-        ->capture_default_str();
-    sub->add_option("--width", opt->width, "Image width (default: the scene camera's)");
-    sub->add_option("--height", opt->height, "Image height (default: the scene camera's)");
-    sub->add_option("--exposure", opt->exposure, "Exposure (stops) of the PNG preview")
-        ->capture_default_str();
-    sub->add_option("--threads", opt->threads, "Worker threads (0: all cores)")
         ->capture_default_str();
     sub->add_flag("--quiet,-q", opt->quiet, "No progress or informational output");
     sub->add_flag("--verbose,-v", opt->verbose, "Debug output");

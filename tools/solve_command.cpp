@@ -8,16 +8,16 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "clustering/cluster_transport.h"
 #include "clustering/density_grid.h"
 #include "commands.h"
-#include "io/atomic_file.h"
-#include "io/exr.h"
-#include "io/png.h"
+#include "output_files.h"
+#include "pipeline/report.h"
+#include "pipeline/solve_run.h"
 #include "render/display.h"
 #include "render/final_gather.h"
 #include "render/mesh_export.h"
-#include "scene_json.h"
-#include "solve_pipeline.h"
+#include "setting_flags.h"
 #include "terminal.h"
 #include "util/log.h"
 #include "util/parallel.h"
@@ -25,116 +25,97 @@
 #include "util/timer.h"
 
 namespace wavelux::tools {
+namespace {
 
-void RegisterSolve(CLI::App& app, CommandRegistry& registry) {
-    auto opt = std::make_shared<SolveCliOptions>();
-    CLI::App* sub =
-        app.add_subcommand("solve", "Solve a scene by hierarchical radiosity and render it");
-    AddSolveOptions(*sub, *opt);
-    sub->add_option("--out", opt->out, "Output image (OpenEXR); a PNG preview is written beside it")
-        ->capture_default_str();
-    sub->add_option("--report", opt->report, "Write a JSON report");
-    sub->add_option("--export-mesh", opt->mesh,
-                    "Write the leaf elements as a PLY mesh with radiance colours");
-    sub->add_option("--exposure", opt->exposure, "Exposure (stops) of the PNG preview")
-        ->capture_default_str();
-    sub->add_option("--spp", opt->spp, "Samples per pixel of the image")->capture_default_str();
-    sub->add_option("--width", opt->width, "Image width (default: the scene camera's)");
-    sub->add_option("--height", opt->height, "Image height (default: the scene camera's)");
-    sub->add_option("--render", opt->render,
-                    "Image: gather (final gather of the strong links at every pixel) or display "
-                    "(direct display of the element solution)")
-        ->check(CLI::IsMember({"gather", "display"}))
-        ->capture_default_str();
-    sub->add_option("--gather-rays", opt->gather_rays,
-                    "Fresh shadow rays per strong link and sample")
-        ->check(CLI::Range(1, 64))
-        ->capture_default_str();
-    sub->add_option("--gather-sources", opt->gather_sources,
-                    "Links re-gathered per pixel: from emitters (direct light) or from all sources")
-        ->check(CLI::IsMember({"emitters", "all"}))
-        ->capture_default_str();
-    sub->add_option("--gather-threshold", opt->strong_fraction,
-                    "Links carrying at least this fraction of an element's irradiance are "
-                    "re-gathered per pixel")
-        ->check(CLI::Range(0.0, 1.0))
-        ->capture_default_str();
-    sub->add_flag("--quiet,-q", opt->quiet, "No progress or informational output");
-    sub->add_flag("--verbose,-v", opt->verbose, "Debug output");
-    sub->add_flag("--stats", opt->stats, "Print named counters at the end");
-    registry.Add(sub, [opt]() { return RunSolve(*opt); });
-}
+struct SolveOptions {
+    std::string scene;
+    SettingFlags settings;
+    std::string export_density;  // .vdb path for the cluster density grid
+    std::string out = "wavelux.exr";
+    std::string report, mesh;
+    bool quiet = false, verbose = false, stats = false;
+};
 
-int RunSolve(const SolveCliOptions& opt) {
+int RunSolveCommand(const SolveOptions& opt) {
     InstallStderrLog(opt.quiet, opt.verbose);
     TerminalProgress progress(opt.quiet);
-    const ThreadLimit threads(opt.threads);
+    // The flags alone first, so a bad value fails before the scene is loaded.
+    const SolveSettings flags = opt.settings.Resolve(nullptr);
+    const ThreadLimit threads(int(flags.threads));
     stats::ResetAll();
     Timer total;
 
     // Check output paths before any work so a typo does not cost a whole solve.
-    if (!opt.export_density.empty() &&
-        std::filesystem::path(opt.export_density).extension() != ".vdb")
-        throw SettingsError("--export-density must name a .vdb file: " + opt.export_density);
-    for (const std::string* p : {&opt.out, &opt.report, &opt.mesh, &opt.export_density}) {
-        if (p->empty()) continue;
-        const auto dir = std::filesystem::path(*p).parent_path();
-        if (!dir.empty() && !std::filesystem::is_directory(dir))
-            throw IoError(*p, "output directory does not exist");
-    }
+    if (!opt.out.empty()) CheckImageOutput(opt.out, "--out");
+    if (!opt.export_density.empty())
+        CheckOutputFile(opt.export_density, ".vdb",
+                        "--export-density must name a .vdb file: " + opt.export_density);
+    if (!opt.mesh.empty())
+        CheckOutputFile(opt.mesh, ".ply", "--export-mesh must name a .ply file: " + opt.mesh);
+    CheckOutputDirectory(opt.report);
 
-    WithImageSize(Camera{}, opt.width, opt.height);  // validates the sizes
-    SolveRun run = RunSolvePipeline(opt, &progress);
-    const Camera camera = WithImageSize(run.scene.camera, opt.width, opt.height);
+    Timer load;
+    Scene scene = LoadSceneLogged(opt.scene);
+    const double load_seconds = load.Seconds();
+    if (scene.flatland)
+        throw SettingsError(scene.source +
+                            " is a flatland scene (segments); solve it with `wavelux flatland "
+                            "solve`");
+    const SolveSettings settings = opt.settings.Resolve(&scene);
+    RequireSurfaces(scene);
+    if (!opt.export_density.empty() && ResolveClustering(settings, scene) == ClusteringMode::None)
+        throw SettingsError(
+            "--export-density needs clustering (this solve would run with --clustering none)");
+    const Camera camera = ImageCamera(settings, scene);
+    const SceneStats st = scene.Stats();
+    Log::Info("scene    {}: {} surfaces, {} emitters, loaded in {:.3f} s", scene.source,
+              st.surfaces, st.emitters, load_seconds);
+    if (st.emitters == 0)
+        Log::Warning("{}: the scene has no emitters; the image will be black", scene.source);
+    SolveRun run = RunSolve(std::move(scene), settings, &progress,
+                            std::uint64_t(camera.width) * std::uint64_t(camera.height));
+    run.times["load"] = load_seconds;
 
     Timer render_timer;
     DisplaySettings ds;
-    ds.spp = opt.spp;
-    ds.seed = run.settings.seed;
+    ds.spp = int(settings.spp);
+    ds.seed = settings.seed;
     const Image display = RenderDisplay(*run.system, *run.visibility, camera, ds, &progress);
+    const bool gather = settings.render == RenderMode::Gather;
     FinalGatherImages gathered;
-    if (opt.render == "gather") {
+    if (gather) {
         FinalGatherSettings gs;
-        gs.spp = opt.spp;
-        gs.shadow_rays = opt.gather_rays;
-        gs.strong_fraction = opt.strong_fraction;
-        gs.sources = opt.gather_sources == "all" ? GatherSources::All : GatherSources::Emitters;
-        gs.seed = run.settings.seed;
+        gs.spp = int(settings.spp);
+        gs.shadow_rays = int(settings.gather_rays);
+        gs.strong_fraction = settings.gather_threshold;
+        gs.sources = settings.gather_sources;
+        gs.seed = settings.seed;
         gathered = RenderFinalGather(*run.system, *run.visibility, camera, gs, &progress);
     }
-    const Image& image = opt.render == "gather" ? gathered.image : display;
+    const Image& image = gather ? gathered.image : display;
     run.times["render"] = render_timer.Seconds();
 
     Timer write_timer;
     if (!opt.out.empty()) {
         std::vector<std::pair<std::string, const Image*>> layers{{"display", &display}};
-        if (opt.render == "gather") layers.emplace_back("samples", &gathered.samples);
-        WriteExr(opt.out, image, layers);
-        std::filesystem::path png = opt.out;
-        png.replace_extension(".png");
-        WritePngPreview(png.string(), image, opt.exposure);
-        Log::Info("wrote {} and {}", opt.out, png.string());
+        if (gather) layers.emplace_back("samples", &gathered.samples);
+        WriteImageAndPreview(opt.out, image, layers, settings.exposure);
     }
     if (!opt.mesh.empty()) {
-        const std::size_t faces = ExportRadianceMesh(*run.system, opt.mesh, opt.exposure);
-        Log::Info("wrote {} ({} faces)", opt.mesh, faces);
+        const std::size_t faces = ExportRadianceMesh(*run.system, opt.mesh, settings.exposure);
+        Log::Info("mesh     {} faces", faces);
     }
     if (!opt.export_density.empty()) {
-        if (!run.clusters)
-            throw SettingsError(
-                "--export-density needs clustering (this solve ran with "
-                "--clustering none)");
         const DensityGrid& grid = run.clusters->density(&progress);
         grid.WriteVdb(opt.export_density);
-        Log::Info("wrote {} ({} active voxels of {:.4g})", opt.export_density, grid.active_voxels(),
-                  grid.voxel_size());
+        Log::Info("density  {} active voxels of {:.4g}", grid.active_voxels(), grid.voxel_size());
     }
     run.times["write"] = write_timer.Seconds();
     run.times["total"] = total.Seconds();
-    if (!opt.report.empty()) {
-        WriteFileAtomic(opt.report, SolveReportJson(run).dump(2) + "\n");
-        Log::Info("wrote {}", opt.report);
-    }
+    if (!opt.report.empty()) WriteJsonFile(opt.report, SolveReportJson(run));
+    for (const std::string& p : {opt.out, opt.out.empty() ? std::string() : PreviewPath(opt.out),
+                                 opt.mesh, opt.export_density, opt.report})
+        if (!p.empty()) Log::Info("wrote {}", p);
     if (!opt.quiet) {
         std::fprintf(
             stderr, "%s: %zu elements, %zu links, %d iterations, residual %.3g (%s), %.2f s\n",
@@ -144,6 +125,28 @@ int RunSolve(const SolveCliOptions& opt) {
     }
     if (opt.stats) PrintStats();
     return 0;
+}
+
+}  // namespace
+
+void RegisterSolve(CLI::App& app, CommandRegistry& registry) {
+    auto opt = std::make_shared<SolveOptions>();
+    CLI::App* sub =
+        app.add_subcommand("solve", "Solve a scene by hierarchical radiosity and render it");
+    sub->add_option("scene", opt->scene,
+                    "OBJ, MGF, glTF or JSON scene, or builtin:NAME (default: builtin:cornell)");
+    opt->settings.Add(*sub);
+    sub->add_option("--export-density", opt->export_density,
+                    "Write the clusters' extinction grid (OpenVDB, grid \"density\") to FILE.vdb");
+    sub->add_option("--out", opt->out, "Output image (OpenEXR); a PNG preview is written beside it")
+        ->capture_default_str();
+    sub->add_option("--report", opt->report, "Write a JSON report");
+    sub->add_option("--export-mesh", opt->mesh,
+                    "Write the leaf elements as a PLY mesh with radiance colours");
+    sub->add_flag("--quiet,-q", opt->quiet, "No progress or informational output");
+    sub->add_flag("--verbose,-v", opt->verbose, "Debug output");
+    sub->add_flag("--stats", opt->stats, "Print named counters at the end");
+    registry.Add(sub, [opt]() { return RunSolveCommand(*opt); });
 }
 
 }  // namespace wavelux::tools

@@ -7,13 +7,11 @@
 #include <numbers>
 
 #include "util/check.h"
+#include "util/math.h"
 #include "util/rng.h"
 
 namespace wavelux {
 namespace {
-
-constexpr double kPi = std::numbers::pi;
-constexpr double kInvPi = std::numbers::inv_pi;
 
 bool IsReflectance(const Rgb& c) {
     for (int i = 0; i < 3; ++i)

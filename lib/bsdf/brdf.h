@@ -1,6 +1,7 @@
 #pragma once
 // Reflectance models for glossy radiance (ALGORITHMS §5): a Lambertian term plus at most one
-// glossy lobe, evaluated and importance-sampled in the local shading frame.
+// glossy lobe, evaluated and importance-sampled in the local shading frame. docs/glossy.md
+// derives the models' energy bounds and sampling densities.
 //
 // Conventions. Every direction is a unit vector in the local frame (z = surface normal, x = the
 // material's tangent, see ShadingFrame) pointing *away* from the surface: wi towards the light,
@@ -9,44 +10,21 @@
 //
 //   Lambert  f = Kd / π.
 //   Phong    f = Kd/π + Ks (n+2)/(2π) cosⁿα, α the angle between wo and the mirror image of wi
-//            (cosα = wo · (−wi.x, −wi.y, wi.z), symmetric in wi and wo). The lobe is taken to be
-//            zero where cosα ≤ 0 (only matters for n = 0, where it keeps the lobe's support equal
-//            to the half-space its sampler covers).
+//            (cosα = wo · (−wi.x, −wi.y, wi.z)); zero where cosα ≤ 0.
 //   Ward     f = Kd/π + ρs exp(−[(h·x/αx)² + (h·y/αy)²]/(h·n)²) / (4π αx αy √(cosθi cosθo)),
 //            h = wi + wo (any length); isotropic when αx = αy.
 //   GGX      f = Kd/π + D(h) G2(wi, wo) F(wo·h) / (4 cosθi cosθo), Trowbridge–Reitz D with
-//            roughness α, height-correlated Smith G2 = 1/(1 + Λ(wi) + Λ(wo)) and the conductor
-//            Fresnel with η = 1, k = 2√R/√(1 − R) per channel, so that F(0°) = R exactly. The
-//            diffuse term is simply added (not layered).
-//   Constant albedo  f = Kd/π + ρg (1 − wi_t·wo_t)/π, wi_t = (wi.x, wi.y) and wo_t the
-//            tangential parts: a broad lobe, twice the mean toward the grazing mirror direction
-//            and zero toward grazing retro-reflection, non-negative since |wi_t·wo_t| ≤ 1.
+//            roughness α, height-correlated Smith G2 = 1/(1 + Λ(wi) + Λ(wo)), conductor Fresnel
+//            with η = 1, k = 2√R/√(1 − R) per channel (F(0°) = R); the diffuse term is added.
+//   Constant albedo  f = Kd/π + ρg (1 − wi_t·wo_t)/π, wi_t, wo_t the tangential parts.
 //
-// Energy conservation (directional albedo a(wo) = ∫ f cosθi dωi ≤ 1):
-//   Lambert: a = Kd exactly.
-//   Phong: the lobe's albedo is exactly Ks at normal incidence and smaller elsewhere (it tends
-//          to Ks cosθo for large n; part of the lobe is clipped by the horizon), so the model
-//          conserves energy whenever Kd + Ks ≤ 1.
-//   Ward: the normalisation is exact only in the small-α limit. For α ≤ 0.2 and θo ≤ 85° the
-//          albedo stays below ρd + ρs (ρs = 0.99, α = 0.2: 0.89 at 0°, 0.21 at 80°), but the
-//          1/√(cosθi cosθo) factor makes it diverge like 1/√cosθo as θo → 90°, for every α
-//          (same lobe: 0.66 at 89.9°, 2.1 at 89.99°). Clamp grazing directions if that matters.
-//   Constant albedo: a = Kd + ρg exactly for every wo, since ∫ wi_t cosθi dωi = 0 (the
-//          verification model of the glossy white furnace).
-//   GGX: single scattering only. Light that would bounce between microfacets is lost, so even
-//          with R → 1 the albedo falls well below 1 at high roughness: at normal incidence and
-//          α = 1 it is at most 1 − ln 2 ≈ 0.31 (the F ≡ 1 value; R = 0.99 gives 0.30 at α = 1,
-//          0.87 at α = 0.3, 0.98 at α = 0.1). It never exceeds 1 (F ≤ 1 and G2 ≤ G1), but it is
-//          not bounded by R either: the conductor Fresnel term rises to 1 at grazing angles.
-//
-// Sampling. Lambert and the constant-albedo lobe: cosine-weighted. Phong: ∝ cosⁿ around the mirror
-// direction of wo. Ward: the half vector from the lobe's Gaussian in slope space (pdf_h = e^{…}/(π
-// αx αy cos³θh)). GGX: the distribution of normals visible from wo (Heitz 2018), pdf = G1(wo) D(h)
-// / (4 cosθo). Half-vector densities become densities of wi through dωh/dωi = 1/(4 wo·h). A sampled
-// direction below the horizon is rejected (pdf = 0 in BrdfSample); Pdf() is the density of the
-// accepted directions, so it integrates over the hemisphere to 1 − P(rejection). The two lobes
-// are mixed with constant probabilities proportional to the average diffuse and glossy
-// reflectances (Kd against Ks, ρs or R); Pdf() returns the mixture density.
+// Energy, a(wo) = ∫ f cosθi dωi: Lambert a = Kd and constant albedo a = Kd + ρg for every wo;
+// Phong a ≤ Kd + Ks; Ward a < ρd + ρs for α ≤ 0.2 and θo ≤ 85°, but diverging like 1/√cosθo as
+// θo → 90° (clamp grazing directions if that matters); GGX single scattering, a ≤ 1 but not
+// bounded by R (F → 1 at grazing), far below 1 when rough (≤ 1 − ln 2 at α = 1, θo = 0).
+// Sampling: the lobes are mixed with probabilities proportional to their reflectances; a
+// direction below the horizon is rejected (pdf = 0 in BrdfSample), and Pdf() is the density of
+// the accepted directions, which integrates over the hemisphere to 1 − P(rejection).
 //
 // Brdf is a small value type (under 100 bytes, no heap); every method is const and thread-safe.
 

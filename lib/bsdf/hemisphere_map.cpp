@@ -1,4 +1,5 @@
 #include "bsdf/hemisphere_map.h"
+#include "util/math.h"
 
 #include <fmt/format.h>
 
@@ -8,8 +9,6 @@
 
 namespace wavelux {
 namespace {
-
-constexpr double kPi = std::numbers::pi;
 
 // sin(t) / t, accurate for small t (Taylor series below 1e-4: error < t⁶/5040 < 1e-25).
 double Sinc(double t) {

@@ -2,48 +2,23 @@
 // Flatland coupling matrices of the seed chapter §3 (Figures 2–5): the Galerkin matrix of the
 // flatland radiosity kernel between two unit segments in a tree-wavelet family's finest scaling
 // basis (the "nodal" realization), its standard and non-standard wavelet realizations, and
-// thresholding statistics (entries kept, error of the thresholded matrix–vector product).
+// thresholding statistics (entries kept, error of the thresholded matrix–vector product);
+// docs/flatland.md describes the bases, the quadrature of the entries and the realizations.
 //
 // Geometry (Configuration); rows index the receiver's functions, columns the source's:
 //   parallel       receiver A = (0,0)→(1,0) facing +y, source B = (0,1)→(1,1) facing −y.
 //   perpendicular  receiver A = (0,0)→(1,0) facing +y, source B = (0,0)→(0,1) facing +x;
 //                  they meet at the origin (row 0, column 0), where the kernel is singular.
-// Entries G_ij = ⟨φ_i | K φ_j⟩ = ∫_A ∫_B φ_i(x) K(x,y) φ_j(y) dy dx with the flatland kernel
-// K = cosθx cosθy / (2r) (PointKernel2D). Segments are flat, so the two-segment operator is
-// [0 G; Gᵀ 0]; G is the off-diagonal block the seed draws. In both configurations G is
-// symmetric (mirror symmetry exchanging A and B), and for parallel it is block-Toeplitz.
+// Entries G_ij = ⟨φ_i | K φ_j⟩ with K = cosθx cosθy / (2r) (PointKernel2D); G is symmetric.
+// Nodal basis, N = n·M functions per segment for n = 2^L elements of length h = 1/n, all
+// L²-orthonormal: haar n boxes; f2 2n boxes of length h/2 (box 2e + c is half c of element e);
+// m2/m3 M Legendre polynomials per element. Box–box entries are exact (crossed strings);
+// polynomial ones use Gauss–Legendre on subdivided piece pairs, Duffy-split at the corner.
 //
-// Nodal basis, N = n·M functions per segment for n = 2^L elements of length h = 1/n:
-//   haar   n boxes 1/√h;
-//   f2     2n boxes of length h/2 (the finest flatlet space V_L: piecewise constant on half
-//          elements), box 2e + c is half c of element e;
-//   m2/m3  M orthonormal Legendre polynomials Legendre01(k, (s − e·h)/h)/√h per element e.
-// All are L²-orthonormal, so a box–box entry is the form factor between the two boxes:
-// Hottel's crossed strings divided by the box length (exact). Polynomial entries use tensor
-// Gauss–Legendre whose order follows the ratio distance/size of the two element pieces,
-// quadtree subdivision where that ratio is below 2, and on the piece touching the corner a
-// Duffy split into two triangles around the corner (there ρ·K is smooth, the polynomial
-// factors are exact); entries agree with a three-level refined computation to ~1e-12
-// relative, next to the singularity too.
-//
-// Wavelet realizations (seed §3.1, §3.4, Figure 5). One level maps the 2M coefficients of two
-// sibling elements to M coarse and M wavelet coefficients (for f2 each element's two boxes are
-// first rotated into its flatlet scaling coefficients φ0 = (b0 + b1)/√2, φ1 = (b0 − b1)/√2):
-//   standard     the full pyramid on every row, then on every column (all levels; the basis
-//                {φ_0, ψ_{l,k}} ⊗ {φ_0, ψ_{l',k'}});
-//   nonstandard  one level on rows, one on columns, recurse on the coarse–coarse block
-//                (P_i G Q_i, Q_i G P_i, Q_i G Q_i at each level i, plus P_0 G P_0).
-// For haar, m2 and m3 one level is TwoScaleFilters::Analyze (orthogonal).
-// For f2 (not an orthogonal wavelet basis) we follow the seed's remark on bases whose primal
-// functions carry the vanishing moments (§4.4, the P_Ṽ G P_V projection used for flatlets):
-// the matrix is projected with the primal functions on both sides, entries ⟨ψ_i | K ψ_j⟩,
-// i.e. one level applies the synthesis matrix S = [H0 H1; G0 G1] (inner products with the
-// primal φ, ψ; both primal F2 wavelets have two vanishing moments) instead of Analyze =
-// S⁻ᵀ (inner products with the duals, which have only one). A vector is transformed with
-// Analyze (its expansion coefficients x″ = S⁻ᵀ x), so A″ x″ = S (A x), and the product goes
-// back to nodal coordinates with S⁻¹ = analysisᵀ: the seed's "basis change back to the
-// primal basis after each iteration". F2 realizations are therefore congruent, not similar,
-// to the nodal matrix and do not preserve the Frobenius norm.
+// Realizations: standard, the full pyramid on every row, then on every column; nonstandard,
+// one level on rows and columns, recursing on the coarse–coarse block. One level is
+// TwoScaleFilters::Analyze for haar, m2 and m3; f2 is projected with its primal functions on
+// both sides (S = [H0 H1; G0 G1]): congruent, not similar, to the nodal matrix.
 //
 // Storage. Matrices are dense, row-major, N×N. Transforms run in place: level t pairs blocks
 // (of M functions) b = 2k·2^t and b + 2^t, leaving the coarse coefficients in the first and the
@@ -99,8 +74,8 @@ void CheckElementCount(int n, std::string_view what = "n");
 int NodalSize(std::string_view family, int n);
 
 // The M×M block (row-major, rows = receiver element i's Legendre functions 0..M−1, columns =
-// source element j's) of the nodal Legendre Galerkin matrix with n elements, by the quadrature
-// described above. M = 1 gives the box entry by quadrature (used to check CrossedStrings).
+// source element j's) of the nodal Legendre Galerkin matrix with n elements, by quadrature
+// (docs/flatland.md). M = 1 gives the box entry by quadrature (used to check CrossedStrings).
 void LegendreBlock(const Geometry& g, int m, int n, int i, int j, double* block);
 
 // The nodal matrix into a[N·N] (N = NodalSize), rows in parallel.

@@ -1,4 +1,5 @@
 #include "hierarchy/hierarchy.h"
+#include "hierarchy/traversal.h"
 
 #include <algorithm>
 
@@ -181,6 +182,13 @@ int Hierarchy::MaxLevel(std::uint32_t surface) const {
 std::size_t Hierarchy::MemoryBytes() const {
     return nodes_.capacity() * sizeof(Node) + shapes_.capacity() * sizeof(ElementShape) +
            child_ids_.capacity() * sizeof(NodeId);
+}
+
+std::vector<NodeId> TopNodes(const Hierarchy& h) {
+    std::vector<NodeId> tops;
+    for (NodeId n = 0; n < h.size(); ++n)
+        if (h.node(n).parent == kNoNode) tops.push_back(n);
+    return tops;
 }
 
 }  // namespace wavelux

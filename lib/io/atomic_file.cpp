@@ -10,6 +10,7 @@
 #include <system_error>
 #include <vector>
 
+#include "io/output_transaction.h"
 #include "util/check.h"
 #include "util/error.h"
 
@@ -95,6 +96,14 @@ void AtomicFile::Commit() {
         const int err = errno;
         Discard();
         throw IoError(path_, "cannot close output: " + ErrnoMessage(err));
+    }
+    if (OutputTransaction* transaction = OutputTransaction::Current()) {
+        // Renamed with the command's other outputs at the transaction's commit.
+        std::string temp = std::move(temp_path_);
+        temp_path_.clear();
+        committed_ = true;
+        transaction->Adopt(std::move(temp), path_);
+        return;
     }
     if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
         const int err = errno;

@@ -29,8 +29,10 @@ class AtomicFile {
     // Appends bytes to the temporary file through its descriptor.
     void Write(std::string_view data);
 
-    // Flushes the temporary file to disk and renames it over path(). On failure the
-    // temporary file is removed, the target is left untouched and IoError is thrown.
+    // Flushes the temporary file to disk and renames it over path(), or, while an
+    // OutputTransaction is open, hands it to the transaction to be renamed with the command's
+    // other outputs. On failure the temporary file is removed, the target is left untouched and
+    // IoError is thrown.
     void Commit();
 
   private:

@@ -116,11 +116,13 @@ Image ReadExr(const std::string& path, const std::string& layer) {
             const std::string name = ChannelName(layer, c);
             const Imf::Channel* channel = channels.findChannel(name);
             if (channel == nullptr) {
-                throw IoError(path, "missing EXR channel '" + name +
-                                        "' (layers present: " + DescribeLayers(channels) + ")");
+                throw SceneError({path, 0, {}},
+                                 "missing EXR channel '" + name +
+                                     "' (layers present: " + DescribeLayers(channels) + ")");
             }
             if (channel->xSampling != 1 || channel->ySampling != 1) {
-                throw IoError(path, "subsampled EXR channel '" + name + "' is not supported");
+                throw SceneError({path, 0, {}},
+                                 "subsampled EXR channel '" + name + "' is not supported");
             }
         }
 
@@ -129,7 +131,7 @@ Image ReadExr(const std::string& path, const std::string& layer) {
         const long long height = static_cast<long long>(window.max.y) - window.min.y + 1;
         if (width <= 0 || height <= 0 || width > INT_MAX || height > INT_MAX ||
             width * height > (1LL << 31)) {
-            throw IoError(path, "unsupported EXR data window size");
+            throw SceneError({path, 0, {}}, "unsupported EXR data window size");
         }
         Image image(static_cast<int>(width), static_cast<int>(height));
 
@@ -144,10 +146,10 @@ Image ReadExr(const std::string& path, const std::string& layer) {
         in.setFrameBuffer(frame);
         in.readPixels(window.min.y, window.max.y);
         return image;
-    } catch (const IoError&) {
+    } catch (const SceneError&) {
         throw;
     } catch (const std::exception& e) {
-        throw IoError(path, std::string("cannot read EXR: ") + e.what());
+        throw SceneError({path, 0, {}}, std::string("cannot read EXR: ") + e.what());
     }
 }
 
@@ -158,7 +160,7 @@ std::vector<std::string> ListExrLayers(const std::string& path) {
         in.header().channels().layers(names);
         return {names.begin(), names.end()};
     } catch (const std::exception& e) {
-        throw IoError(path, std::string("cannot read EXR: ") + e.what());
+        throw SceneError({path, 0, {}}, std::string("cannot read EXR: ") + e.what());
     }
 }
 

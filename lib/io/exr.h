@@ -19,7 +19,8 @@ void WriteExr(const std::string& path, const ImageLayers& images);
 
 // Reads the main RGB picture (layer == "") or the named layer, converting half or integer
 // channels to float. The picture covers the file's data window, whose top-left corner becomes
-// (0, 0). Throws IoError, naming the file, if it cannot be read or lacks the channels.
+// (0, 0). Throws SceneError (an unreadable input), naming the file, if it cannot be read or
+// lacks the channels.
 Image ReadExr(const std::string& path, const std::string& layer = "");
 
 // Names of the layers (channel-name prefixes) present in the file, sorted; the main layer is

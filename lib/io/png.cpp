@@ -153,12 +153,13 @@ bool DecodePng(PngSession* session) {
 std::string ReadWholeFile(const std::string& path) {
     std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"),
                                                          &std::fclose);
-    if (!file) throw IoError(path, "cannot open: " + std::generic_category().message(errno));
+    if (!file)
+        throw SceneError({path, 0, {}}, "cannot open: " + std::generic_category().message(errno));
     std::string contents;
     char buffer[65536];
     size_t n;
     while ((n = std::fread(buffer, 1, sizeof buffer, file.get())) > 0) contents.append(buffer, n);
-    if (std::ferror(file.get())) throw IoError(path, "read failed");
+    if (std::ferror(file.get())) throw SceneError({path, 0, {}}, "read failed");
     return contents;
 }
 
@@ -195,11 +196,12 @@ std::vector<uint8_t> ReadPng8(const std::string& path, int& width, int& height) 
     const std::string contents = ReadWholeFile(path);
     if (contents.size() < 8 ||
         png_sig_cmp(reinterpret_cast<png_const_bytep>(contents.data()), 0, 8) != 0) {
-        throw IoError(path, "not a PNG file");
+        throw SceneError({path, 0, {}}, "not a PNG file");
     }
     PngSession session;
     session.input = contents;
-    if (!DecodePng(&session)) throw IoError(path, std::string("cannot read PNG: ") + session.error);
+    if (!DecodePng(&session))
+        throw SceneError({path, 0, {}}, std::string("cannot read PNG: ") + session.error);
     width = static_cast<int>(session.width);
     height = static_cast<int>(session.height);
     return std::move(session.pixels);

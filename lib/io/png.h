@@ -21,7 +21,8 @@ void WritePngPreview(const std::string& path, const Image& image, double exposur
 void WritePng8(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb);
 
 // Reads any PNG and converts it to 8-bit RGB (palette and grey expanded, 16-bit reduced,
-// alpha dropped). Sets width and height. Throws IoError.
+// alpha dropped). Sets width and height. Throws SceneError (an unreadable input) naming the
+// file.
 std::vector<uint8_t> ReadPng8(const std::string& path, int& width, int& height);
 
 }  // namespace wavelux

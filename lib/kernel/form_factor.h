@@ -11,14 +11,13 @@
 // subdivision (Polygon::Subdivide), Gauss–Legendre at orders 3 and 4 on each piece, always
 // refining the piece whose two estimates disagree most. The point form factor is smooth on the
 // receiver except near an edge the receiver shares with the source, where its derivative is
-// log-singular; the refinement concentrates pieces there. Measured at the default tolerance:
-// separated surfaces ~1e-8 relative, touching ones <= 1e-6, in well under a millisecond.
+// log-singular; the refinement concentrates pieces there.
 //
 // With a visibility function, kernel × visibility is integrated on both sides by nested adaptive
 // quadrature (PointToPolygonFormFactorVisible inside the receiver integral). That is slow (the
-// discontinuous visibility converges only like 1/pieces; ~0.2 s at rel_tol 1e-3 for a
-// penumbra-filled pair), so rel_tol is raised to at least 1e-4 on that path and the piece budgets
-// are capped (converged = false when they run out). Meant for tests and references.
+// discontinuous visibility converges only like 1/pieces), so rel_tol is raised to at least 1e-4
+// on that path and the piece budgets are capped (converged = false when they run out). Meant for
+// tests and references.
 
 #include <functional>
 

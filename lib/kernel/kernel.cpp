@@ -1,4 +1,5 @@
 #include "kernel/kernel.h"
+#include "util/math.h"
 
 #include <algorithm>
 #include <array>
@@ -8,8 +9,6 @@
 namespace wavelux {
 
 namespace {
-
-constexpr double kPi = std::numbers::pi;
 
 // y counts as lying in the source plane when its distance is below this fraction of the
 // distance to the source's vertices (Lambert's formula degenerates to 0/0 there).

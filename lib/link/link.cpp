@@ -12,8 +12,6 @@ const char* ToString(LinkKind kind) {
             return "surface";
         case LinkKind::Cluster:
             return "cluster";
-        case LinkKind::ClusterSelf:
-            return "cluster_self";
         case LinkKind::Radiance:
             return "radiance";
     }

@@ -11,15 +11,14 @@
 
 namespace wavelux {
 
-// How a link's transfer is evaluated by Gather. The core handles Surface links; modules
-// register transfers for their own kinds (see docs/architecture.md).
+// Which transport carries a link (RadiositySystem::transport()): the core's element transport
+// for Surface links, a module's for its own kinds (system/link_transport.h).
 enum class LinkKind : std::uint8_t {
-    Surface = 0,      // element ← element through the basis coupling block
-    Cluster = 1,      // involves a cluster at either end (clustering/)
-    ClusterSelf = 2,  // a cluster's interaction with itself (clustering/)
-    Radiance = 3,     // directional transfer (radiance/)
+    Surface = 0,   // element ← element through the basis coupling block
+    Cluster = 1,   // a cluster at either end (clustering/)
+    Radiance = 2,  // element ← element with a glossy end: directional transfer (radiance/)
 };
-inline constexpr int kLinkKindCount = 4;
+inline constexpr int kLinkKindCount = 3;
 const char* ToString(LinkKind kind);
 
 // Link::flags bits.

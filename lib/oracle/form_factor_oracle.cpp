@@ -5,7 +5,7 @@
 #include <numbers>
 
 #include "kernel/kernel.h"
-#include "solver/system.h"
+#include "system/radiosity_system.h"
 #include "util/error.h"
 
 namespace wavelux {

@@ -9,7 +9,7 @@
 #include "kernel/kernel.h"
 #include "kernel/quadrature.h"
 #include "oracle/form_factor_oracle.h"
-#include "solver/system.h"
+#include "system/radiosity_system.h"
 
 namespace wavelux {
 namespace {

@@ -5,37 +5,36 @@
 
 #include "oracle/form_factor_oracle.h"
 #include "oracle/kernel_interpolation_oracle.h"
-#include "solver/system.h"
-#include "util/error.h"
+#include "system/radiosity_system.h"
 
 namespace wavelux {
 
-ErrorNorm ParseErrorNorm(std::string_view name) {
-    if (name == "radiance") return ErrorNorm::Radiance;
-    if (name == "power") return ErrorNorm::Power;
-    throw SettingsError("unknown error norm '" + std::string(name) +
-                        "' (available: power, radiance)");
+const char* ToString(OracleKind kind) {
+    switch (kind) {
+        case OracleKind::Bf:
+            return "bf";
+        case OracleKind::Variation:
+            return "variation";
+        case OracleKind::Interpolation:
+            return "interpolation";
+        case OracleKind::FormFactor:
+            return "ff";
+    }
+    return "?";
 }
 
-const char* ToString(ErrorNorm norm) {
-    return norm == ErrorNorm::Power ? "power" : "radiance";
-}
-
-double NormalizeError(const RadiositySystem& system, NodeId receiver, double radiosity_error,
-                      ErrorNorm norm) {
-    if (norm == ErrorNorm::Radiance)
-        return radiosity_error / std::max(1e-30, double(system.MaxEmittedRadiosity()));
-    return radiosity_error * double(system.hierarchy().node(receiver).area) /
-           std::max(1e-300, system.EmittedPower());
-}
-
-std::unique_ptr<Oracle> MakeOracle(std::string_view name, ErrorNorm norm) {
-    if (name == "variation") return std::make_unique<KernelVariationOracle>(norm);
-    if (name == "bf") return std::make_unique<BrightnessOracle>(norm);
-    if (name == "ff") return std::make_unique<FormFactorOracle>();
-    if (name == "interpolation") return std::make_unique<KernelInterpolationOracle>(norm);
-    throw SettingsError("unknown oracle '" + std::string(name) +
-                        "' (available: bf, variation, interpolation, ff)");
+std::unique_ptr<Oracle> MakeOracle(OracleKind kind, ErrorNorm norm) {
+    switch (kind) {
+        case OracleKind::Variation:
+            return std::make_unique<KernelVariationOracle>(norm);
+        case OracleKind::Bf:
+            return std::make_unique<BrightnessOracle>(norm);
+        case OracleKind::FormFactor:
+            return std::make_unique<FormFactorOracle>();
+        case OracleKind::Interpolation:
+            return std::make_unique<KernelInterpolationOracle>(norm);
+    }
+    return nullptr;
 }
 
 }  // namespace wavelux

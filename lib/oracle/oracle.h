@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "hierarchy/node.h"
+#include "system/error_norm.h"
 
 namespace wavelux {
 
@@ -20,17 +21,6 @@ struct OracleEstimate {
     double error = 0;  // compared against ε by the refiner
     SplitEnd preferred = SplitEnd::Receiver;
 };
-
-// How a radiosity error on a link is made dimensionless before it is compared with ε:
-//   Radiance: error / largest emitted radiosity (every element counts the same);
-//   Power:    error · A_receiver / total emitted power (large receivers count more, so big
-//             interreflection links refine even when the scene has one small bright light).
-enum class ErrorNorm : std::uint8_t { Radiance, Power };
-ErrorNorm ParseErrorNorm(std::string_view name);  // "radiance" | "power"
-const char* ToString(ErrorNorm norm);
-// Applies `norm` to a radiosity error on a link into `receiver`.
-double NormalizeError(const RadiositySystem& system, NodeId receiver, double radiosity_error,
-                      ErrorNorm norm);
 
 class Oracle {
   public:
@@ -52,8 +42,11 @@ class Oracle {
     }
 };
 
-// Creates an oracle by name ("bf", "variation", "interpolation", "ff"); throws SettingsError
-// for unknown names.
-std::unique_ptr<Oracle> MakeOracle(std::string_view name, ErrorNorm norm = ErrorNorm::Power);
+// The element oracles: bf (BrightnessOracle), variation (KernelVariationOracle),
+// interpolation (KernelInterpolationOracle), ff (FormFactorOracle).
+enum class OracleKind : std::uint8_t { Bf, Variation, Interpolation, FormFactor };
+inline constexpr int kOracleKindCount = 4;
+const char* ToString(OracleKind kind);  // "bf", "variation", "interpolation", "ff"
+std::unique_ptr<Oracle> MakeOracle(OracleKind kind, ErrorNorm norm = ErrorNorm::Power);
 
 }  // namespace wavelux

@@ -1,17 +1,14 @@
 #include "render/display.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <cmath>
-#include <numbers>
 
 #include "render/camera_rays.h"
+#include "render/pixel_loop.h"
 #include "render/solution_field.h"
 #include "scene/scene.h"
-#include "solver/system.h"
-#include "util/interrupter.h"
-#include "util/rng.h"
+#include "system/directional_radiance.h"
+#include "system/radiosity_system.h"
+#include "util/math.h"
 #include "visibility/visibility.h"
 
 namespace wavelux {
@@ -38,38 +35,30 @@ Image RenderDisplay(const RadiositySystem& system, const Visibility& visibility,
     const Scene& scene = system.scene();
     Image image(camera.width, camera.height);
     const int grid = std::max(1, int(std::ceil(std::sqrt(double(std::max(1, settings.spp))))));
-    ProgressTask progress(interrupter, "Display", std::uint64_t(camera.height));
-    tbb::parallel_for(tbb::blocked_range<int>(0, camera.height), [&](const auto& range) {
-        for (int y = range.begin(); y != range.end(); ++y) {
-            Rng rng(HashSeed(settings.seed, std::uint64_t(y), 0x64697370ULL));
-            for (int x = 0; x < camera.width; ++x) {
-                Rgb sum;
-                for (int sy = 0; sy < grid; ++sy) {
-                    for (int sx = 0; sx < grid; ++sx) {
-                        const double px = x + (sx + rng.Uniform()) / grid;
-                        const double py = y + (sy + rng.Uniform()) / grid;
-                        std::uint32_t s = 0;
-                        Vec3 p;
-                        if (!ResolveVisibleSurface(scene, visibility, rays.eye(),
-                                                   rays.Direction(px, py), &s, &p))
-                            continue;
-                        const Vec2 uv = scene.surfaces[s].shape.ParameterOf(p);
-                        const Rgb b = settings.smooth ? field.RadiosityAt(s, uv.x, uv.y)
-                                                      : field.LeafRadiosityAt(s, uv.x, uv.y);
-                        sum += b;
-                        // The directional part (glossy bins) of the leaf toward the eye.
-                        if (system.HasExtensions()) {
-                            const NodeId leaf = system.hierarchy().Locate(s, uv.x, uv.y);
-                            sum += system.OutgoingRadiance(leaf, -rays.Direction(px, py)) *
-                                   float(std::numbers::pi);
-                        }
-                    }
+    const PixelStrata strata(grid * grid);
+    const DirectionalRadiance* directional = system.directional();
+    struct NoTile {};
+    ForEachPixel<NoTile>(
+        camera.width, camera.height, settings.seed, 0x64697370ULL, "Display", interrupter,
+        [&](int x, int y, Rng& rng, NoTile&) {
+            Rgb sum;
+            strata.ForEach(rng, [&](int, const Vec2& offset) {
+                const Vec3 view = rays.Direction(x + offset.x, y + offset.y);
+                std::uint32_t s = 0;
+                Vec3 p;
+                if (!ResolveVisibleSurface(scene, visibility, rays.eye(), view, &s, &p)) return;
+                const Vec2 uv = scene.surfaces[s].shape.ParameterOf(p);
+                sum += settings.smooth ? field.RadiosityAt(s, uv.x, uv.y)
+                                       : field.LeafRadiosityAt(s, uv.x, uv.y);
+                // The directional part (glossy bins) of the leaf toward the eye.
+                if (directional) {
+                    const NodeId leaf = system.hierarchy().Locate(s, uv.x, uv.y);
+                    sum += directional->OutgoingRadiance(system, leaf, -view) * float(kPi);
                 }
-                image.at(x, y) = sum * float(1.0 / (std::numbers::pi * grid * grid));
-            }
-            progress.Advance();
-        }
-    });
+            });
+            image.at(x, y) = sum * float(kInvPi / strata.size());
+        },
+        [](NoTile&) {});
     return image;
 }
 

@@ -1,6 +1,5 @@
 #include "render/final_gather.h"
 
-#include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -10,15 +9,17 @@
 #include <vector>
 
 #include "basis/source_coupling.h"
-#include "bsdf/brdf.h"
+#include "hierarchy/traversal.h"
 #include "kernel/kernel.h"
 #include "render/camera_rays.h"
 #include "render/display.h"
 #include "render/glossy_gather.h"
+#include "render/pixel_loop.h"
 #include "render/solution_field.h"
 #include "scene/scene.h"
 #include "solver/gather_push_pull.h"
-#include "solver/system.h"
+#include "system/directional_radiance.h"
+#include "system/radiosity_system.h"
 #include "util/interrupter.h"
 #include "util/rng.h"
 #include "util/stats.h"
@@ -59,60 +60,52 @@ GatherPlan MakePlan(const RadiositySystem& system, const FinalGatherSettings& se
     const Link* base = links.links().data();
 
     // Walk every tree top-down carrying the ancestors' links.
-    struct Frame {
-        NodeId node;
-        std::size_t inherited;  // how many entries of `chain` belong to ancestors
-    };
     // Irradiance of the links that are not re-gathered, accumulated top-down: each node holds
     // its own links' gathered coefficients plus its ancestors' pushed onto it.
     const Basis& basis = system.basis();
     std::vector<float> rest(n * std::size_t(stride), 0.0f);
-    // Element links are re-gathered from gathered sources; a module's element links (the
-    // glossy transport's) only when the source is diffuse, since the re-gather sees B alone.
-    std::vector<char> diffuse_surface(h.surface_count());
-    for (std::uint32_t s = 0; s < h.surface_count(); ++s)
-        diffuse_surface[s] =
-            Brdf::FromMaterial(system.scene().materials[system.scene().surfaces[s].material])
-                .IsDiffuse();
+    // Element ← element links are re-gathered from gathered sources whose light is B alone
+    // (the re-gather sees B only): not from surfaces with directional radiance.
+    const DirectionalRadiance* directional = system.directional();
     auto is_gathered = [&](const Link& l) {
-        if (!h.IsElement(l.source) || !gathered_surface[h.Surface(l.source)]) return false;
-        return l.kind == LinkKind::Surface ||
-               (h.IsElement(l.receiver) && diffuse_surface[h.Surface(l.source)]);
+        if (!h.IsElement(l.source) || !h.IsElement(l.receiver)) return false;
+        const std::uint32_t s = h.Surface(l.source);
+        return gathered_surface[s] && !(directional && directional->IsDirectional(s));
     };
     tbb::parallel_for(std::uint32_t(0), std::uint32_t(h.surface_count()), [&](std::uint32_t root) {
+        // The re-gathered links of a node's ancestors and its own; what a node inherits is how
+        // many entries belong to its ancestors.
         std::vector<std::uint32_t> chain;
-        std::vector<Frame> stack{{root, 0}};
-        while (!stack.empty()) {
-            const Frame f = stack.back();
-            stack.pop_back();
-            chain.resize(f.inherited);
-            float* total = rest.data() + std::size_t(f.node) * std::size_t(stride);
-            // What an extension's receivers (clusters) above the surface pass down to it.
-            if (f.node == root && system.HasExtensions())
+        auto own = [&](NodeId node, std::size_t inherited, std::size_t& total_links) {
+            chain.resize(inherited);
+            float* total = rest.data() + std::size_t(node) * std::size_t(stride);
+            // What the node module's receivers (clusters) above the surface pass down to it.
+            if (node == root && system.node_module())
                 system.ReceivedIrradiance(root, {total, std::size_t(stride)});
-            for (const Link& l : links.Into(f.node)) {
+            for (const Link& l : links.Into(node)) {
+                const std::size_t index = std::size_t(&l - base);
                 if (is_gathered(l))
-                    chain.push_back(std::uint32_t(&l - base));
+                    chain.push_back(std::uint32_t(index));
                 else
-                    GatherLink(system, l, {total, std::size_t(stride)});
+                    GatherLink(system, index, {total, std::size_t(stride)});
             }
-            const Node& node = h.node(f.node);
-            if (!node.IsLeaf()) {
-                const auto kids = h.Children(f.node);
-                const int count = h.shape(f.node).count;
-                for (std::size_t c = 0; c < kids.size(); ++c) {
-                    float* child = rest.data() + std::size_t(kids[c]) * std::size_t(stride);
-                    for (int ch = 0; ch < 3; ++ch)
-                        basis.Push(count, int(c), {total + ch * m, std::size_t(m)},
-                                   {child + ch * m, std::size_t(m)});
-                    stack.push_back({kids[c], chain.size()});
-                }
-                // Children share the chain prefix; each restores it with resize().
-                continue;
-            }
+            total_links = chain.size();
+        };
+        auto push = [&](NodeId node, int child, std::size_t total_links, std::size_t& below) {
+            const float* total = rest.data() + std::size_t(node) * std::size_t(stride);
+            float* pushed = rest.data() +
+                            std::size_t(h.Children(node)[std::size_t(child)]) * std::size_t(stride);
+            for (int ch = 0; ch < 3; ++ch)
+                basis.Push(h.shape(node).count, child, {total + ch * m, std::size_t(m)},
+                           {pushed + ch * m, std::size_t(m)});
+            below = total_links;
+        };
+        auto leaf = [&](NodeId node, std::size_t total_links) {
+            chain.resize(total_links);
+            const float* total = rest.data() + std::size_t(node) * std::size_t(stride);
             // Irradiance (coefficient 0) gathered across each re-gathered link: its strength.
             Rgb gathered_total;
-            auto& mine = per_leaf[f.node];
+            auto& mine = per_leaf[node];
             for (std::uint32_t li : chain) {
                 const Link& l = base[li];
                 const float k = links.Block(l, std::size_t(m * m))[0];
@@ -132,15 +125,16 @@ GatherPlan MakePlan(const RadiositySystem& system, const FinalGatherSettings& se
                     e = -1.0f;
             }
             // W = B_e + ρ · (irradiance of the other links), the full expansion per channel.
-            const std::uint32_t surface = h.Surface(f.node);
+            const std::uint32_t surface = h.Surface(node);
             const Rgb& rho = system.Reflectance(surface);
             const Rgb& be = system.EmittedRadiosity(surface);
-            float* w = plan.weak_radiosity.data() + std::size_t(f.node) * stride;
+            float* w = plan.weak_radiosity.data() + std::size_t(node) * stride;
             for (int c = 0; c < 3; ++c) {
                 w[c * m] = be[c] + rho[c] * std::max(0.0f, total[c * m]);
                 for (int k = 1; k < m; ++k) w[c * m + k] = rho[c] * total[c * m + k];
             }
-        }
+        };
+        PushPullWalk(h, NodeId(root), std::size_t(0), own, push, leaf, [](NodeId) {});
     });
     plan.offsets.assign(n + 1, 0);
     for (std::size_t i = 0; i < n; ++i)
@@ -186,6 +180,10 @@ double PointVisibility(const Visibility& vis, const Vec3& y, const Vec3& ny, con
 
 }  // namespace
 
+const char* ToString(GatherSources sources) {
+    return sources == GatherSources::All ? "all" : "emitters";
+}
+
 FinalGatherImages RenderFinalGather(const RadiositySystem& system, const Visibility& visibility,
                                     const Camera& camera, const FinalGatherSettings& settings,
                                     Interrupter* interrupter) {
@@ -197,107 +195,87 @@ FinalGatherImages RenderFinalGather(const RadiositySystem& system, const Visibil
     const LinkStore& links = system.links();
     const CameraRays rays(camera);
     const int grid = std::max(1, int(std::ceil(std::sqrt(double(std::max(1, settings.spp))))));
-    const int spp = grid * grid;
+    const PixelStrata strata(grid * grid);
+    const int spp = strata.size();
     const GlossyGather glossy(system, visibility);
 
     FinalGatherImages out;
     out.image = Image(camera.width, camera.height);
     out.samples = Image(camera.width, camera.height);
     std::atomic<std::uint64_t> ray_total{0}, link_total{0};
-    constexpr int kTile = 16;
-    const int tiles_x = (camera.width + kTile - 1) / kTile,
-              tiles_y = (camera.height + kTile - 1) / kTile;
-    ProgressTask progress(interrupter, "Gather", std::uint64_t(tiles_x) * tiles_y);
-    tbb::parallel_for(tbb::blocked_range2d<int>(0, tiles_y, 1, 0, tiles_x, 1), [&](const auto& r) {
-        std::uint64_t local_rays = 0, local_links = 0;
-        for (int ty = r.rows().begin(); ty != r.rows().end(); ++ty) {
-            for (int tx = r.cols().begin(); tx != r.cols().end(); ++tx) {
-                for (int y = ty * kTile; y < std::min(camera.height, (ty + 1) * kTile); ++y) {
-                    for (int x = tx * kTile; x < std::min(camera.width, (tx + 1) * kTile); ++x) {
-                        Rng rng(HashSeed(settings.seed,
-                                         std::uint64_t(y) * 65536u + std::uint64_t(x),
-                                         0x67617468ULL));
-                        Rgb sum, sum2;
-                        int strong_links = 0, pixel_rays = 0;
-                        for (int sy = 0; sy < grid; ++sy) {
-                            for (int sx = 0; sx < grid; ++sx) {
-                                const double px = x + (sx + rng.Uniform()) / grid;
-                                const double py = y + (sy + rng.Uniform()) / grid;
-                                std::uint32_t s = 0;
-                                Vec3 p;
-                                Rgb radiance;
-                                const Vec3 view = rays.Direction(px, py);
-                                if (ResolveVisibleSurface(scene, visibility, rays.eye(), view, &s,
-                                                          &p)) {
-                                    const Surface& surf = scene.surfaces[s];
-                                    const Vec2 uv = surf.shape.ParameterOf(p);
-                                    const NodeId leaf = h.Locate(s, uv.x, uv.y);
-                                    Rgb b = weak.RadiosityAt(s, uv.x, uv.y);
-                                    Rgb gathered;
-                                    const std::uint32_t first = plan.offsets[leaf],
-                                                        last = plan.offsets[leaf + 1];
-                                    const double share = plan.total_strength[leaf] > 0
-                                                             ? double(settings.shadow_rays) /
-                                                                   plan.total_strength[leaf]
-                                                             : 0;
-                                    for (std::uint32_t k = first; k < last; ++k) {
-                                        const Link& l = links.links()[plan.strong[k]];
-                                        const Polygon src = h.shape(l.source).ToPolygon();
-                                        const Vec3 ns(h.shape(l.source).normal);
-                                        const SourceCoupling from(
-                                            system.basis(), src, ns,
-                                            system.basis().CouplingOrder(surf.shape, src));
-                                        double t[3];
-                                        from.Transfer(p, surf.normal,
-                                                      system.solution().B.data() +
-                                                          std::size_t(l.source) * stride,
-                                                      m, t);
-                                        if (t[0] <= 0 && t[1] <= 0 && t[2] <= 0) continue;
-                                        double v = l.visibility;
-                                        if (plan.strength[k] > 0) {
-                                            const int n_rays = std::clamp(
-                                                int(std::lround(share * plan.strength[k])), 1, 64);
-                                            v = PointVisibility(visibility, p, surf.normal, src, ns,
-                                                                n_rays, rng);
-                                            local_rays += std::uint64_t(n_rays);
-                                            pixel_rays += n_rays;
-                                        }
-                                        ++local_links;
-                                        ++strong_links;
-                                        gathered +=
-                                            Rgb(float(t[0]), float(t[1]), float(t[2])) * float(v);
-                                    }
-                                    b += system.Reflectance(s) * gathered;
-                                    radiance = b * float(1.0 / std::numbers::pi);
-                                    if (glossy.IsGlossy(s)) {
-                                        std::uint64_t cast = 0;
-                                        radiance += glossy.Radiance(s, leaf, p, -Normalize(view),
-                                                                    rng, &cast);
-                                        local_rays += cast;
-                                        pixel_rays += int(cast);
-                                    }
-                                }
-                                sum += radiance;
-                                sum2 += radiance * radiance;
-                            }
+    struct Counts {
+        std::uint64_t rays = 0, links = 0;
+    };
+    ForEachPixel<Counts>(
+        camera.width, camera.height, settings.seed, 0x67617468ULL, "Gather", interrupter,
+        [&](int x, int y, Rng& rng, Counts& counts) {
+            Rgb sum, sum2;
+            int strong_links = 0, pixel_rays = 0;
+            strata.ForEach(rng, [&](int, const Vec2& offset) {
+                const double px = x + offset.x;
+                const double py = y + offset.y;
+                std::uint32_t s = 0;
+                Vec3 p;
+                Rgb radiance;
+                const Vec3 view = rays.Direction(px, py);
+                if (ResolveVisibleSurface(scene, visibility, rays.eye(), view, &s, &p)) {
+                    const Surface& surf = scene.surfaces[s];
+                    const Vec2 uv = surf.shape.ParameterOf(p);
+                    const NodeId leaf = h.Locate(s, uv.x, uv.y);
+                    Rgb b = weak.RadiosityAt(s, uv.x, uv.y);
+                    Rgb gathered;
+                    const std::uint32_t first = plan.offsets[leaf], last = plan.offsets[leaf + 1];
+                    const double share =
+                        plan.total_strength[leaf] > 0
+                            ? double(settings.shadow_rays) / plan.total_strength[leaf]
+                            : 0;
+                    for (std::uint32_t k = first; k < last; ++k) {
+                        const Link& l = links.links()[plan.strong[k]];
+                        const Polygon src = h.shape(l.source).ToPolygon();
+                        const Vec3 ns(h.shape(l.source).normal);
+                        const SourceCoupling from(system.basis(), src, ns,
+                                                  system.basis().CouplingOrder(surf.shape, src));
+                        double t[3];
+                        from.Transfer(p, surf.normal,
+                                      system.solution().B.data() + std::size_t(l.source) * stride,
+                                      m, t);
+                        if (t[0] <= 0 && t[1] <= 0 && t[2] <= 0) continue;
+                        double v = l.visibility;
+                        if (plan.strength[k] > 0) {
+                            const int n_rays =
+                                std::clamp(int(std::lround(share * plan.strength[k])), 1, 64);
+                            v = PointVisibility(visibility, p, surf.normal, src, ns, n_rays, rng);
+                            counts.rays += std::uint64_t(n_rays);
+                            pixel_rays += n_rays;
                         }
-                        const Rgb mean = sum / float(spp);
-                        out.image.at(x, y) = mean;
-                        // Standard error of the pixel mean from the spread of its samples.
-                        const Rgb var = sum2 / float(spp) - mean * mean;
-                        const float se =
-                            spp > 1 ? std::sqrt(std::max(0.0f, var.Average()) / float(spp - 1))
-                                    : 0.0f;
-                        out.samples.at(x, y) =
-                            Rgb(se, float(strong_links) / float(spp), float(pixel_rays));
+                        ++counts.links;
+                        ++strong_links;
+                        gathered += Rgb(float(t[0]), float(t[1]), float(t[2])) * float(v);
+                    }
+                    b += system.Reflectance(s) * gathered;
+                    radiance = b * float(1.0 / std::numbers::pi);
+                    if (glossy.IsGlossy(s)) {
+                        std::uint64_t cast = 0;
+                        radiance += glossy.Radiance(s, leaf, p, -Normalize(view), rng, &cast);
+                        counts.rays += cast;
+                        pixel_rays += int(cast);
                     }
                 }
-                progress.Advance();
-            }
-        }
-        ray_total += local_rays;
-        link_total += local_links;
-    });
+                sum += radiance;
+                sum2 += radiance * radiance;
+            });
+            const Rgb mean = sum / float(spp);
+            out.image.at(x, y) = mean;
+            // Standard error of the pixel mean from the spread of its samples.
+            const Rgb var = sum2 / float(spp) - mean * mean;
+            const float se =
+                spp > 1 ? std::sqrt(std::max(0.0f, var.Average()) / float(spp - 1)) : 0.0f;
+            out.samples.at(x, y) = Rgb(se, float(strong_links) / float(spp), float(pixel_rays));
+        },
+        [&](Counts& counts) {
+            ray_total += counts.rays;
+            link_total += counts.links;
+        });
     out.shadow_rays = ray_total.load();
     out.strong_evaluations = link_total.load();
     g_gather_rays += std::int64_t(out.shadow_rays);

@@ -28,7 +28,8 @@ class Visibility;
 class Interrupter;
 struct Camera;
 
-enum class GatherSources { Emitters, All };
+enum class GatherSources : std::uint8_t { Emitters, All };
+const char* ToString(GatherSources sources);  // "emitters" | "all"
 
 struct FinalGatherSettings {
     GatherSources sources = GatherSources::Emitters;

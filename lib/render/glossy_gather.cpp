@@ -6,14 +6,16 @@
 
 #include "render/solution_field.h"
 #include "scene/scene.h"
-#include "solver/system.h"
+#include "system/directional_radiance.h"
+#include "system/node_module.h"
+#include "system/radiosity_system.h"
+#include "util/math.h"
 #include "util/rng.h"
 #include "visibility/visibility.h"
 
 namespace wavelux {
 namespace {
 
-constexpr double kInvPi = 1.0 / std::numbers::pi;
 constexpr int kMaxGrid = 6;
 constexpr double kSkippedFraction = 0.002;
 
@@ -79,12 +81,17 @@ Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, co
         if (wi.z > 0) lumped += brdf.EvaluateGlossy(wi, wo_local) * a.irradiance;
     };
     const Link* base = system_.links().links().data();
+    const DirectionalRadiance* directional = system_.directional();
+    // The directional radiance source q sends toward direction `d` beyond B/π.
+    auto outgoing = [&](NodeId q, const Vec3& d) {
+        return directional ? directional->OutgoingRadiance(system_, q, d) : Rgb{};
+    };
     for (NodeId node = leaf; node != kNoNode && h.IsElement(node); node = h.node(node).parent) {
         for (const Link& l : system_.links().Into(node)) {
             if (!h.IsElement(l.source)) {
                 IncomingIrradiance a;
-                if (const TransportExtension* ext = system_.ExtensionFor(l.kind))
-                    if (ext->LinkIrradiance(system_, std::size_t(&l - base), &a)) reflect_lumped(a);
+                if (system_.transport(l.kind).Irradiance(system_, std::size_t(&l - base), &a))
+                    reflect_lumped(a);
                 continue;
             }
             if (h.Surface(l.source) == surface) continue;
@@ -98,8 +105,8 @@ Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, co
             Vec3 best_local = frame.ToLocal(best);
             best_local.z = std::max(best_local.z, 1e-4);
             const double f = brdf.EvaluateGlossy(Normalize(best_local), wo_local).Max();
-            const Rgb l_max = system_.solution().Average(l.source) * float(kInvPi) +
-                              system_.OutgoingRadiance(l.source, -dir);
+            const Rgb l_max =
+                system_.solution().Average(l.source) * float(kInvPi) + outgoing(l.source, -dir);
             const double omega = std::min(2 * std::numbers::pi, area / r2);
             const double bound = f * omega * l_max.Max();
             if (!(bound > 0)) continue;
@@ -107,8 +114,8 @@ Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, co
             total += bound;
         }
     }
-    if (system_.NodeExtension()) {
-        system_.DirectionalIrradiance(surface, arriving);
+    if (const NodeModule* nodes = system_.node_module()) {
+        nodes->DirectionalIrradiance(system_, surface, arriving);
         for (const IncomingIrradiance& a : arriving) reflect_lumped(a);
     }
     if (!(total > 0)) return lumped;
@@ -147,8 +154,8 @@ Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, co
                 const Rgb f = brdf.EvaluateGlossy(frame.ToLocal(dir), wo_local);
                 if (f.IsBlack()) continue;
                 const Vec2 uv = qsurf.shape.ParameterOf(x);
-                const Rgb lq = field_->RadiosityAt(qs, uv.x, uv.y) * float(kInvPi) +
-                               system_.OutgoingRadiance(q, -dir);
+                const Rgb lq =
+                    field_->RadiosityAt(qs, uv.x, uv.y) * float(kInvPi) + outgoing(q, -dir);
                 values.push_back(f * lq * float(cy * cx / r2 * weight));
                 segments.push_back({Vec3f(y), Vec3f(x)});
             }

@@ -3,19 +3,21 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <numbers>
+#include <memory>
 #include <string>
 #include <tuple>
 #include <utility>
 
-#include "bsdf/brdf.h"
-#include "oracle/importance_oracle.h"
+#include "hierarchy/traversal.h"
 #include "render/camera_rays.h"
 #include "render/display.h"
 #include "scene/scene.h"
-#include "solver/system.h"
-#include "solver/transport_extension.h"
+#include "system/directional_radiance.h"
+#include "system/importance_field.h"
+#include "system/node_module.h"
+#include "system/radiosity_system.h"
 #include "util/error.h"
 #include "util/interrupter.h"
 #include "util/log.h"
@@ -30,8 +32,46 @@ namespace {
 // density of its radiance (0 elsewhere).
 struct ImportanceFields {
     std::vector<double> psi, directional;
-    std::unique_ptr<DirectionalAdjoint> adjoint;  // for its BinWeights()
+    // The area-weighted mean over the input surfaces of the larger of the two densities, and
+    // the directional adjoint's BinWeights() relative to it (empty without one).
+    double mean = 0;
+    std::vector<float> bin_weights;
 };
+
+// The adjoint facets of every module, refusing a module that lacks one for a role it has.
+struct Adjoints {
+    std::vector<std::unique_ptr<ModuleAdjoint>> modules;
+    std::unique_ptr<LinkAdjoint> element;
+    std::array<LinkAdjoint*, kLinkKindCount> by_kind{};
+    NodeAdjoint* nodes = nullptr;
+    DirectionalAdjoint* directional = nullptr;
+};
+
+Adjoints MakeAdjoints(const RadiositySystem& system, ImportanceField& field) {
+    Adjoints out;
+    for (const auto& module : system.modules()) {
+        const bool link = module->link_transport() != nullptr;
+        const bool nodes = module->node_module() != nullptr;
+        const bool directional = module->directional_radiance() != nullptr;
+        if (!link && !nodes && !directional) continue;
+        std::unique_ptr<ModuleAdjoint> a = module->MakeAdjoint(system, field);
+        const std::string name(module->name());
+        auto refuse = [&](const char* what) {
+            throw SettingsError("importance: module '" + name + "' " + what);
+        };
+        if (nodes && !(a && a->node_adjoint())) refuse("owns module nodes but has no adjoint");
+        if (directional && !(a && a->directional_adjoint()))
+            refuse("has directional radiance but no adjoint");
+        if (link && !(a && a->link_adjoint())) refuse("transports links but has no adjoint");
+        if (link) out.by_kind[std::size_t(module->link_transport()->kind())] = a->link_adjoint();
+        if (nodes) out.nodes = a->node_adjoint();
+        if (directional) out.directional = field.directional = a->directional_adjoint();
+        out.modules.push_back(std::move(a));
+    }
+    out.element = system.element_transport().MakeElementAdjoint(system, field);
+    out.by_kind[std::size_t(LinkKind::Surface)] = out.element.get();
+    return out;
+}
 
 ImportanceFields SolveFields(const RadiositySystem& system, const Visibility& visibility,
                              const Camera& camera, const ImportanceSettings& settings,
@@ -62,18 +102,6 @@ ImportanceFields SolveFields(const RadiositySystem& system, const Visibility& vi
             toward_eye[std::size_t(j) * n + i] = -rays.Direction(px, py);
         }
     });
-    // A module with directional radiance (glossy surfaces) follows the directional part of
-    // the importance of its elements itself.
-    std::unique_ptr<DirectionalAdjoint> directional;
-    LinkKind directional_kind = LinkKind::Surface;
-    for (const auto& ext : system.extensions()) {
-        if (!ext->HasDirectionalRadiance()) continue;
-        if (!(directional = ext->MakeDirectionalAdjoint(system)))
-            throw SettingsError("importance: module '" + std::string(ext->name()) +
-                                "' has directional radiance but no adjoint");
-        directional_kind = ext->link_kind();
-        break;
-    }
     std::vector<double> direct(n_nodes, 0.0);  // density on leaves
     std::vector<Vec3> eye(n_nodes);            // Σ density × direction toward the eye
     const double per_ray = 1.0 / (double(n) * n);
@@ -83,108 +111,65 @@ ImportanceFields SolveFields(const RadiositySystem& system, const Visibility& vi
         const double w = per_ray / h.node(leaf).area;
         direct[leaf] += w;
         eye[leaf] += Normalize(toward_eye[p]) * w;
-        if (directional) directional->AddDirect(leaf, toward_eye[p], w);
     }
     progress.Advance();
 
     // Reflectance with which B passes importance on, per input surface: the diffuse ρ_d, the
     // only reflection the solution's B has (glossy lobes reflect into the directional
     // radiance, or only in the final gather).
-    std::vector<Brdf> brdfs(scene.materials.size());  // per material
     bool any_glossy = false;
-    for (std::size_t m = 0; m < brdfs.size(); ++m) {
-        brdfs[m] = Brdf::FromMaterial(scene.materials[m]);
-        any_glossy = any_glossy || !brdfs[m].IsDiffuse();
-    }
+    for (const Material& m : scene.materials) any_glossy = any_glossy || m.IsGlossy();
     std::vector<float> pass(h.surface_count());
     for (std::uint32_t s = 0; s < h.surface_count(); ++s)
         pass[s] = std::min(0.999f, scene.materials[scene.surfaces[s].material].diffuse.Max());
     // The direct importance of every element (area mean of its leaves') and the mean direction
-    // toward the eye it is seen from: children have larger ids than their parents.
-    for (NodeId node = NodeId(n_nodes); node-- > 0;) {
-        const NodeId parent = h.node(node).parent;
-        if (!h.IsElement(node) || parent == kNoNode || !h.IsElement(parent)) continue;
-        const double share = h.node(parent).area > 0 ? h.node(node).area / h.node(parent).area : 0;
-        direct[parent] += direct[node] * share;
-        eye[parent] += eye[node] * share;
-    }
-    // The module that owns module nodes (clusters) follows importance through them itself.
-    std::unique_ptr<ModuleAdjoint> adjoint;
-    if (const TransportExtension* owner = system.NodeExtension()) {
-        adjoint = owner->MakeAdjoint(system);
-        if (!adjoint)
-            throw SettingsError("importance: module '" + std::string(owner->name()) +
-                                "' owns module nodes but has no adjoint");
-    }
-
-    // Adjoint Jacobi sweeps: gather along reversed links, then push-pull over each surface's
-    // tree (module nodes hand theirs down through the adjoint).
-    std::vector<double> psi(n_nodes, 0.0), gathered(n_nodes, 0.0);
-    const std::vector<Link>& links = system.links().links();
-    // Each link's coupling for unit source radiosity (element links: the basis block's first
-    // coefficient; module links, clusters included, as their module reports it).
-    std::vector<float> coupling(links.size(), 0.0f);
-    // Without a module keeping directional radiance (the radiosity transport), glossy lobes
-    // reflect only in the final gather: light a
-    // glossy element receives from direction d reaches the eye it is seen from with
-    // π f_g(d, ω_eye), so its direct importance also passes back with that reflectance (the
-    // first bounce's directional adjoint). Empty otherwise.
-    const bool first_bounce = any_glossy && !directional;
-    std::vector<float> toward_eye_reflectance(first_bounce ? links.size() : 0, -1.0f);
-    tbb::parallel_for(std::size_t(0), links.size(), [&](std::size_t i) {
-        const Link& l = links[i];
-        if (first_bounce && h.IsElement(l.receiver) && h.IsElement(l.source) &&
-            direct[l.receiver] > 0 && LengthSquared(eye[l.receiver]) > 0) {
-            const Surface& surface = scene.surfaces[h.Surface(l.receiver)];
-            const Brdf& brdf = brdfs[surface.material];
-            if (!brdf.IsDiffuse()) {
-                const Frame frame = ShadingFrame(surface.normal, scene.materials[surface.material]);
-                const Vec3 d = Normalize(h.shape(l.source).ToPolygon().Centroid() -
-                                         h.shape(l.receiver).ToPolygon().Centroid());
-                const Vec3 wi = frame.ToLocal(d);
-                const Vec3 wo = frame.ToLocal(Normalize(eye[l.receiver]));
-                toward_eye_reflectance[i] =
-                    wi.z > 0 && wo.z > 0
-                        ? float(std::numbers::pi * brdf.EvaluateGlossy(wi, wo).Max())
-                        : 0.0f;
+    // toward the eye it is seen from.
+    for (NodeId root = 0; root < h.surface_count(); ++root)
+        ForEachBottomUp(h, root, [&](NodeId node) {
+            const double area = h.node(node).area;
+            for (NodeId c : h.Children(node)) {
+                const double share = area > 0 ? h.node(c).area / area : 0;
+                direct[node] += direct[c] * share;
+                eye[node] += eye[c] * share;
             }
-        }
-        if (l.kind == LinkKind::Surface) {
-            coupling[i] = system.links().Block(l, 1)[0];
-        } else if (const TransportExtension* ext = system.ExtensionFor(l.kind)) {
-            coupling[i] = float(ext->LinkCoupling(system, i));
-        }
-    });
-    // Module links (clusters) into directional elements: the direction their light arrives
-    // from, as the module reports it, in link order.
-    std::vector<std::pair<std::size_t, Vec3>> arrival;
-    if (directional) {
-        for (std::size_t i = 0; i < links.size(); ++i) {
-            const Link& l = links[i];
-            if (l.kind == directional_kind || l.kind == LinkKind::Surface ||
-                !h.IsElement(l.receiver) || !directional->IsDirectional(l.receiver))
-                continue;
-            IncomingIrradiance a;
-            if (const TransportExtension* ext = system.ExtensionFor(l.kind);
-                ext && ext->LinkIrradiance(system, i, &a))
-                arrival.emplace_back(i, a.toward_source);
-        }
-    }
+        });
+
+    std::vector<double> psi(n_nodes, 0.0), gathered(n_nodes, 0.0);
+    ImportanceField field;
+    field.hierarchy = &h;
+    field.pass = pass;
+    field.psi = psi;
+    field.direct = direct;
+    field.eye = eye;
+    field.gathered = gathered;
+    field.first_bounce = any_glossy && !system.directional();
+    Adjoints adjoints = MakeAdjoints(system, field);
+    DirectionalAdjoint* directional = adjoints.directional;
+    if (directional)
+        for (std::size_t p = 0; p < hit.size(); ++p)
+            if (hit[p] != kNoNode && h.node(hit[p]).area > 0)
+                directional->AddDirect(hit[p], toward_eye[p], per_ray / h.node(hit[p]).area);
+
+    // Adjoint Jacobi sweeps: every link transposed by its transport's adjoint, then push-pull
+    // over each surface's tree (module nodes hand theirs down through their adjoint).
+    const LinkStore& store = system.links();
+    const std::vector<Link>& links = store.links();
     // Push-pull over one surface's element tree: gathered importance passes down unchanged
     // and is pulled up area-weighted.
-    auto push_pull = [&](auto&& self, NodeId node, double above) -> void {
-        const double total = above + gathered[node];
-        const Node& nd = h.node(node);
-        if (nd.IsLeaf()) {
-            psi[node] = direct[node] + total;
-            return;
-        }
-        double sum = 0;
-        for (NodeId c : h.Children(node)) {
-            self(self, c, total);
-            sum += psi[c] * h.node(c).area;
-        }
-        psi[node] = nd.area > 0 ? sum / nd.area : 0.0;
+    auto push_pull = [&](NodeId root, double above) {
+        PushPullWalk(
+            h, root, above,
+            [&](NodeId node, double inherited, double& total) {
+                total = inherited + gathered[node];
+            },
+            [](NodeId, int, double total, double& below) { below = total; },
+            [&](NodeId node, double total) { psi[node] = direct[node] + total; },
+            [&](NodeId node) {
+                double sum = 0;
+                for (NodeId c : h.Children(node)) sum += psi[c] * h.node(c).area;
+                const double area = h.node(node).area;
+                psi[node] = area > 0 ? sum / area : 0.0;
+            });
     };
     const std::size_t k = h.surface_count();
     std::vector<double> reflected(k, 0.0), down(k, 0.0);
@@ -194,63 +179,24 @@ ImportanceFields SolveFields(const RadiositySystem& system, const Visibility& vi
         ++sweeps;
         std::fill(gathered.begin(), gathered.end(), 0.0);
         if (directional) directional->BeginSweep();
-        if (adjoint) {
+        if (adjoints.nodes) {
             for (std::uint32_t s = 0; s < k; ++s) {
-                reflected[s] = pass[s] * psi[s];
-                // Light of a cluster receiver lands on a glossy root from directions the
+                reflected[s] = field.Reflected(NodeId(s));
+                // Light of a module receiver lands on a directional root from directions the
                 // adjoint does not follow: the mean of its directional reflection.
                 if (directional) reflected[s] += directional->MeanReceiverImportance(NodeId(s));
             }
-            adjoint->BeginSweep(reflected);
+            adjoints.nodes->BeginSweep(reflected);
         }
-        std::size_t next_arrival = 0;
-        for (std::size_t i = 0; i < links.size(); ++i) {
-            const Link& l = links[i];
-            const float coupling_i = coupling[i];
-            if (!(coupling_i > 0) || l.receiver == l.source) continue;
-            double v = 0;  // importance the receiver passes back per unit irradiance
-            if (!h.IsElement(l.receiver)) {
-                v = adjoint->ReceiverImportance(i);
-            } else {
-                v = pass[h.Surface(l.receiver)] * psi[l.receiver];
-                if (directional && directional->IsDirectional(l.receiver)) {
-                    while (next_arrival < arrival.size() && arrival[next_arrival].first < i)
-                        ++next_arrival;
-                    if (l.kind == directional_kind)
-                        v += directional->LinkReceiverImportance(i);
-                    else if (next_arrival < arrival.size() && arrival[next_arrival].first == i)
-                        v += directional->ReceiverImportance(l.receiver,
-                                                             arrival[next_arrival].second);
-                    else
-                        v += directional->MeanReceiverImportance(l.receiver);
-                } else if (first_bounce && toward_eye_reflectance[i] >= 0) {
-                    v += toward_eye_reflectance[i] * std::min(direct[l.receiver], psi[l.receiver]);
-                }
-            }
-            const double importance = coupling_i * h.node(l.receiver).area * v;
-            if (h.IsElement(l.source)) {
-                const double as = h.node(l.source).area;
-                if (as > 0) gathered[l.source] += importance / as;
-                // The radiance it sends toward the receiver: the cell the link reads (the
-                // directional module's links) or every direction (another module's).
-                if (directional && directional->IsDirectional(l.source)) {
-                    Vec3 along;
-                    if (l.kind == directional_kind) {
-                        directional->GatherAtSource(i, importance);
-                    } else if (const TransportExtension* ext = system.ExtensionFor(l.kind);
-                               ext && ext->LinkDirection(system, i, &along)) {
-                        directional->GatherToward(l.source, along, importance);
-                    } else {
-                        directional->GatherUniform(l.source, importance);
-                    }
-                }
-            } else {
-                adjoint->GatherAtSource(i, importance);
-            }
+        for (std::size_t first = 0, end = 0; first < links.size(); first = end) {
+            const LinkKind kind = links[first].kind;
+            for (end = first + 1; end < links.size() && links[end].kind == kind;) ++end;
+            adjoints.by_kind[std::size_t(kind)]->Transpose(first, end - first, field);
         }
-        if (adjoint) {
-            adjoint->PushDown(down);
-            // What clusters above a glossy root collect of its radiance, over all directions.
+        if (adjoints.nodes) {
+            adjoints.nodes->PushDown(down);
+            // What module nodes above a directional root collect of its radiance, over all
+            // directions.
             if (directional)
                 for (std::uint32_t s = 0; s < k; ++s)
                     if (down[s] != 0)
@@ -259,7 +205,7 @@ ImportanceFields SolveFields(const RadiositySystem& system, const Visibility& vi
         double change = 0, scale = 0;
         if (directional) std::tie(change, scale) = directional->EndSweep();
         std::vector<double> before = psi;
-        for (std::uint32_t s = 0; s < k; ++s) push_pull(push_pull, NodeId(s), down[s]);
+        for (std::uint32_t s = 0; s < k; ++s) push_pull(NodeId(s), down[s]);
         for (std::size_t i = 0; i < n_nodes; ++i) {
             change = std::max(change, std::abs(psi[i] - before[i]));
             scale = std::max(scale, psi[i] - direct[i]);  // what the links brought
@@ -269,22 +215,31 @@ ImportanceFields SolveFields(const RadiositySystem& system, const Visibility& vi
     }
     Log::Info("importance: {} sweeps over {} links in {:.2f} s{}", sweeps, links.size(),
               sweep_timer.Seconds(), directional ? ", directional on glossy elements" : "");
-    // Module nodes (clusters): the area-weighted mean of their children (children first).
-    for (NodeId node = 0; node < n_nodes; ++node) {
-        if (h.IsElement(node) || !(h.node(node).area > 0)) continue;
+    // Module nodes (clusters): the area-weighted mean of their children.
+    ForEachNodeBottomUp(h, [&](NodeId node) {
+        if (h.IsElement(node) || !(h.node(node).area > 0)) return;
         double sum = 0;
         for (NodeId c : h.Children(node)) sum += psi[c] * h.node(c).area;
         psi[node] = sum / h.node(node).area;
-    }
+    });
 
     ImportanceFields fields;
-    fields.psi = std::move(psi);
     if (directional) {
         fields.directional.assign(n_nodes, 0.0);
         for (NodeId node = 0; node < n_nodes; ++node)
             fields.directional[node] = directional->TotalImportance(node);
-        fields.adjoint = std::move(directional);
     }
+    // A directional element matters as much as its B or its radiance in any direction does.
+    double area = 0;
+    for (NodeId root = 0; root < k; ++root) {
+        const double larger =
+            directional ? std::max(psi[root], fields.directional[root]) : psi[root];
+        fields.mean += larger * h.node(root).area;
+        area += h.node(root).area;
+    }
+    fields.mean = area > 0 ? fields.mean / area : 0;
+    if (directional) fields.bin_weights = directional->BinWeights(fields.mean);
+    fields.psi = std::move(psi);
     return fields;
 }
 
@@ -308,28 +263,23 @@ ImportanceWeights SolveImportance(const RadiositySystem& system, const Visibilit
     const Hierarchy& h = system.hierarchy();
     const std::size_t n_nodes = psi.size();
     // Weights relative to the area-weighted mean density.
-    double mean = 0, area = 0;
-    for (NodeId root = 0; root < h.surface_count(); ++root) {
-        mean += psi[root] * h.node(root).area;
-        area += h.node(root).area;
-    }
-    mean = area > 0 ? mean / area : 0;
+    const double mean = fields.mean;
     std::vector<float> weights(n_nodes, 1.0f);
     if (mean > 0)
         for (std::size_t i = 0; i < n_nodes; ++i)
             weights[i] = float(std::clamp(psi[i] / mean, settings.floor, 1 / settings.floor));
     // A module node (cluster) receives for all its surfaces: it takes the largest weight
     // among its children, so a link into it refines as far as its most important surface needs.
-    for (NodeId node = 0; node < n_nodes; ++node) {
-        if (h.IsElement(node)) continue;
+    ForEachNodeBottomUp(h, [&](NodeId node) {
+        if (h.IsElement(node)) return;
         float w = 0;
         for (NodeId c : h.Children(node)) w = std::max(w, weights[c]);
         weights[node] = w;
-    }
+    });
     ImportanceWeights out;
     out.node = std::move(weights);
-    if (fields.adjoint) {
-        out.directional = fields.adjoint->BinWeights(mean);
+    if (!fields.bin_weights.empty()) {
+        out.directional = std::move(fields.bin_weights);
         const float lo = float(settings.floor), hi = float(1 / settings.floor);
         for (float& w : out.directional) w = mean > 0 ? std::clamp(w, lo, hi) : 1.0f;
     }

@@ -1,6 +1,7 @@
 #pragma once
 // Importance: how much each element's radiosity matters for one camera's image (ALGORITHMS.md
-// §6), for view-dependent refinement.
+// §6), for view-dependent refinement. docs/architecture.md and docs/glossy.md (Importance)
+// describe how the modules' adjoints join the solve.
 //
 // The camera emits importance: the direct importance of a leaf is the fraction of the image's
 // pixels (an n × n grid of primary rays) that see it, as a density per unit area,
@@ -10,18 +11,11 @@
 // (K the link's coupling, the form factor from r to s; A_r K_rs = A_s K_sr makes this the
 // radiosity equation with the links reversed), with the same push-pull over the element trees:
 // gathered importance passes down unchanged and is pulled up area-weighted; B passes
-// importance on with ρ_d. A module with directional radiance (glossy surfaces, radiance
-// transport) follows its elements' directional importance itself (DirectionalAdjoint: a
-// density per direction, carried back through the BRDF exactly as the radiance is carried
-// forward), and the receiver's directional reflection of each link's light joins ρ_d ψ.
-// Without one (glossy lobes only in the final gather), a glossy element passes the importance
-// it has directly from the camera back along an element link with ρ_d + π f_g(d, ω_eye) (d
-// toward the link's source, ω_eye the mean direction toward the eye it is seen from). Module links
-// (clusters) are followed with the coupling their module reports
-// (TransportExtension::LinkCoupling) and through module nodes by the module's adjoint
-// (ModuleAdjoint: clusters spread what they gather over their surfaces as their intensity
-// collects it, and pass back what their surfaces would reflect where the link's light lands);
-// a cluster's weight is the largest of its children's.
+// importance on with ρ_d. Module links and nodes (clusters) and directional radiance (glossy
+// elements) are followed through their module's adjoint (ModuleAdjoint); without a
+// directional module, a glossy element passes the importance it has directly from the camera
+// back along an element link with ρ_d + π f_g(d, ω_eye). A cluster's weight is the largest of
+// its children's.
 //
 // The result is a per-node weight ψ / ψ̄ (ψ̄ the area-weighted mean density over all input
 // surfaces; for a directional element the larger of its B's and its directions' summed

@@ -10,7 +10,7 @@
 #include "io/atomic_file.h"
 #include "io/srgb.h"
 #include "render/solution_field.h"
-#include "solver/system.h"
+#include "system/radiosity_system.h"
 
 namespace wavelux {
 namespace {

@@ -5,7 +5,7 @@
 
 #include <tbb/parallel_for.h>
 
-#include "solver/system.h"
+#include "system/radiosity_system.h"
 
 namespace wavelux {
 namespace {

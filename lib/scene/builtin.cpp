@@ -138,6 +138,7 @@ Scene LoadScene(const std::string& spec) {
     }
     namespace fs = std::filesystem;
     if (!fs::exists(spec)) throw SceneError({spec, 0, {}}, "file does not exist");
+    if (fs::is_directory(spec)) throw SceneError({spec, 0, {}}, "is a directory, not a scene file");
     std::string ext = fs::path(spec).extension().string();
     for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
     if (ext == ".json") return LoadJsonScene(spec);

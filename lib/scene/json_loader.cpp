@@ -169,15 +169,30 @@ json ParseFile(const std::string& path) {
     std::stringstream buffer;
     buffer << in.rdbuf();
     const std::string text = buffer.str();
+    auto line_of = [&](std::size_t byte) {
+        const std::size_t upto = std::min<std::size_t>(byte, text.size());
+        return 1 + int(std::count(text.begin(), text.begin() + long(upto), '\n'));
+    };
     try {
         return json::parse(text);
     } catch (const json::parse_error& e) {
-        // Turn the byte offset into a line number.
-        const std::size_t upto = std::min<std::size_t>(e.byte, text.size());
-        const int line = 1 + int(std::count(text.begin(), text.begin() + long(upto), '\n'));
         std::string msg = e.what();
         const auto pos = msg.find("syntax error");
-        throw SceneError({path, line, {}}, pos == std::string::npos ? msg : msg.substr(pos));
+        throw SceneError({path, line_of(e.byte), {}},
+                         pos == std::string::npos ? msg : msg.substr(pos));
+    } catch (const json::out_of_range& e) {
+        // A number past the range of a double ("number overflow parsing '1e400'"): located at
+        // the first occurrence of its text.
+        const std::string msg = e.what();
+        const auto open = msg.find('\''), close = msg.rfind('\'');
+        const std::string number =
+            open != std::string::npos && close > open ? msg.substr(open + 1, close - open - 1) : "";
+        const std::size_t at = number.empty() ? std::string::npos : text.find(number);
+        throw SceneError({path, at == std::string::npos ? 0 : line_of(at), {}},
+                         "number out of the range of a double" +
+                             (number.empty() ? std::string() : ": " + number));
+    } catch (const json::exception& e) {
+        throw SceneError({path, 0, {}}, std::string("invalid JSON: ") + e.what());
     }
 }
 
@@ -340,7 +355,28 @@ Scene LoadJsonScene(const std::string& path) {
     }
     if (root.contains("solver")) {
         if (!root["solver"].is_object()) r.Fail("/solver", "expected an object");
-        scene.solver_settings_json = root["solver"].dump();
+        for (auto it = root["solver"].begin(); it != root["solver"].end(); ++it) {
+            const json& v = it.value();
+            SceneSetting e;
+            e.key = it.key();
+            if (v.is_number_unsigned()) {
+                e.kind = SceneSetting::Kind::Number;
+                e.value = std::to_string(v.get<std::uint64_t>());
+            } else if (v.is_number_integer()) {
+                e.kind = SceneSetting::Kind::Number;
+                e.value = std::to_string(v.get<std::int64_t>());
+            } else if (v.is_number()) {
+                e.kind = SceneSetting::Kind::Number;
+                e.value = fmt::format("{}", v.get<double>());
+            } else if (v.is_string()) {
+                e.kind = SceneSetting::Kind::String;
+                e.value = v.get<std::string>();
+            } else if (v.is_boolean()) {
+                e.kind = SceneSetting::Kind::Boolean;
+                e.value = v.get<bool>() ? "true" : "false";
+            }
+            scene.solver_settings.push_back(std::move(e));
+        }
     }
     scene.Finalize();
     if (!scene.has_camera && !scene.flatland) scene.camera = FramingCamera(scene);

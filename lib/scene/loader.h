@@ -32,7 +32,7 @@ struct MgfOptions {
 };
 
 // Adds the surfaces and materials of an MGF file (and the files it includes) to `scene`
-// (not finalized). MGF units are metres; see mgf_loader.cpp for colour and unit conversions.
+// (not finalized). MGF units are metres; see mgf_entities.h for colour and unit conversions.
 void LoadMgfInto(const std::string& path, Scene& scene, const MgfOptions& options = {});
 // Adds the triangle meshes, materials and (first perspective) camera of a glTF 2.0 file
 // (.gltf or .glb) to `scene` (not finalized); see gltf_loader.cpp for the material mapping.

@@ -34,15 +34,18 @@ void ValidateMaterial(const Material& m) {
     if (m.phong) {
         CheckReflectance(m, m.phong->specular, "phong specular");
         CheckReflectance(m, m.diffuse + m.phong->specular, "diffuse + phong specular");
-        if (!(m.phong->exponent >= 0))
-            throw SceneError(m.origin,
-                             fmt::format("material '{}': phong exponent must be ≥ 0", m.name));
+        if (!(m.phong->exponent >= 0 && m.phong->exponent <= kMaxPhongExponent))
+            throw SceneError(
+                m.origin, fmt::format("material '{}': phong exponent {} must be in [0, {}]", m.name,
+                                      m.phong->exponent, kMaxPhongExponent));
     }
     if (m.ward) {
         CheckReflectance(m, m.ward->specular, "ward specular");
-        if (!(m.ward->alpha_x > 0) || !(m.ward->alpha_y > 0))
+        if (!(m.ward->alpha_x > 0 && m.ward->alpha_x <= 1) ||
+            !(m.ward->alpha_y > 0 && m.ward->alpha_y <= 1))
             throw SceneError(m.origin,
-                             fmt::format("material '{}': ward alphas must be > 0", m.name));
+                             fmt::format("material '{}': ward alphas {} and {} must be in (0, 1]",
+                                         m.name, m.ward->alpha_x, m.ward->alpha_y));
     }
     if (m.constant_albedo) {
         CheckReflectance(m, m.constant_albedo->reflectance, "constant_albedo reflectance");
@@ -52,8 +55,9 @@ void ValidateMaterial(const Material& m) {
     if (m.ggx) {
         CheckReflectance(m, m.ggx->reflectance, "ggx reflectance");
         if (!(m.ggx->roughness > 0) || !(m.ggx->roughness <= 1))
-            throw SceneError(m.origin,
-                             fmt::format("material '{}': ggx roughness must be in (0, 1]", m.name));
+            throw SceneError(
+                m.origin, fmt::format("material '{}': ggx roughness {} must be in (0, 1]", m.name,
+                                      m.ggx->roughness));
     }
 }
 

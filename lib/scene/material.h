@@ -13,6 +13,9 @@
 namespace wavelux {
 
 // Modified Phong lobe: f = Ks (n+2)/(2π) cos^n(α).
+// The largest Phong exponent a material may have (a lobe about 0.1° wide).
+inline constexpr float kMaxPhongExponent = 1e6f;
+
 struct PhongLobe {
     Rgb specular;
     float exponent = 1;

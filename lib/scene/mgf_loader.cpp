@@ -1,4 +1,7 @@
-// MGF (Materials and Geometry Format, G. Ward, 1995) scene loading.
+// MGF (Materials and Geometry Format, G. Ward, 1995) scene loading: the loader context walks
+// the entities of a file and its includes (mgf_lexer.h), keeps the current vertex, colour,
+// material, transform and object contexts (mgf_entities.h) and adds faces and tessellated
+// primitives (mgf_primitives.h) to the Scene, one copy per instance transform.
 //
 // Supported: v/p/n vertex contexts (with `=` and `= template` forms), f faces (any vertex
 // count, holes given by seams), c/cxy/cspec/cct/cmix colour contexts, m/rd/rs/td/ts/ed/sides/ir
@@ -7,23 +10,11 @@
 // prism, tessellated at MgfOptions::sphere_segments. Unsupported: ies (warned), transmission
 // (td/ts, warned once), vertex normals (faces are flat) and the index of refraction (ignored).
 //
-// Colour: MGF colours are CIE 1931 (x, y) chromaticities or spectra. They are converted to
-// linear RGB with the Rec. 709 / sRGB primaries but the equal-energy white point E
-// (x = y = 1/3) instead of D65: MGF's neutral is equal-energy white ("c" alone is neutral
-// grey, x = y = 1/3), so E maps it to neutral RGB (1, 1, 1) with no chromatic adaptation.
-// Every colour is scaled to luminance Y = 1, so "rd 0.5" with any colour gives a diffuse
-// reflectance whose luminance is 0.5 (for in-gamut colours).
-//
-// Units: `ed` is diffuse emittance in lm/m²; a Lambertian emitter of exitance M has luminance
-// M/π cd/m². wavelux emission is radiance in W/(sr·m²), so the luminance is divided by
-// 179 lm/W, the luminous efficacy Radiance uses for equal-energy white:
-//     emission = colour × ed / (π × 179).
-// Lengths are metres.
+// Colour and unit conversions: see mgf_entities.h.
 
 #include <fmt/format.h>
 
-#include <array>
-#include <charconv>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -34,150 +25,19 @@
 #include <string_view>
 #include <unordered_map>
 
+#include "geometry/triangulate.h"
 #include "scene/loader.h"
+#include "scene/mgf_entities.h"
+#include "scene/mgf_lexer.h"
+#include "scene/mgf_primitives.h"
 
-namespace wavelux {
+namespace wavelux::mgf {
 namespace {
 
+// The most copies nested xf arrays may make of their contents.
+constexpr std::size_t kMaxInstances = 1000000;
+
 namespace fs = std::filesystem;
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kLuminousEfficacy = 179.0;  // lm/W (Radiance's white-light efficacy)
-constexpr float kMaxReflectance = 0.999f;    // the material model needs ρ < 1
-
-// ---------------------------------------------------------------------------------------
-// Colour
-
-using Mat3 = std::array<std::array<double, 3>, 3>;
-
-Vec3 Mul(const Mat3& m, const Vec3& v) {
-    return {m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z,
-            m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
-            m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z};
-}
-
-Mat3 Inverse(const Mat3& m) {
-    const double a = m[0][0], b = m[0][1], c = m[0][2];
-    const double d = m[1][0], e = m[1][1], f = m[1][2];
-    const double g = m[2][0], h = m[2][1], i = m[2][2];
-    const double det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g);
-    Mat3 r;
-    r[0] = {(e * i - f * h) / det, (c * h - b * i) / det, (b * f - c * e) / det};
-    r[1] = {(f * g - d * i) / det, (a * i - c * g) / det, (c * d - a * f) / det};
-    r[2] = {(d * h - e * g) / det, (b * g - a * h) / det, (a * e - b * d) / det};
-    return r;
-}
-
-// XYZ → linear RGB for the Rec. 709 primaries with the equal-energy white point (see top).
-const Mat3& XyzToRgb() {
-    static const Mat3 m = [] {
-        const double xy[3][2] = {{0.64, 0.33}, {0.30, 0.60}, {0.15, 0.06}};
-        Mat3 p;  // columns: XYZ of each primary with Y = 1
-        for (int k = 0; k < 3; ++k) {
-            p[0][k] = xy[k][0] / xy[k][1];
-            p[1][k] = 1.0;
-            p[2][k] = (1.0 - xy[k][0] - xy[k][1]) / xy[k][1];
-        }
-        // Scale the primaries so RGB (1, 1, 1) is the white point E, XYZ (1, 1, 1).
-        const Vec3 s = Mul(Inverse(p), Vec3{1, 1, 1});
-        for (int r = 0; r < 3; ++r) {
-            p[r][0] *= s.x;
-            p[r][1] *= s.y;
-            p[r][2] *= s.z;
-        }
-        return Inverse(p);
-    }();
-    return m;
-}
-
-// Piecewise-Gaussian fit of the CIE 1931 2° colour matching functions (Wyman, Sloan and
-// Shirley 2013); accurate to well under the precision of MGF spectra.
-double Lobe(double l, double mu, double s1, double s2) {
-    const double t = (l - mu) / (l < mu ? s1 : s2);
-    return std::exp(-0.5 * t * t);
-}
-Vec3 Cmf(double l) {
-    const double x = 1.056 * Lobe(l, 599.8, 37.9, 31.0) + 0.362 * Lobe(l, 442.0, 16.0, 26.7) -
-                     0.065 * Lobe(l, 501.1, 20.4, 26.2);
-    const double y = 0.821 * Lobe(l, 568.8, 46.9, 40.5) + 0.286 * Lobe(l, 530.9, 16.3, 31.1);
-    const double z = 1.217 * Lobe(l, 437.0, 11.8, 36.0) + 0.681 * Lobe(l, 459.0, 26.0, 13.8);
-    return {x, y, z};
-}
-
-// XYZ of a spectrum given as a function of wavelength (nm), integrated over 380–780 nm.
-template <typename F>
-Vec3 SpectrumXyz(F&& spectrum) {
-    Vec3 xyz{};
-    for (double l = 380; l <= 780; l += 1) xyz += Cmf(l) * spectrum(l);
-    return xyz;
-}
-
-// A colour: CIE XYZ normalized to Y = 1.
-struct Color {
-    Vec3 xyz{1, 1, 1};  // equal-energy neutral
-};
-
-Rgb ToRgb(const Color& c) {
-    const Vec3 v = Mul(XyzToRgb(), c.xyz);
-    return {float(v.x), float(v.y), float(v.z)};
-}
-
-// ---------------------------------------------------------------------------------------
-// Transforms: similarity transforms p → s R p + t (R orthogonal, possibly a reflection).
-
-struct Xform {
-    Mat3 m{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};  // s R
-    Vec3 t{};
-    double det = 1;  // sign tells whether the transform mirrors
-
-    Vec3 Point(const Vec3& p) const { return Mul(m, p) + t; }
-    Vec3 Dir(const Vec3& d) const { return Mul(m, d); }
-};
-
-// `b` applied after `a`.
-Xform Then(const Xform& a, const Xform& b) {
-    Xform r;
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j)
-            r.m[i][j] = b.m[i][0] * a.m[0][j] + b.m[i][1] * a.m[1][j] + b.m[i][2] * a.m[2][j];
-    r.t = b.Point(a.t);
-    r.det = a.det * b.det;
-    return r;
-}
-
-Xform Rotation(int axis, double degrees) {
-    const double a = degrees * kPi / 180.0, c = std::cos(a), s = std::sin(a);
-    Xform x;
-    const int i = (axis + 1) % 3, j = (axis + 2) % 3;
-    x.m[i][i] = c;
-    x.m[i][j] = -s;
-    x.m[j][i] = s;
-    x.m[j][j] = c;
-    return x;
-}
-
-// ---------------------------------------------------------------------------------------
-// Contexts
-
-struct Vertex {
-    Vec3 p{};
-    Vec3 n{};
-    bool has_normal = false;
-};
-
-struct MgfMaterial {
-    double rd = 0, rs = 0, alpha = 0, td = 0, ts = 0, ed = 0;
-    Color rd_color, rs_color, ed_color;
-    int sides = 2;
-    SourceLocation origin;  // where it was defined
-    // Bookkeeping: the wavelux material made from the current values (-1 when stale).
-    std::int64_t index = -1;
-    int version = 0;
-};
-
-struct Line {
-    std::vector<std::string_view> tokens;  // views into the reader's buffer
-    int number = 0;
-};
 
 // Maps keyed by name that can be searched with a string_view (no allocation per lookup).
 struct NameHash {
@@ -194,67 +54,6 @@ T& Slot(NameMap<T>& map, std::string_view key) {
     auto it = map.find(key);
     if (it == map.end()) it = map.emplace(std::string(key), T{}).first;
     return it->second;
-}
-
-// Reads a file line by line through a block buffer; the returned lines (without the '\n')
-// stay valid until the next call.
-class LineReader {
-  public:
-    explicit LineReader(const fs::path& path) : file_(std::fopen(path.c_str(), "rb")) {}
-    ~LineReader() {
-        if (file_) std::fclose(file_);
-    }
-    LineReader(const LineReader&) = delete;
-    LineReader& operator=(const LineReader&) = delete;
-    bool ok() const { return file_ != nullptr; }
-
-    bool Next(std::string_view& line) {
-        for (;;) {
-            const char* b = buf_.data() + pos_;
-            if (const void* nl = std::memchr(b, '\n', end_ - pos_)) {
-                const std::size_t len = std::size_t(static_cast<const char*>(nl) - b);
-                line = {b, len};
-                pos_ += len + 1;
-                return true;
-            }
-            if (eof_) {
-                if (pos_ == end_) return false;
-                line = {b, end_ - pos_};  // last line without a newline
-                pos_ = end_;
-                return true;
-            }
-            // Keep the partial line, then fill the rest of the buffer (grown for long lines).
-            std::memmove(buf_.data(), b, end_ - pos_);
-            end_ -= pos_;
-            pos_ = 0;
-            if (buf_.size() - end_ < kBlock / 2) buf_.resize(std::max(buf_.size() * 2, kBlock));
-            const std::size_t got = std::fread(buf_.data() + end_, 1, buf_.size() - end_, file_);
-            end_ += got;
-            if (got == 0) eof_ = true;
-        }
-    }
-
-  private:
-    static constexpr std::size_t kBlock = std::size_t(1) << 16;
-    std::FILE* file_;
-    std::string buf_;
-    std::size_t pos_ = 0, end_ = 0;
-    bool eof_ = false;
-};
-
-// Splits `s` at white space (as istream >> does) into views appended to `out`.
-void Split(std::string_view s, std::vector<std::string_view>& out) {
-    auto space = [](char c) {
-        return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f';
-    };
-    std::size_t i = 0;
-    const std::size_t n = s.size();
-    while (i < n) {
-        while (i < n && space(s[i])) ++i;
-        const std::size_t start = i;
-        while (i < n && !space(s[i])) ++i;
-        if (i > start) out.push_back(s.substr(start, i - start));
-    }
 }
 
 // Surfaces a file's entities will add, estimated from the first token of every line (a quick
@@ -345,9 +144,9 @@ std::size_t EstimateSurfaces(const fs::path& path, int segments, int depth) {
     return total;
 }
 
-class MgfLoader {
+class Loader {
   public:
-    MgfLoader(Scene& scene, const MgfOptions& options) : scene_(scene), options_(options) {
+    Loader(Scene& scene, const MgfOptions& options) : scene_(scene), options_(options) {
         if (options_.sphere_segments < 3)
             throw SettingsError(fmt::format("MGF sphere_segments must be at least 3 (got {})",
                                             options_.sphere_segments));
@@ -367,7 +166,7 @@ class MgfLoader {
                                  fmt::format("include cycle: '{}' includes itself", path.string()));
             }
         }
-        LineReader in(path);
+        Lexer in(path);
         if (!in.ok()) {
             if (from.file.empty()) throw SceneError({path.string(), 0, {}}, "cannot open file");
             throw SceneError(from,
@@ -391,14 +190,8 @@ class MgfLoader {
 
         SourceLocation at{file, 0, {}};  // one per file; only the line changes
         Line line;
-        std::string joined;  // a line continued with '\\'
-        bool continued = false;
-        int number = 0, start = 0;
-        auto handle = [&](std::string_view text) {
-            line.tokens.clear();
-            Split(text, line.tokens);
-            if (line.tokens.empty() || line.tokens[0][0] == '#') return;
-            line.number = at.line = start;
+        while (in.Next(line)) {
+            at.line = line.number;
             if (!Entity(line, at, path, stem, xf_depth, o_depth)) {
                 ++unknown;
                 if (unknown <= 5) {
@@ -406,28 +199,7 @@ class MgfLoader {
                     unknown_names += line.tokens[0];
                 }
             }
-        };
-        std::string_view raw;
-        while (in.Next(raw)) {
-            ++number;
-            if (!raw.empty() && raw.back() == '\r') raw.remove_suffix(1);
-            if (!continued) start = number;
-            if (!raw.empty() && raw.back() == '\\') {  // continued on the next line
-                if (!continued) joined.clear();
-                joined.append(raw.data(), raw.size() - 1);
-                joined += ' ';
-                continued = true;
-                continue;
-            }
-            if (continued) {
-                joined += raw;
-                continued = false;
-                handle(joined);
-            } else {
-                handle(raw);
-            }
         }
-        if (continued) handle(joined);
         if (unknown > 0 && warned_.insert(file).second) {  // once per file, not per include
             scene_.warnings.push_back(
                 fmt::format("{}: skipped {} line(s) with unknown MGF entities ({}{})", file,
@@ -461,37 +233,6 @@ class MgfLoader {
     std::string root_;
 
   private:
-    static double Number(std::string_view tok, const SourceLocation& at) {
-        const char* b = tok.data();
-        const char* end = b + tok.size();
-        if (b != end && *b == '+' && b + 1 != end && b[1] != '-') ++b;  // strtod allows '+'
-        double v = 0;
-        const auto [p, ec] = std::from_chars(b, end, v);
-        if (ec != std::errc{} || p != end) return SlowNumber(tok, at);
-        if (!std::isfinite(v)) throw SceneError(at, fmt::format("non-finite number '{}'", tok));
-        return v;
-    }
-    // strtod for what from_chars rejects (hexadecimal floats, out-of-range values, errors).
-    static double SlowNumber(std::string_view tok, const SourceLocation& at) {
-        const std::string s(tok);
-        const char* b = s.c_str();
-        char* e = nullptr;
-        const double v = std::strtod(b, &e);
-        if (e == b || *e != '\0') throw SceneError(at, fmt::format("malformed number '{}'", tok));
-        if (!std::isfinite(v)) throw SceneError(at, fmt::format("non-finite number '{}'", tok));
-        return v;
-    }
-
-    static void Args(const Line& l, const SourceLocation& at, std::size_t lo, std::size_t hi) {
-        const std::size_t n = l.tokens.size() - 1;
-        if (n >= lo && n <= hi) return;
-        std::string want = lo == hi                ? fmt::format("{}", lo)
-                           : hi == std::size_t(-1) ? fmt::format("at least {}", lo)
-                                                   : fmt::format("{} to {}", lo, hi);
-        throw SceneError(at,
-                         fmt::format("'{}' takes {} argument(s), got {}", l.tokens[0], want, n));
-    }
-
     // Handles one entity; false when it is unknown.
     bool Entity(const Line& l, const SourceLocation& at, const fs::path& path,
                 const std::string& stem, std::size_t xf_depth, std::size_t o_depth) {
@@ -502,12 +243,12 @@ class MgfLoader {
         if (e == "v") {
             Context(l, at, vertices_, unnamed_vertex_, vertex_, "vertex");
         } else if (e == "f") {
-            Args(l, at, 3, std::size_t(-1));
+            CheckArgs(l, at, 3, std::size_t(-1));
             face_.clear();
             for (std::size_t i = 1; i < t.size(); ++i) face_.push_back(Find(t[i], at).p);
             EmitOne(face_, at, stem);
         } else if (e == "p" || e == "n") {
-            Args(l, at, 3, 3);
+            CheckArgs(l, at, 3, 3);
             const Vec3 v{num(1), num(2), num(3)};
             if (e == "p") {
                 vertex_->p = v;
@@ -518,10 +259,10 @@ class MgfLoader {
         } else if (e == "c") {
             Context(l, at, colors_, unnamed_color_, color_, "colour");
         } else if (e == "cxy") {
-            Args(l, at, 2, 2);
+            CheckArgs(l, at, 2, 2);
             const double x = num(1), y = num(2);
             if (x >= 0 && y > 0 && x + y <= 1) {
-                color_->xyz = {x / y, 1.0, (1 - x - y) / y};
+                color_->xyz = ChromaticityXyz(x, y);
             } else {  // real files contain e.g. "cxy 0 0": keep going with neutral grey
                 if (warned_.insert(at.ToString()).second)
                     scene_.warnings.push_back(
@@ -530,27 +271,17 @@ class MgfLoader {
                 color_->xyz = {1, 1, 1};
             }
         } else if (e == "cspec") {
-            Args(l, at, 4, std::size_t(-1));
+            CheckArgs(l, at, 4, std::size_t(-1));
             const double lo = num(1), hi = num(2);
             std::vector<double> v;
             for (std::size_t i = 3; i < t.size(); ++i) v.push_back(num(i));
             if (!(hi > lo)) throw SceneError(at, "cspec needs l_max > l_min");
-            const double step = (hi - lo) / double(v.size() - 1);
-            SetSpectrum(at, SpectrumXyz([&](double lambda) {
-                            if (lambda < lo || lambda > hi) return 0.0;
-                            const double f = (lambda - lo) / step;
-                            const std::size_t i = std::min(std::size_t(f), v.size() - 2);
-                            const double w = f - double(i);
-                            return v[i] * (1 - w) + v[i + 1] * w;
-                        }));
+            SetSpectrum(at, SampledSpectrumXyz(lo, hi, v));
         } else if (e == "cct") {
-            Args(l, at, 1, 1);
+            CheckArgs(l, at, 1, 1);
             const double temp = num(1);
             if (!(temp > 0)) throw SceneError(at, "cct needs a positive temperature");
-            SetSpectrum(at, SpectrumXyz([&](double lambda) {
-                            const double lm = lambda * 1e-9;
-                            return 1e-30 / (std::pow(lm, 5) * std::expm1(1.4388e-2 / (lm * temp)));
-                        }));
+            SetSpectrum(at, BlackbodyXyz(temp));
         } else if (e == "cmix") {
             if (t.size() < 3 || t.size() % 2 == 0)
                 throw SceneError(at, fmt::format("'cmix' takes weight/colour pairs, got {} "
@@ -567,7 +298,7 @@ class MgfLoader {
         } else if (e == "m") {
             MaterialContext(l, at);
         } else if (e == "rd" || e == "td" || e == "ed") {
-            Args(l, at, 1, 1);
+            CheckArgs(l, at, 1, 1);
             const double v = num(1);
             if (v < 0) throw SceneError(at, fmt::format("'{}' must be non-negative", e));
             Touch();
@@ -581,7 +312,7 @@ class MgfLoader {
                 material_->ed_color = *color_;
             }
         } else if (e == "rs" || e == "ts") {
-            Args(l, at, 2, 2);
+            CheckArgs(l, at, 2, 2);
             const double v = num(1), a = num(2);
             if (v < 0 || a < 0)
                 throw SceneError(at, fmt::format("'{}' values must be non-negative", e));
@@ -594,12 +325,12 @@ class MgfLoader {
                 material_->ts = v;
             }
         } else if (e == "sides") {
-            Args(l, at, 1, 1);
+            CheckArgs(l, at, 1, 1);
             if (t[1] != "1" && t[1] != "2") throw SceneError(at, "'sides' must be 1 or 2");
             Touch();
             material_->sides = t[1] == "1" ? 1 : 2;
         } else if (e == "ir") {
-            Args(l, at, 2, 2);
+            CheckArgs(l, at, 2, 2);
             num(1), num(2);  // validated; refraction is not modelled
         } else if (e == "o") {
             if (t.size() == 1) {
@@ -609,7 +340,7 @@ class MgfLoader {
                     objects_.pop_back();
                 ++name_version_;
             } else {
-                Args(l, at, 1, 1);
+                CheckArgs(l, at, 1, 1);
                 objects_.emplace_back(t[1]);
                 ++name_version_;
             }
@@ -623,7 +354,7 @@ class MgfLoader {
                 PushXform(t, 1, at);
             }
         } else if (e == "i") {
-            Args(l, at, 1, std::size_t(-1));
+            CheckArgs(l, at, 1, std::size_t(-1));
             fs::path inc(t[1]);
             if (inc.is_absolute())
                 throw SceneError(at, fmt::format("include path '{}' must be relative", t[1]));
@@ -641,26 +372,28 @@ class MgfLoader {
                 scene_.warnings.push_back(fmt::format(
                     "{}: 'ies' luminaires are unsupported in MGF files; skipped", at.ToString()));
         } else if (e == "sph") {
-            Args(l, at, 2, 2);
-            Sphere(Find(t[1], at).p, num(2), at, stem);
+            CheckArgs(l, at, 2, 2);
+            Emit(TessellateSphere(Find(t[1], at).p, num(2), Segments(), at), at, stem);
         } else if (e == "cyl") {
-            Args(l, at, 3, 3);
+            CheckArgs(l, at, 3, 3);
             const double r = num(2);
-            Cone(Find(t[1], at).p, r, Find(t[3], at).p, r, at, stem);
+            Emit(TessellateCone(Find(t[1], at).p, r, Find(t[3], at).p, r, Segments(), at), at,
+                 stem);
         } else if (e == "cone") {
-            Args(l, at, 4, 4);
-            Cone(Find(t[1], at).p, num(2), Find(t[3], at).p, num(4), at, stem);
+            CheckArgs(l, at, 4, 4);
+            Emit(TessellateCone(Find(t[1], at).p, num(2), Find(t[3], at).p, num(4), Segments(), at),
+                 at, stem);
         } else if (e == "ring") {
-            Args(l, at, 3, 3);
-            Ring(Find(t[1], at), num(2), num(3), at, stem);
+            CheckArgs(l, at, 3, 3);
+            Emit(TessellateRing(Find(t[1], at), num(2), num(3), Segments(), at), at, stem);
         } else if (e == "torus") {
-            Args(l, at, 3, 3);
-            Torus(Find(t[1], at), num(2), num(3), at, stem);
+            CheckArgs(l, at, 3, 3);
+            Emit(TessellateTorus(Find(t[1], at), num(2), num(3), Segments(), at), at, stem);
         } else if (e == "prism") {
-            Args(l, at, 4, std::size_t(-1));
+            CheckArgs(l, at, 4, std::size_t(-1));
             std::vector<Vec3> pts;
             for (std::size_t i = 1; i + 1 < t.size(); ++i) pts.push_back(Find(t[i], at).p);
-            Prism(pts, num(t.size() - 1), at, stem);
+            Emit(TessellatePrism(pts, num(t.size() - 1), at), at, stem);
         } else {
             return false;
         }
@@ -672,7 +405,7 @@ class MgfLoader {
     void Context(const Line& l, const SourceLocation& at, NameMap<T>& map, T& unnamed, T*& current,
                  const char* kind) {
         const auto& t = l.tokens;
-        Args(l, at, 0, 3);
+        CheckArgs(l, at, 0, 3);
         if (t.size() == 1) {
             unnamed = T{};
             current = &unnamed;
@@ -698,7 +431,7 @@ class MgfLoader {
 
     void MaterialContext(const Line& l, const SourceLocation& at) {
         const auto& t = l.tokens;
-        Args(l, at, 0, 3);
+        CheckArgs(l, at, 0, 3);
         if (t.size() == 1) {
             unnamed_material_ = std::make_unique<MgfMaterial>();
             material_ = unnamed_material_.get();
@@ -757,36 +490,10 @@ class MgfLoader {
         std::string base = material_name_.empty() ? "mgf.unnamed" : material_name_;
         std::string name = base;
         for (int k = 2; scene_.FindMaterial(name) >= 0; ++k) name = fmt::format("{}~{}", base, k);
-        Material m;
+        bool clamped = false;
+        Material m = ToMaterial(mm, clamped);
         m.name = name;
         m.origin = mm.origin.file.empty() ? at : mm.origin;
-        m.two_sided = mm.sides == 2;
-        Rgb d = ToRgb(mm.rd_color) * float(mm.rd);
-        Rgb s = ToRgb(mm.rs_color) * float(mm.rs);
-        bool clamped = false;
-        for (int i = 0; i < 3; ++i) {
-            if (d[i] < 0) d[i] = 0, clamped = true;
-            if (s[i] < 0) s[i] = 0, clamped = true;
-            const float sum = d[i] + s[i];
-            if (sum >= kMaxReflectance) {
-                d[i] *= kMaxReflectance / sum;
-                s[i] *= kMaxReflectance / sum;
-                clamped = true;
-            }
-        }
-        m.diffuse = d;
-        if (mm.rs > 0 && s.Max() > 0) {
-            WardLobe w;
-            w.specular = s;
-            // Ward's alpha must be positive; MGF's alpha = 0 (a mirror) becomes very sharp.
-            w.alpha_x = w.alpha_y = float(std::max(mm.alpha, 0.005));
-            m.ward = w;
-        }
-        Rgb emit = ToRgb(mm.ed_color) * float(mm.ed / (kPi * kLuminousEfficacy));
-        for (int i = 0; i < 3; ++i) {
-            if (emit[i] < 0) emit[i] = 0, clamped = true;
-        }
-        m.emission = emit;
         // Files often redefine a material with identical values; reuse the earlier one.
         std::vector<std::uint32_t>& made = made_[base];
         for (std::uint32_t k : made) {
@@ -860,6 +567,14 @@ class MgfLoader {
             }
             blocks.back().x = Then(blocks.back().x, a);
         }
+        // The instances these arrays make within the enclosing ones, bounded before any is made.
+        double instances = double(xforms_.back().size());
+        for (const Block& b : blocks)
+            if (b.array) instances *= b.count;
+        if (instances > double(kMaxInstances))
+            throw SceneError(at, fmt::format("transform arrays would make {:.3g} copies, more than "
+                                             "the {} allowed",
+                                             instances, kMaxInstances));
         std::vector<Xform> local{Xform{}};
         for (const Block& b : blocks) {
             std::vector<Xform> next;
@@ -882,7 +597,6 @@ class MgfLoader {
         std::vector<Xform> combined;
         for (const Xform& outer : xforms_.back())
             for (const Xform& inner : local) combined.push_back(Then(inner, outer));
-        if (combined.size() > 1000000) throw SceneError(at, "transform arrays are too large");
         xforms_.push_back(std::move(combined));
     }
 
@@ -954,237 +668,11 @@ class MgfLoader {
             scene_.AddPolygon(u, mat, name, at);
             return;
         }
-        for (const auto& tri : EarClip(u))
+        for (const auto& tri : Triangulate(u))
             scene_.AddPolygon({u[tri[0]], u[tri[1]], u[tri[2]]}, mat, name, at);
     }
 
-    // Ear clipping of a polygon that may contain seams (edges traversed in both directions
-    // joining a hole to the outline): vertices at the same position as an ear's corners do
-    // not block it, which is what makes bridged holes triangulate correctly.
-    static std::vector<std::array<std::size_t, 3>> EarClip(const std::vector<Vec3>& p) {
-        Vec3 normal{};
-        const std::size_t n = p.size();
-        for (std::size_t i = 0; i < n; ++i) normal += Cross(p[i], p[(i + 1) % n]);
-        // Project onto the plane of the dominant normal axis, keeping counter-clockwise order.
-        int ax = 0;
-        if (std::abs(normal.y) > std::abs(normal[ax])) ax = 1;
-        if (std::abs(normal.z) > std::abs(normal[ax])) ax = 2;
-        const int ix = (ax + 1) % 3, iy = (ax + 2) % 3;
-        const double sign = normal[ax] >= 0 ? 1 : -1;
-        std::vector<Vec2> q(n);
-        for (std::size_t i = 0; i < n; ++i) q[i] = {p[i][ix], sign * p[i][iy]};
-        auto cross = [&](std::size_t a, std::size_t b, std::size_t c) {
-            return (q[b].x - q[a].x) * (q[c].y - q[a].y) - (q[b].y - q[a].y) * (q[c].x - q[a].x);
-        };
-        auto same = [&](std::size_t a, std::size_t b) {
-            return q[a].x == q[b].x && q[a].y == q[b].y;
-        };
-        double scale = 0;
-        for (std::size_t i = 0; i < n; ++i)
-            scale = std::max({scale, std::abs(q[i].x - q[0].x), std::abs(q[i].y - q[0].y)});
-        const double eps = 1e-12 * scale * scale;
-        std::vector<std::size_t> idx(n);
-        for (std::size_t i = 0; i < n; ++i) idx[i] = i;
-        std::vector<std::array<std::size_t, 3>> tris;
-        while (idx.size() > 3) {
-            const std::size_t m = idx.size();
-            std::size_t best = m;
-            for (std::size_t i = 0; i < m && best == m; ++i) {
-                const std::size_t a = idx[(i + m - 1) % m], b = idx[i], c = idx[(i + 1) % m];
-                if (cross(a, b, c) <= eps) continue;
-                bool ear = true;
-                for (std::size_t k : idx) {
-                    if (k == a || k == b || k == c || same(k, a) || same(k, b) || same(k, c))
-                        continue;
-                    if (cross(a, b, k) >= 0 && cross(b, c, k) >= 0 && cross(c, a, k) >= 0) {
-                        ear = false;
-                        break;
-                    }
-                }
-                if (ear) best = i;
-            }
-            if (best == m) {
-                // No ear: drop a degenerate (collinear) corner if there is one, else clip the
-                // most convex corner so the loop always terminates.
-                double top = -std::numeric_limits<double>::infinity();
-                for (std::size_t i = 0; i < m; ++i) {
-                    const double c = cross(idx[(i + m - 1) % m], idx[i], idx[(i + 1) % m]);
-                    if (std::abs(c) <= eps) {
-                        best = i;
-                        break;
-                    }
-                    if (c > top) top = c, best = i;
-                }
-                const std::size_t a = idx[(best + m - 1) % m], b = idx[best],
-                                  c = idx[(best + 1) % m];
-                if (std::abs(cross(a, b, c)) > eps) tris.push_back({a, b, c});
-            } else {
-                tris.push_back({idx[(best + m - 1) % m], idx[best], idx[(best + 1) % m]});
-            }
-            idx.erase(idx.begin() + long(best));
-        }
-        if (std::abs(cross(idx[0], idx[1], idx[2])) > eps) tris.push_back({idx[0], idx[1], idx[2]});
-        return tris;
-    }
-
-    // Orients every polygon so its normal points away from (outward) or toward a reference
-    // point given per polygon.
-    static void Orient(std::vector<Vec3>& poly, const Vec3& ref, bool outward) {
-        Vec3 area{}, c{};
-        for (std::size_t i = 0; i < poly.size(); ++i) {
-            area += Cross(poly[i], poly[(i + 1) % poly.size()]);
-            c += poly[i];
-        }
-        c = c / double(poly.size());
-        if ((Dot(area, c - ref) > 0) != outward) std::reverse(poly.begin(), poly.end());
-    }
-
     int Segments() const { return options_.sphere_segments; }
-
-    static void Frame(const Vec3& axis, Vec3& u, Vec3& w) {
-        Vec3 t, b;
-        OrthonormalBasis(axis, t, b);
-        u = t;
-        w = Cross(axis, u);
-    }
-
-    void Sphere(const Vec3& c, double r, const SourceLocation& at, const std::string& stem) {
-        if (r == 0) throw SceneError(at, "sphere radius must be non-zero");
-        const double rad = std::abs(r);
-        const int nlon = Segments(), nlat = std::max(2, Segments() / 2);
-        auto point = [&](int i, int j) {
-            if (j == 0) return c + Vec3{0, 0, rad};
-            if (j == nlat) return c - Vec3{0, 0, rad};
-            const double th = kPi * j / nlat, ph = 2 * kPi * (i % nlon) / nlon;
-            return c +
-                   Vec3{std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)} *
-                       rad;
-        };
-        std::vector<std::vector<Vec3>> polys;
-        for (int j = 0; j < nlat; ++j) {
-            for (int i = 0; i < nlon; ++i) {
-                std::vector<Vec3> f;
-                if (j == 0)
-                    f = {point(i, 0), point(i, 1), point(i + 1, 1)};
-                else if (j == nlat - 1)
-                    f = {point(i, j), point(i, nlat), point(i + 1, j)};
-                else
-                    f = {point(i, j), point(i, j + 1), point(i + 1, j + 1), point(i + 1, j)};
-                Orient(f, c, r > 0);
-                polys.push_back(std::move(f));
-            }
-        }
-        Emit(polys, at, stem);
-    }
-
-    void Cone(const Vec3& p1, double r1, const Vec3& p2, double r2, const SourceLocation& at,
-              const std::string& stem) {
-        if (r1 * r2 < 0) throw SceneError(at, "cone radii must have the same sign");
-        if (r1 == 0 && r2 == 0) throw SceneError(at, "radius must be non-zero");
-        const Vec3 axis = p2 - p1;
-        if (!(Length(axis) > 0)) throw SceneError(at, "cylinder/cone end points coincide");
-        const bool outward = r1 > 0 || r2 > 0;
-        const double a1 = std::abs(r1), a2 = std::abs(r2);
-        Vec3 u, w;
-        Frame(Normalize(axis), u, w);
-        const int n = Segments();
-        auto ring = [&](const Vec3& c, double r, int i) {
-            const double ph = 2 * kPi * (i % n) / n;
-            return c + (u * std::cos(ph) + w * std::sin(ph)) * r;
-        };
-        std::vector<std::vector<Vec3>> polys;
-        for (int i = 0; i < n; ++i) {
-            std::vector<Vec3> f;
-            if (a1 == 0)
-                f = {p1, ring(p2, a2, i), ring(p2, a2, i + 1)};
-            else if (a2 == 0)
-                f = {ring(p1, a1, i), p2, ring(p1, a1, i + 1)};
-            else
-                f = {ring(p1, a1, i), ring(p2, a2, i), ring(p2, a2, i + 1), ring(p1, a1, i + 1)};
-            // Reference: the axis point at the face's mean height.
-            Vec3 m{};
-            for (const Vec3& v : f) m += v;
-            m = m / double(f.size());
-            const Vec3 dir = Normalize(axis);
-            Orient(f, p1 + dir * Dot(m - p1, dir), outward);
-            polys.push_back(std::move(f));
-        }
-        Emit(polys, at, stem);
-    }
-
-    void Ring(const Vertex& c, double rmin, double rmax, const SourceLocation& at,
-              const std::string& stem) {
-        if (!c.has_normal) throw SceneError(at, "ring centre vertex needs a normal");
-        if (rmin < 0 || !(rmax > rmin)) throw SceneError(at, "ring needs 0 ≤ rmin < rmax");
-        const Vec3 nrm = Normalize(c.n);
-        Vec3 u, w;
-        Frame(nrm, u, w);
-        const int n = Segments();
-        auto pt = [&](double r, int i) {
-            const double ph = 2 * kPi * (i % n) / n;
-            return c.p + (u * std::cos(ph) + w * std::sin(ph)) * r;
-        };
-        std::vector<std::vector<Vec3>> polys;
-        for (int i = 0; i < n; ++i) {
-            if (rmin == 0)
-                polys.push_back({c.p, pt(rmax, i), pt(rmax, i + 1)});
-            else
-                polys.push_back({pt(rmin, i), pt(rmax, i), pt(rmax, i + 1), pt(rmin, i + 1)});
-        }
-        Emit(polys, at, stem);  // counter-clockwise about the normal by construction
-    }
-
-    void Torus(const Vertex& c, double rmin, double rmax, const SourceLocation& at,
-               const std::string& stem) {
-        if (!c.has_normal) throw SceneError(at, "torus centre vertex needs a normal");
-        if (rmin * rmax < 0 || (rmin != 0 && (rmin > 0) != (rmax > 0)) ||
-            !(std::abs(rmax) > std::abs(rmin)))
-            throw SceneError(at, "torus needs |rmin| < |rmax| with matching signs");
-        const bool outward = rmax > 0;
-        const double big = 0.5 * (std::abs(rmax) + std::abs(rmin));
-        const double tube = 0.5 * (std::abs(rmax) - std::abs(rmin));
-        const Vec3 nrm = Normalize(c.n);
-        Vec3 u, w;
-        Frame(nrm, u, w);
-        const int n = Segments(), m = std::max(3, Segments() / 2);
-        auto pt = [&](int i, int j) {
-            const double ph = 2 * kPi * (i % n) / n, th = 2 * kPi * (j % m) / m;
-            const Vec3 radial = u * std::cos(ph) + w * std::sin(ph);
-            return c.p + radial * (big + tube * std::cos(th)) + nrm * (tube * std::sin(th));
-        };
-        std::vector<std::vector<Vec3>> polys;
-        for (int i = 0; i < n; ++i) {
-            for (int j = 0; j < m; ++j) {
-                std::vector<Vec3> f = {pt(i, j), pt(i + 1, j), pt(i + 1, j + 1), pt(i, j + 1)};
-                const double ph = 2 * kPi * (i + 0.5) / n;
-                const Vec3 centre = c.p + (u * std::cos(ph) + w * std::sin(ph)) * big;
-                Orient(f, centre, outward);
-                polys.push_back(std::move(f));
-            }
-        }
-        Emit(polys, at, stem);
-    }
-
-    void Prism(const std::vector<Vec3>& base, double length, const SourceLocation& at,
-               const std::string& stem) {
-        Vec3 area{};
-        for (std::size_t i = 0; i < base.size(); ++i)
-            area += Cross(base[i], base[(i + 1) % base.size()]);
-        if (!(Length(area) > 0)) throw SceneError(at, "prism base has zero area");
-        if (length == 0) throw SceneError(at, "prism length must be non-zero");
-        const Vec3 d = Normalize(area) * -length;  // extruded against the base normal
-        std::vector<std::vector<Vec3>> polys;
-        polys.push_back(base);
-        std::vector<Vec3> top;
-        for (auto it = base.rbegin(); it != base.rend(); ++it) top.push_back(*it + d);
-        polys.push_back(top);
-        for (std::size_t i = 0; i < base.size(); ++i) {
-            const Vec3& a = base[i];
-            const Vec3& b = base[(i + 1) % base.size()];
-            polys.push_back({a, a + d, b + d, b});
-        }
-        Emit(polys, at, stem);
-    }
 
     Scene& scene_;
     MgfOptions options_;
@@ -1212,9 +700,12 @@ class MgfLoader {
 };
 
 }  // namespace
+}  // namespace wavelux::mgf
+
+namespace wavelux {
 
 void LoadMgfInto(const std::string& path, Scene& scene, const MgfOptions& options) {
-    MgfLoader loader(scene, options);
+    mgf::Loader loader(scene, options);
     loader.root_ = path;
     loader.LoadFile(path, {});
     loader.Finish();

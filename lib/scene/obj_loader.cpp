@@ -206,15 +206,23 @@ void LoadObjInto(const std::string& path, Scene& scene) {
         std::size_t offset = 0;
         for (std::size_t f = 0; f < mesh.num_face_vertices.size(); ++f, ++face_counter) {
             const int nv = mesh.num_face_vertices[f];
-            poly.clear();
-            for (int k = 0; k < nv; ++k) {
-                const int vi = mesh.indices[offset + k].vertex_index;
-                poly.push_back({attrib.vertices[3 * vi], attrib.vertices[3 * vi + 1],
-                                attrib.vertices[3 * vi + 2]});
-            }
-            offset += nv;
             const int line =
                 face_counter < pre.face_lines.size() ? pre.face_lines[face_counter] : 0;
+            poly.clear();
+            for (int k = 0; k < nv; ++k) {
+                // The pre-scan checks the indices it reads; the parser's own reading of a
+                // malformed line may still differ, so every index is checked where it is used.
+                const std::size_t at = offset + std::size_t(k);
+                const int vi = at < mesh.indices.size() ? mesh.indices[at].vertex_index : -1;
+                if (vi < 0 || 3 * std::size_t(vi) + 2 >= attrib.vertices.size())
+                    throw SceneError({path, line, {}},
+                                     fmt::format("vertex index {} out of range ({} vertices)",
+                                                 vi + 1, attrib.vertices.size() / 3));
+                poly.push_back({attrib.vertices[3 * std::size_t(vi)],
+                                attrib.vertices[3 * std::size_t(vi) + 1],
+                                attrib.vertices[3 * std::size_t(vi) + 2]});
+            }
+            offset += std::size_t(nv);
             const int mid = f < mesh.material_ids.size() ? mesh.material_ids[f] : -1;
             const std::uint32_t material = mid >= 0 && std::size_t(mid) < material_index.size()
                                                ? material_index[mid]

@@ -14,8 +14,10 @@
 #include <sys/mman.h>
 #endif
 
+#include "geometry/triangulate.h"
 #include "util/check.h"
 #include "util/log.h"
+#include "util/utf8.h"
 
 namespace wavelux {
 namespace {
@@ -43,55 +45,10 @@ bool IsConvexQuad(const Polygon& q) {
     return true;
 }
 
-// Ear-clipping triangulation of a simple polygon in its own plane. Returns index triples.
-std::vector<std::array<int, 3>> Triangulate(const std::vector<Vec3>& p) {
-    const int n = int(p.size());
-    Vec3 normal{};
-    for (int i = 0; i < n; ++i) normal += Cross(p[i], p[(i + 1) % n]);
-    std::vector<int> idx(n);
-    for (int i = 0; i < n; ++i) idx[i] = i;
-    std::vector<std::array<int, 3>> tris;
-    auto is_ear = [&](int a, int b, int c) {
-        if (Dot(Cross(p[b] - p[a], p[c] - p[b]), normal) <= 0) return false;  // reflex corner
-        for (int k : idx) {
-            if (k == a || k == b || k == c) continue;
-            // Is p[k] inside triangle (a, b, c)? Same-side tests against the polygon normal.
-            const Vec3& x = p[k];
-            if (Dot(Cross(p[b] - p[a], x - p[a]), normal) >= 0 &&
-                Dot(Cross(p[c] - p[b], x - p[b]), normal) >= 0 &&
-                Dot(Cross(p[a] - p[c], x - p[c]), normal) >= 0)
-                return false;
-        }
-        return true;
-    };
-    int guard = 0;
-    while (idx.size() > 3 && guard < 4 * n * n) {
-        const int m = int(idx.size());
-        bool clipped = false;
-        for (int i = 0; i < m; ++i) {
-            const int a = idx[(i + m - 1) % m], b = idx[i], c = idx[(i + 1) % m];
-            if (is_ear(a, b, c)) {
-                tris.push_back({a, b, c});
-                idx.erase(idx.begin() + i);
-                clipped = true;
-                break;
-            }
-        }
-        if (!clipped) break;  // degenerate or self-intersecting: fall back to a fan below
-        ++guard;
-    }
-    if (idx.size() == 3) {
-        tris.push_back({idx[0], idx[1], idx[2]});
-    } else {
-        for (std::size_t i = 1; i + 1 < idx.size(); ++i)
-            tris.push_back({idx[0], idx[i], idx[i + 1]});
-    }
-    return tris;
-}
-
 }  // namespace
 
 std::uint32_t Scene::AddMaterial(Material m) {
+    m.name = ValidUtf8(m.name);
     const std::int64_t existing = FindMaterial(m.name);
     if (existing >= 0) {
         materials[std::size_t(existing)] = std::move(m);
@@ -118,9 +75,19 @@ SharedText TextPool::Intern(std::string_view text) {
 }
 
 std::int64_t Scene::FindMaterial(const std::string& name) const {
+    const std::string valid = ValidUtf8(name);  // as AddMaterial stored it
     for (std::size_t i = 0; i < materials.size(); ++i)
-        if (materials[i].name == name) return std::int64_t(i);
+        if (materials[i].name == valid) return std::int64_t(i);
     return -1;
+}
+
+void RequireSurfaces(const Scene& scene) {
+    if (!scene.surfaces.empty()) return;
+    throw SceneError({scene.source, 0, {}},
+                     scene.warnings.empty()
+                         ? "the scene has no surface: nothing to solve or render"
+                         : "the scene has no surface left (see the warnings above): nothing to "
+                           "solve or render");
 }
 
 void Scene::AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material,
@@ -145,13 +112,16 @@ void Scene::AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material
         const double area = shape.Area();
         const double size =
             shape.Bounds().Diagonal().x + shape.Bounds().Diagonal().y + shape.Bounds().Diagonal().z;
+        if (!std::isfinite(area) || !std::isfinite(size * size))
+            throw SceneError(origin, fmt::format("surface '{}' is too large: its area overflows",
+                                                 ValidUtf8(piece_name)));
         if (!(area > 1e-12 * size * size) || area <= 0) {
             warnings.push_back(fmt::format("{}: dropped degenerate (zero-area) surface '{}'",
                                            origin.ToString(), piece_name));
             return;
         }
         Surface s;
-        s.name = text->Intern(piece_name);
+        s.name = text->Intern(ValidUtf8(piece_name));
         s.shape = shape;
         s.material = material;
         s.origin = {text->Intern(origin.file), origin.line, text->Intern(origin.json_path)};
@@ -169,6 +139,9 @@ void Scene::AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material
         }
     }
     const auto tris = Triangulate(vertices);
+    if (tris.empty())
+        warnings.push_back(fmt::format("{}: dropped degenerate (zero-area) surface '{}'",
+                                       origin.ToString(), name));
     for (const auto& t : tris)
         add(Polygon::Triangle(vertices[t[0]], vertices[t[1]], vertices[t[2]]), name);
 }
@@ -209,7 +182,7 @@ void Scene::AddSegment(const Vec2& a, const Vec2& b, std::uint32_t material,
         throw SceneError(origin, fmt::format("segment '{}' has zero length", name));
     flatland = true;
     Surface s;
-    s.name = text->Intern(name);
+    s.name = text->Intern(ValidUtf8(name));
     s.shape = Polygon::Segment({a.x, a.y, 0}, {b.x, b.y, 0});
     s.material = material;
     s.origin = {text->Intern(origin.file), origin.line, text->Intern(origin.json_path)};
@@ -243,7 +216,6 @@ void Scene::Finalize() {
         surfaces[i].twin = std::int32_t(surfaces.size());
         surfaces.push_back(std::move(back));
     }
-    if (surfaces.empty()) warnings.push_back(source + ": the scene has no surfaces");
     finalized_ = true;
 }
 

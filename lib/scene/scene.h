@@ -33,6 +33,11 @@ struct Camera {
 // other (both 0: unchanged). Throws SettingsError for negative sizes.
 Camera WithImageSize(Camera camera, int width, int height);
 
+struct Scene;
+// Throws SceneError (naming the scene) when it has no surface, after degenerate ones were
+// dropped: there is nothing to solve or render.
+void RequireSurfaces(const Scene& scene);
+
 // Text shared by many surfaces (object names, source file names), interned in the scene's
 // TextPool: a surface holds one pointer instead of its own heap strings, so loading and
 // copying millions of surfaces allocates nothing per surface. Reads like a const string.
@@ -95,6 +100,15 @@ struct SceneStats {
     Bounds3 bounds;
 };
 
+// One entry of a scene file's "solver" block, kept as given for the solve pipeline to check
+// (pipeline/settings.h): its key, its value as text (a number in its shortest round-trip form,
+// a string's contents, "true"/"false") and the JSON type it had.
+struct SceneSetting {
+    enum class Kind : std::uint8_t { Number, String, Boolean, Other };
+    std::string key, value;
+    Kind kind = Kind::Other;
+};
+
 struct Scene {
     std::string source;  // file name or "builtin:cornell"
     std::vector<Material> materials;
@@ -102,8 +116,8 @@ struct Scene {
     Camera camera;
     bool has_camera = false;
     std::vector<std::string> warnings;
-    // Solver settings given by the scene file, as a JSON object text ("{}" when none).
-    std::string solver_settings_json = "{}";
+    // Solver settings given by the scene file, in file order.
+    std::vector<SceneSetting> solver_settings;
     // Flatland scene: every surface is a segment in z = 0 (AddSegment); no polygons.
     bool flatland = false;
     // Surface names and origins live here (shared by copies of the scene).

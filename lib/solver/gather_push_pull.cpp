@@ -7,7 +7,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "solver/system.h"
+#include "hierarchy/traversal.h"
+#include "system/radiosity_system.h"
 #include "util/check.h"
 #include "util/stats.h"
 
@@ -17,82 +18,82 @@ StatCounter g_gathers("Solve/link transfers");
 
 constexpr int kMaxStride = 3 * 81;
 
-// Push-pull below `node` with `down` = irradiance coefficients inherited from ancestors.
-PushPullResult PushPullNode(RadiositySystem& system, NodeId node, const float* down,
+// Irradiance coefficients carried down the tree (stride floats used).
+struct Coefficients {
+    float v[kMaxStride];
+};
+
+// Push-pull below `root` with `down` = irradiance coefficients inherited from above it.
+PushPullResult PushPullNode(RadiositySystem& system, NodeId root, const float* down,
                             bool gather_inline) {
     Hierarchy& h = system.hierarchy();
     Solution& sol = system.solution();
     const Basis& basis = system.basis();
     const int m = sol.basis_size;
     const int stride = sol.stride();
-    float* e = sol.E.data() + std::size_t(node) * stride;
-    if (gather_inline) {
-        std::fill(e, e + stride, 0.0f);
-        for (const Link& l : system.links().Into(node))
-            GatherLink(system, l, {e, std::size_t(stride)});
-    }
-    float total[kMaxStride];
-    for (int k = 0; k < stride; ++k) total[k] = e[k] + (down ? down[k] : 0.0f);
-    float* b = sol.B.data() + std::size_t(node) * stride;
-    const Node& n = h.node(node);
-    if (n.IsLeaf()) {
-        WAVELUX_DCHECK(n.kind == NodeKind::Element);
-        const std::uint32_t surface = h.Surface(node);
-        const Rgb& rho = system.Reflectance(surface);
-        const Rgb& be = system.EmittedRadiosity(surface);
-        PushPullResult r;
-        for (int c = 0; c < 3; ++c) {
-            for (int k = 0; k < m; ++k) {
-                const float value = (k == 0 ? be[c] : 0.0f) + rho[c] * total[c * m + k];
-                r.change = std::max(r.change, double(std::abs(value - b[c * m + k])));
-                b[c * m + k] = value;
-            }
-            r.reflected = std::max(r.reflected, double(rho[c] * total[c * m]));
-        }
-        return r;
-    }
-    const auto kids = h.Children(node);
-    const std::size_t nk = kids.size();  // 4, or 2 for a flatland segment
-    WAVELUX_CHECK((nk == 4 || nk == 2) && n.kind == NodeKind::Element);
-    const int count = h.shape(node).count;
+    Coefficients inherited;
+    for (int k = 0; k < stride; ++k) inherited.v[k] = down ? down[k] : 0.0f;
     PushPullResult result;
-    float child_down[kMaxStride];
-    for (std::size_t c = 0; c < nk; ++c) {
-        for (int ch = 0; ch < 3; ++ch)
-            basis.Push(count, int(c), {total + ch * m, std::size_t(m)},
-                       {child_down + ch * m, std::size_t(m)});
-        result.Merge(PushPullNode(system, kids[c], child_down, gather_inline));
-    }
-    float areas[4];
-    for (std::size_t c = 0; c < nk; ++c) areas[c] = h.node(kids[c]).area;
-    std::span<const float> child_b[4];
-    for (int ch = 0; ch < 3; ++ch) {
-        for (std::size_t c = 0; c < nk; ++c) child_b[c] = sol.Bc(kids[c], ch);
-        basis.Pull(count, {child_b, nk}, {areas, nk}, n.area, sol.Bc(node, ch));
-    }
+    PushPullWalk(
+        h, root, inherited,
+        [&](NodeId node, const Coefficients& above, Coefficients& total) {
+            float* e = sol.E.data() + std::size_t(node) * stride;
+            if (gather_inline) {
+                std::fill(e, e + stride, 0.0f);
+                GatherInto(system, node, {e, std::size_t(stride)});
+            }
+            for (int k = 0; k < stride; ++k) total.v[k] = e[k] + above.v[k];
+        },
+        [&](NodeId node, int child, const Coefficients& total, Coefficients& below) {
+            const int count = h.shape(node).count;
+            for (int ch = 0; ch < 3; ++ch)
+                basis.Push(count, child, {total.v + ch * m, std::size_t(m)},
+                           {below.v + ch * m, std::size_t(m)});
+        },
+        [&](NodeId node, const Coefficients& total) {
+            WAVELUX_DCHECK(h.IsElement(node));
+            const std::uint32_t surface = h.Surface(node);
+            const Rgb& rho = system.Reflectance(surface);
+            const Rgb& be = system.EmittedRadiosity(surface);
+            float* b = sol.B.data() + std::size_t(node) * stride;
+            for (int c = 0; c < 3; ++c) {
+                for (int k = 0; k < m; ++k) {
+                    const float value = (k == 0 ? be[c] : 0.0f) + rho[c] * total.v[c * m + k];
+                    result.change = std::max(result.change, double(std::abs(value - b[c * m + k])));
+                    b[c * m + k] = value;
+                }
+                result.reflected = std::max(result.reflected, double(rho[c] * total.v[c * m]));
+            }
+        },
+        [&](NodeId node) {
+            const auto kids = h.Children(node);
+            const std::size_t nk = kids.size();  // 4, or 2 for a flatland segment
+            WAVELUX_CHECK((nk == 4 || nk == 2) && h.IsElement(node));
+            float areas[4];
+            for (std::size_t c = 0; c < nk; ++c) areas[c] = h.node(kids[c]).area;
+            std::span<const float> child_b[4];
+            for (int ch = 0; ch < 3; ++ch) {
+                for (std::size_t c = 0; c < nk; ++c) child_b[c] = sol.Bc(kids[c], ch);
+                basis.Pull(h.shape(node).count, {child_b, nk}, {areas, nk}, h.node(node).area,
+                           sol.Bc(node, ch));
+            }
+        });
     return result;
 }
 }  // namespace
 
-void GatherLink(const RadiositySystem& system, const Link& link, std::span<float> gathered) {
-    if (link.kind != LinkKind::Surface) {
-        const TransportExtension* ext = system.ExtensionFor(link.kind);
-        WAVELUX_CHECK(ext != nullptr);
-        const Link* base = system.links().links().data();
-        WAVELUX_DCHECK(&link >= base && &link < base + system.links().size());
-        ext->Gather(system, std::size_t(&link - base), gathered);
-        return;
-    }
-    const Solution& sol = system.solution();
-    const int m = sol.basis_size;
-    const std::span<const float> k = system.links().Block(link, std::size_t(m * m));
-    for (int c = 0; c < 3; ++c) {
-        const std::span<const float> bs = sol.Bc(link.source, c);
-        for (int i = 0; i < m; ++i) {
-            float acc = 0;
-            for (int j = 0; j < m; ++j) acc += k[std::size_t(i * m + j)] * bs[std::size_t(j)];
-            gathered[std::size_t(c * m + i)] += acc;
-        }
+void GatherLink(const RadiositySystem& system, std::size_t index, std::span<float> gathered) {
+    system.transport(system.links().links()[index].kind).Gather(system, index, 1, gathered);
+}
+
+void GatherInto(const RadiositySystem& system, NodeId node, std::span<float> gathered) {
+    const LinkStore& store = system.links();
+    const std::span<const Link> links = store.Into(node);
+    const std::size_t base = store.Offset(node);
+    for (std::size_t first = 0, end = 0; first < links.size(); first = end) {
+        const LinkKind kind = links[first].kind;
+        for (end = first + 1; end < links.size() && links[end].kind == kind;) ++end;
+        system.transport(kind).Gather(system, base + first, end - first, gathered);
     }
 }
 
@@ -108,8 +109,8 @@ void GatherReceivers(RadiositySystem& system, Keep keep) {
             for (std::size_t i = r.begin(); i != r.end(); ++i) {
                 const NodeId node = receivers[i];
                 if (!keep(node)) continue;
-                std::span<float> e{sol.E.data() + std::size_t(node) * stride, std::size_t(stride)};
-                for (const Link& l : system.links().Into(node)) GatherLink(system, l, e);
+                GatherInto(system, node,
+                           {sol.E.data() + std::size_t(node) * stride, std::size_t(stride)});
             }
         });
 }
@@ -124,7 +125,7 @@ void GatherAll(RadiositySystem& system) {
 }
 
 void GatherModuleReceivers(RadiositySystem& system) {
-    if (!system.HasExtensions()) return;
+    if (!system.HasModules()) return;
     system.BeginGather();
     const Hierarchy& h = system.hierarchy();
     GatherReceivers(system, [&](NodeId n) { return !h.IsElement(n); });
@@ -132,7 +133,7 @@ void GatherModuleReceivers(RadiositySystem& system) {
 
 PushPullResult PushPullTree(RadiositySystem& system, NodeId root, bool gather_inline) {
     const Hierarchy& h = system.hierarchy();
-    if (!system.HasExtensions() || h.node(root).parent == kNoNode || !h.IsElement(root))
+    if (!system.node_module() || h.node(root).parent == kNoNode || !h.IsElement(root))
         return PushPullNode(system, root, nullptr, gather_inline);
     float down[kMaxStride];
     system.ReceivedIrradiance(h.Surface(root), {down, std::size_t(system.solution().stride())});
@@ -162,7 +163,7 @@ PushPullResult PushPullAll(RadiositySystem& system) {
             a.Merge(b);
             return a;
         });
-    result.change = std::max(result.change, system.PullExtensions());
+    result.change = std::max(result.change, system.PullModules());
     return result;
 }
 

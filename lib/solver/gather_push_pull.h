@@ -16,16 +16,19 @@
 namespace wavelux {
 
 class RadiositySystem;
-struct Link;
 
-// Adds the transfer across one link into `gathered` (the receiver's stride-sized E buffer).
-void GatherLink(const RadiositySystem& system, const Link& link, std::span<float> gathered);
+// Adds the transfer across links()[index] into `gathered` (the receiver's stride-sized E
+// buffer), by the link's transport.
+void GatherLink(const RadiositySystem& system, std::size_t index, std::span<float> gathered);
+// Adds the transfer across every link into `node` (runs of one kind go to their transport
+// together).
+void GatherInto(const RadiositySystem& system, NodeId node, std::span<float> gathered);
 
 // E = Σ over links into each node of K·B (E is overwritten). Jacobi's gather.
 void GatherAll(RadiositySystem& system);
 
 // Gathers only the links into module (non-element) receivers, for solvers that gather the
-// element receivers inline (Gauss–Seidel). No-op without an extension.
+// element receivers inline (Gauss–Seidel). No-op without modules.
 void GatherModuleReceivers(RadiositySystem& system);
 
 // What a push-pull pass saw at the leaves: the largest change of any radiosity channel, and
@@ -40,12 +43,12 @@ struct PushPullResult {
 };
 
 // Push-pull over the element tree rooted at input surface `root`, starting from the irradiance
-// an extension's nodes above it pass down. When `gather_inline` is set, each node's E is first
-// recomputed from its links using the current B (Gauss–Seidel order). Does not refresh the
-// extension's nodes (PushPullAll does).
+// the node module's nodes above it pass down. When `gather_inline` is set, each node's E is
+// first recomputed from its links using the current B (Gauss–Seidel order). Does not refresh
+// the modules (PushPullAll does).
 PushPullResult PushPullTree(RadiositySystem& system, NodeId root, bool gather_inline);
 
-// PushPull over all surface roots in parallel, then the extension's Pull.
+// PushPull over all surface roots in parallel, then every module's Pull.
 PushPullResult PushPullAll(RadiositySystem& system);
 
 // Root elements of the hierarchy (the input surfaces: elements without an element parent),

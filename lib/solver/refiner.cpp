@@ -6,14 +6,12 @@
 #include <algorithm>
 #include <atomic>
 
-#include "kernel/quadrature.h"
-#include "scene/scene.h"
-#include "solver/system.h"
+#include "system/node_module.h"
+#include "system/radiosity_system.h"
 #include "util/interrupter.h"
 #include "util/rng.h"
 #include "util/stats.h"
 #include "util/timer.h"
-#include "visibility/element_visibility.h"
 
 namespace wavelux {
 namespace {
@@ -36,56 +34,49 @@ enum class Action : std::uint8_t {
     SplitSelf
 };
 
-struct Decision {
+constexpr std::size_t kChunk = 1 << 14;
+constexpr std::size_t kMinBudgetChunk = 64;  // smallest chunk near the link budget
+
+Action SplitAction(SplitEnd end) {
+    return end == SplitEnd::Receiver ? Action::SplitReceiver : Action::SplitSource;
+}
+
+}  // namespace
+
+struct Refiner::Decision {
     Action action = Action::Drop;
+    LinkKind kind = LinkKind::Surface;
     bool for_visibility = false;
-    bool unreliable = false;  // split because the module's sampled coupling was unphysical
+    bool unreliable = false;  // split because the transport's sampled coupling was unphysical
     bool budget_bound = false;
     float visibility = 1;
     float error = 0;
 };
 
-constexpr std::size_t kChunk = 1 << 14;
-constexpr std::size_t kMinBudgetChunk = 64;  // smallest chunk near the link budget
-
-}  // namespace
+// What one Run() shares between its decisions and their application.
+struct Refiner::Pass {
+    const std::vector<Link>& old_links;
+    const std::vector<float>& old_coupling;
+    std::vector<Link> links;
+    std::vector<float> coupling;
+    std::vector<Candidate> next;
+    RefineStats stats;
+    mutable std::atomic<std::uint64_t> rays{0};  // counted by concurrent decisions
+};
 
 Refiner::Refiner(RadiositySystem& system, const Visibility& visibility, const Oracle& oracle,
                  RefineSettings settings)
     : system_(system), visibility_(visibility), oracle_(oracle), settings_(settings) {}
 
-bool Refiner::CanExchange(const RadiositySystem& system, NodeId receiver, NodeId source) {
-    const Hierarchy& h = system.hierarchy();
-    if (!h.IsElement(receiver) || !h.IsElement(source)) {
-        const TransportExtension* ext = system.NodeExtension();
-        return ext ? ext->CanExchange(system, receiver, source) : true;
-    }
-    const ElementShape& r = h.shape(receiver);
-    const ElementShape& s = h.shape(source);
-    auto any_in_front = [](const ElementShape& plane, const ElementShape& pts) {
-        const Vec3 n(plane.normal), o(plane.v[0]);
-        double size = 0;
-        for (int i = 1; i < plane.count; ++i) size = std::max(size, Length(Vec3(plane.v[i]) - o));
-        for (int i = 1; i < pts.count; ++i)
-            size = std::max(size, Length(Vec3(pts.v[i]) - Vec3(pts.v[0])));
-        const double tol = 1e-6 * size;
-        for (int i = 0; i < pts.count; ++i)
-            if (Dot(Vec3(pts.v[i]) - o, n) > tol) return true;
-        return false;
-    };
-    return any_in_front(r, s) && any_in_front(s, r);
-}
-
 RefineStats Refiner::LinkSurfaces(Interrupter* interrupter) {
-    for (const auto& ext : system_.extensions()) {
-        std::vector<std::pair<NodeId, NodeId>> initial = ext->InitialPairs(system_);
-        if (!initial.empty()) return RefinePairs(initial, interrupter);
-    }
+    if (const NodeModule* nodes = system_.node_module())
+        return RefinePairs(nodes->InitialPairs(system_), interrupter);
     std::vector<Candidate> pairs;
     const std::size_t k = system_.hierarchy().surface_count();
     for (NodeId r = 0; r < k; ++r)
         for (NodeId s = 0; s < k; ++s)
-            if (r != s && CanExchange(system_, r, s)) pairs.push_back({r, s, -1});
+            if (r != s && system_.transport(system_.KindOf(r, s)).CanExchange(system_, r, s))
+                pairs.push_back({r, s, -1});
     return Run(std::move(pairs), {}, {}, interrupter);
 }
 
@@ -107,48 +98,32 @@ RefineStats Refiner::Rerefine(Interrupter* interrupter) {
     return Run(std::move(c), old_links, old_coupling, interrupter);
 }
 
-RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Link>& old_links,
-                         const std::vector<float>& old_coupling, Interrupter* interrupter) {
-    Timer timer;
-    RefineStats stats;
-    Hierarchy& h = system_.hierarchy();
-    const Basis& basis = system_.basis();
-    const std::size_t block_size = std::size_t(basis.size() * basis.size());
-    // Links with a module node at either end belong to the node module; element links an
-    // extension claims get its kind and record (after the basis block it starts with).
-    const TransportExtension* node_ext = system_.NodeExtension();
-    std::size_t slot = block_size;
-    for (const auto& e : system_.extensions()) slot = std::max(slot, e->RecordSize());
-    auto is_module = [&](NodeId r, NodeId s) { return !h.IsElement(r) || !h.IsElement(s); };
-    auto owner = [&](NodeId r, NodeId s) -> const TransportExtension* {
-        return is_module(r, s) ? node_ext : system_.Claimant(r, s);
-    };
-    auto kind_of = [&](NodeId r, NodeId s) {
-        const TransportExtension* e = owner(r, s);
-        return e ? e->link_kind() : LinkKind::Surface;
-    };
-    auto size_of = [&](LinkKind kind) {
-        return kind == LinkKind::Surface ? block_size : system_.ExtensionFor(kind)->RecordSize();
-    };
-    const double eps = settings_.eps;
-    const double partial_eps = eps * settings_.partial_visibility_scale;
-
-    std::vector<Link> links;
-    std::vector<float> coupling;
-    ProgressTask progress(interrupter, "Refine", candidates.size());
-
+Refiner::Decision Refiner::Decide(const Pass& pass, const Candidate& c, bool budget,
+                                  std::span<float> record) const {
+    const Hierarchy& h = system_.hierarchy();
+    Decision d;
+    if (c.receiver == c.source) {
+        d.action = Action::SplitSelf;
+        return d;
+    }
+    d.kind = system_.KindOf(c.receiver, c.source);
+    const LinkTransport& transport = system_.transport(d.kind);
+    if (c.existing < 0 && !transport.CanExchange(system_, c.receiver, c.source)) {
+        d.action = Action::DropFacing;
+        return d;
+    }
     // Which end to split: the oracle's preference if that end may still be subdivided,
-    // otherwise the other end; false when neither may (RecursionLimit).
-    auto choose_split = [&](SplitEnd preferred, NodeId r, NodeId s, double limit, SplitEnd* end) {
-        // An element may split while each child keeps at least `limit`: area ≥ 4·limit for
-        // quads and triangles, length ≥ 2·limit for flatland segments (whose "area" is their
-        // length; the limit is then a length, RefineSettings::min_area).
+    // otherwise the other end; false when neither may (RecursionLimit). An element may split
+    // while each child keeps at least `limit`: area ≥ 4·limit for quads and triangles,
+    // length ≥ 2·limit for flatland segments (whose "area" is their length); a module node
+    // opens into its children.
+    auto choose_split = [&](SplitEnd preferred, double limit, SplitEnd* end) {
         auto can = [&](NodeId n) {
-            if (!h.IsElement(n)) return !h.node(n).IsLeaf();  // a module node opens
+            if (!h.IsElement(n)) return !h.node(n).IsLeaf();
             const double children = h.shape(n).count == 2 ? 2.0 : 4.0;
             return double(h.node(n).area) >= children * limit;
         };
-        const bool cr = can(r), cs = can(s);
+        const bool cr = can(c.receiver), cs = can(c.source);
         if (!cr && !cs) return false;
         if (preferred == SplitEnd::Receiver)
             *end = cr ? SplitEnd::Receiver : SplitEnd::Source;
@@ -156,247 +131,198 @@ RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Li
             *end = cs ? SplitEnd::Source : SplitEnd::Receiver;
         return true;
     };
-
-    std::atomic<std::uint64_t> ray_count{0};
-    auto module_visibility = [&](const Candidate& c, int rays, std::uint64_t seed) {
-        std::uint64_t cast = 0;
+    thread_local LinkSampling sampling;
+    auto measure = [&](int rays, std::uint64_t seed) {
         const float v =
-            node_ext->EstimateVisibility(system_, visibility_, c.receiver, c.source, rays,
-                                         HashSeed(seed, c.receiver, c.source), &cast);
-        ray_count += cast;
+            transport.EstimateVisibility(system_, visibility_, c.receiver, c.source, rays,
+                                         HashSeed(seed, c.receiver, c.source), sampling);
+        pass.rays += sampling.rays;
         return v;
     };
+    // A kept occluded link whose transport re-tests them is measured again with more rays
+    // before anything else: still occluded, it stays as it is (its pairs are not refined for
+    // light that cannot pass); seen now, it is judged as a new link.
+    std::int64_t existing = c.existing;
+    float retested = -1;
+    if (existing >= 0 && (pass.old_links[std::size_t(existing)].flags & kLinkOccluded) &&
+        transport.RetestsOccluded()) {
+        retested = measure(4 * settings_.visibility_rays, settings_.seed + 1);
+        if (retested <= 0) {
+            d.action = Action::KeepOccluded;
+            d.error = pass.old_links[std::size_t(existing)].error;
+            return d;
+        }
+        existing = -1;
+    }
+    const OracleEstimate est = oracle_.Estimate(system_, c.receiver, c.source);
+    d.error = float(est.error);
+    SplitEnd end = est.preferred;
+    if (est.error > settings_.eps && choose_split(est.preferred, settings_.min_area, &end)) {
+        if (!budget) {
+            d.action = SplitAction(end);
+            return d;
+        }
+        d.budget_bound = true;
+    }
+    if (existing >= 0)
+        d.visibility = pass.old_links[std::size_t(existing)].visibility;
+    else if (retested > 0)
+        d.visibility = retested;
+    else
+        d.visibility = measure(settings_.visibility_rays, settings_.seed);
+    if (d.visibility <= 0) {
+        d.action = transport.KeepsOccluded(system_, c.receiver, c.source) ? Action::KeepOccluded
+                                                                          : Action::Drop;
+        return d;
+    }
+    if (d.visibility < 1 && !budget &&
+        oracle_.PartiallyVisibleError(system_, c.receiver, c.source, est, d.visibility) >
+            settings_.eps * settings_.partial_visibility_scale &&
+        choose_split(est.preferred, settings_.min_visibility_area, &end)) {
+        d.action = SplitAction(end);
+        d.for_visibility = true;
+        return d;
+    }
+    if (existing >= 0) {
+        d.action = Action::Keep;
+        return d;
+    }
+    const std::span<float> own = record.first(transport.RecordSize());
+    transport.Couple(system_, c.receiver, c.source, d.visibility, sampling, own);
+    d.action = Action::Accept;
+    if (!budget && transport.Unreliable(system_, c.receiver, c.source, own) &&
+        choose_split(est.preferred, settings_.min_area, &end)) {
+        d.action = SplitAction(end);
+        d.unreliable = true;
+    }
+    return d;
+}
+
+void Refiner::Apply(Pass& pass, const Candidate& c, const Decision& d,
+                    std::span<const float> record) const {
+    Hierarchy& h = system_.hierarchy();
+    RefineStats& stats = pass.stats;
+    if (d.budget_bound) stats.budget_reached = true;
+    auto add_link = [&](float visibility, std::uint8_t flags, LinkKind kind,
+                        std::span<const float> values) {
+        Link l;
+        l.receiver = c.receiver;
+        l.source = c.source;
+        l.visibility = visibility;
+        l.error = d.error;
+        l.flags = flags;
+        l.kind = kind;
+        l.block = std::uint32_t(pass.coupling.size());
+        const std::size_t size = system_.transport(kind).RecordSize();
+        if (values.empty())
+            pass.coupling.insert(pass.coupling.end(), size, 0.0f);
+        else
+            pass.coupling.insert(pass.coupling.end(), values.begin(), values.begin() + size);
+        pass.links.push_back(l);
+    };
+    switch (d.action) {
+        case Action::DropFacing:
+            ++stats.dropped_facing;
+            break;
+        case Action::Drop:
+            ++stats.dropped_invisible;
+            break;
+        case Action::KeepOccluded:
+            add_link(0, kLinkOccluded, d.kind, {});
+            ++stats.kept_occluded;
+            break;
+        case Action::Accept:
+            add_link(d.visibility, 0, d.kind, record);
+            ++stats.new_links;
+            break;
+        case Action::Keep: {
+            const Link& old = pass.old_links[std::size_t(c.existing)];
+            const std::size_t size = system_.transport(old.kind).RecordSize();
+            add_link(d.visibility, 0, old.kind, {pass.old_coupling.data() + old.block, size});
+            ++stats.kept;
+            break;
+        }
+        case Action::SplitReceiver:
+        case Action::SplitSource: {
+            const bool rec = d.action == Action::SplitReceiver;
+            const NodeId split = rec ? c.receiver : c.source;
+            if (h.IsElement(split)) h.Subdivide(split);
+            for (NodeId child : h.Children(split))
+                pass.next.push_back(rec ? Candidate{child, c.source, -1}
+                                        : Candidate{c.receiver, child, -1});
+            (rec ? stats.split_receiver : stats.split_source)++;
+            if (d.for_visibility) ++stats.split_visibility;
+            if (d.unreliable) ++stats.split_unreliable;
+            break;
+        }
+        case Action::SplitSelf: {
+            // Every ordered pair of distinct children, plus each child's own self-link when it
+            // has children of its own (a planar element does not see itself).
+            const auto kids = h.Children(c.receiver);
+            for (NodeId a : kids) {
+                for (NodeId b : kids)
+                    if (a != b) pass.next.push_back({a, b, -1});
+                if (!h.IsElement(a)) pass.next.push_back({a, a, -1});
+            }
+            ++stats.split_self;
+            break;
+        }
+    }
+}
+
+RefineStats Refiner::Run(std::vector<Candidate> candidates, const std::vector<Link>& old_links,
+                         const std::vector<float>& old_coupling, Interrupter* interrupter) {
+    Timer timer;
+    Hierarchy& h = system_.hierarchy();
+    // Every record of a chunk gets the largest record size of any transport.
+    const std::size_t slot = system_.MaxRecordSize();
+    Pass pass{old_links, old_coupling, {}, {}, {}, {}, {}};
+    RefineStats& stats = pass.stats;
+    ProgressTask progress(interrupter, "Refine", candidates.size());
     std::vector<Decision> decisions;
-    std::vector<float> blocks;
-    std::vector<Candidate> next;
+    std::vector<float> records;
     while (!candidates.empty()) {
         ++stats.rounds;
-        next.clear();
+        pass.next.clear();
         for (std::size_t start = 0, n = 0; start < candidates.size(); start += n) {
             // Every pending pair (the rest of this round and the children already split for
             // the next) ends as at least one link unless dropped, so the budget counts them.
             // Near the budget the chunks shrink, as each split adds up to three pairs (an
             // element's four children) or more (a cluster's): the count ends within
             // 3 × kMinBudgetChunk of max_links for element splits.
-            const std::size_t pending = links.size() + (candidates.size() - start) + next.size();
+            const std::size_t pending =
+                pass.links.size() + (candidates.size() - start) + pass.next.size();
             const bool budget = settings_.max_links > 0 && pending >= settings_.max_links;
             n = std::min(kChunk, candidates.size() - start);
             if (settings_.max_links > 0 && !budget)
                 n = std::min(n, std::max(kMinBudgetChunk, (settings_.max_links - pending) / 3));
             if (budget) stats.budget_reached = true;
             decisions.assign(n, Decision{});
-            blocks.assign(n * slot, 0.0f);
+            records.assign(n * slot, 0.0f);
             system_.SyncSolutionSize();  // the oracle reads B of nodes created last chunk
-
             tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 64), [&](const auto& range) {
-                for (std::size_t i = range.begin(); i != range.end(); ++i) {
-                    const Candidate& c = candidates[start + i];
-                    Decision& d = decisions[i];
-                    if (c.receiver == c.source) {
-                        d.action = Action::SplitSelf;
-                        continue;
-                    }
-                    if (c.existing < 0 && !CanExchange(system_, c.receiver, c.source)) {
-                        d.action = Action::DropFacing;
-                        continue;
-                    }
-                    // A kept occluded module link is re-tested with more rays before anything
-                    // else: still occluded, it stays as it is (its pairs are not refined for
-                    // light that cannot pass); seen now, it is judged as a new link.
-                    std::int64_t existing = c.existing;
-                    float retested = -1;
-                    if (existing >= 0 && (old_links[std::size_t(existing)].flags & kLinkOccluded) &&
-                        is_module(c.receiver, c.source)) {
-                        retested =
-                            module_visibility(c, 4 * settings_.visibility_rays, settings_.seed + 1);
-                        if (retested <= 0) {
-                            d.action = Action::KeepOccluded;
-                            d.error = old_links[std::size_t(existing)].error;
-                            continue;
-                        }
-                        existing = -1;
-                    }
-                    const OracleEstimate est = oracle_.Estimate(system_, c.receiver, c.source);
-                    d.error = float(est.error);
-                    SplitEnd end = est.preferred;
-                    if (est.error > eps && choose_split(est.preferred, c.receiver, c.source,
-                                                        settings_.min_area, &end)) {
-                        if (budget) {
-                            d.budget_bound = true;
-                        } else {
-                            d.action = end == SplitEnd::Receiver ? Action::SplitReceiver
-                                                                 : Action::SplitSource;
-                            continue;
-                        }
-                    }
-                    const bool module = is_module(c.receiver, c.source);
-                    const Polygon rp = h.shape(c.receiver).ToPolygon();
-                    const Polygon sp = h.shape(c.source).ToPolygon();
-                    // Visible fraction of the source from the cell of each coupling point.
-                    thread_local std::vector<QuadraturePoint> points;
-                    thread_local std::vector<float> fractions;
-                    if (existing >= 0) {
-                        d.visibility = old_links[std::size_t(existing)].visibility;
-                    } else if (retested > 0) {
-                        d.visibility = retested;
-                    } else if (module) {
-                        d.visibility =
-                            module_visibility(c, settings_.visibility_rays, settings_.seed);
-                    } else {
-                        const int order = basis.CouplingOrder(rp, sp);
-                        points.clear();
-                        AppendPolygonRule(rp, order, points);
-                        fractions.resize(points.size());
-                        const std::uint64_t seed = HashSeed(settings_.seed, c.receiver, c.source);
-                        ray_count += std::uint64_t(
-                            EstimateCellVisibility(visibility_, rp, order, sp,
-                                                   settings_.visibility_rays, seed, fractions));
-                        double wsum = 0, vsum = 0;
-                        for (std::size_t q = 0; q < points.size(); ++q) {
-                            wsum += points[q].w;
-                            vsum += points[q].w * fractions[q];
-                        }
-                        d.visibility = float(wsum > 0 ? vsum / wsum : 0.0);
-                    }
-                    if (d.visibility <= 0) {
-                        // Kept with zero transfer: occluded emitter links for the final gather
-                        // to re-test per pixel, and module links so re-refinement can open
-                        // them once their source is bright (a first pass sees dark sources).
-                        const bool emitter =
-                            !module && system_.EmittedRadiosity(h.Surface(c.source)).Max() > 0;
-                        d.action = (settings_.keep_occluded_emitter_links && emitter) || module
-                                       ? Action::KeepOccluded
-                                       : Action::Drop;
-                        continue;
-                    }
-                    if (d.visibility < 1 && !budget &&
-                        oracle_.PartiallyVisibleError(system_, c.receiver, c.source, est,
-                                                      d.visibility) > partial_eps &&
-                        choose_split(est.preferred, c.receiver, c.source,
-                                     settings_.min_visibility_area, &end)) {
-                        d.action =
-                            end == SplitEnd::Receiver ? Action::SplitReceiver : Action::SplitSource;
-                        d.for_visibility = true;
-                        continue;
-                    }
-                    if (existing >= 0) {
-                        d.action = Action::Keep;
-                    } else if (module) {
-                        const std::span<float> record{blocks.data() + i * slot,
-                                                      node_ext->RecordSize()};
-                        node_ext->Coupling(system_, c.receiver, c.source, d.visibility, record);
-                        d.action = Action::Accept;
-                        if (!budget &&
-                            node_ext->CouplingUnreliable(system_, c.receiver, c.source, record) &&
-                            choose_split(est.preferred, c.receiver, c.source, settings_.min_area,
-                                         &end)) {
-                            d.action = end == SplitEnd::Receiver ? Action::SplitReceiver
-                                                                 : Action::SplitSource;
-                            d.unreliable = true;
-                        }
-                    } else {
-                        d.action = Action::Accept;
-                        basis.Coupling(rp, Vec3(h.shape(c.receiver).normal), sp,
-                                       Vec3(h.shape(c.source).normal), points, fractions,
-                                       {blocks.data() + i * slot, block_size});
-                        if (const TransportExtension* claim =
-                                system_.Claimant(c.receiver, c.source))
-                            claim->Coupling(system_, c.receiver, c.source, d.visibility,
-                                            {blocks.data() + i * slot, claim->RecordSize()});
-                    }
-                }
+                for (std::size_t i = range.begin(); i != range.end(); ++i)
+                    decisions[i] = Decide(pass, candidates[start + i], budget,
+                                          {records.data() + i * slot, slot});
                 progress.Advance(range.size());
             });
-
-            // Apply the decisions in candidate order (deterministic).
-            for (std::size_t i = 0; i < n; ++i) {
-                const Candidate& c = candidates[start + i];
-                const Decision& d = decisions[i];
-                if (d.budget_bound) stats.budget_reached = true;
-                switch (d.action) {
-                    case Action::DropFacing:
-                        ++stats.dropped_facing;
-                        break;
-                    case Action::Drop:
-                        ++stats.dropped_invisible;
-                        break;
-                    case Action::KeepOccluded: {
-                        Link l;
-                        l.receiver = c.receiver;
-                        l.source = c.source;
-                        l.visibility = 0;
-                        l.error = d.error;
-                        l.flags = kLinkOccluded;
-                        l.kind = kind_of(c.receiver, c.source);
-                        l.block = std::uint32_t(coupling.size());
-                        coupling.insert(coupling.end(), size_of(l.kind), 0.0f);
-                        links.push_back(l);
-                        ++stats.kept_occluded;
-                        break;
-                    }
-                    case Action::Keep:
-                    case Action::Accept: {
-                        Link l;
-                        l.receiver = c.receiver;
-                        l.source = c.source;
-                        l.visibility = d.visibility;
-                        l.error = d.error;
-                        l.kind = kind_of(c.receiver, c.source);
-                        l.block = std::uint32_t(coupling.size());
-                        const float* src =
-                            d.action == Action::Keep
-                                ? old_coupling.data() + old_links[std::size_t(c.existing)].block
-                                : blocks.data() + i * slot;
-                        if (d.action == Action::Keep)
-                            l.kind = old_links[std::size_t(c.existing)].kind;
-                        coupling.insert(coupling.end(), src, src + size_of(l.kind));
-                        links.push_back(l);
-                        (d.action == Action::Keep ? stats.kept : stats.new_links)++;
-                        break;
-                    }
-                    case Action::SplitReceiver:
-                    case Action::SplitSource: {
-                        const bool rec = d.action == Action::SplitReceiver;
-                        const NodeId split = rec ? c.receiver : c.source;
-                        if (h.IsElement(split)) h.Subdivide(split);
-                        for (NodeId child : h.Children(split))
-                            next.push_back(rec ? Candidate{child, c.source, -1}
-                                               : Candidate{c.receiver, child, -1});
-                        (rec ? stats.split_receiver : stats.split_source)++;
-                        if (d.for_visibility) ++stats.split_visibility;
-                        if (d.unreliable) ++stats.split_unreliable;
-                        break;
-                    }
-                    case Action::SplitSelf: {
-                        // Every ordered pair of distinct children, plus each child's own
-                        // self-link when it has children of its own (a planar element does
-                        // not see itself).
-                        const auto kids = h.Children(c.receiver);
-                        for (NodeId a : kids) {
-                            for (NodeId b : kids)
-                                if (a != b) next.push_back({a, b, -1});
-                            if (!h.IsElement(a)) next.push_back({a, a, -1});
-                        }
-                        ++stats.split_self;
-                        break;
-                    }
-                }
-            }
+            for (std::size_t i = 0; i < n; ++i)
+                Apply(pass, candidates[start + i], decisions[i], {records.data() + i * slot, slot});
             stats.candidates += n;
         }
-        candidates.swap(next);
+        candidates.swap(pass.next);
         progress.SetTotal(stats.candidates + candidates.size());
     }
     system_.SyncSolutionSize();
-    stats.links = links.size();
+    stats.links = pass.links.size();
     g_candidates += std::int64_t(stats.candidates);
     g_links_created += std::int64_t(stats.new_links);
     g_links_kept += std::int64_t(stats.kept);
     g_splits += std::int64_t(stats.split_receiver + stats.split_source);
     g_accepted += std::int64_t(stats.new_links + stats.kept);
     g_refused += std::int64_t(stats.split_receiver + stats.split_source);
-    stats.rays = ray_count.load();
-    system_.links().Assign(std::move(links), std::move(coupling), h.size());
+    stats.rays = pass.rays.load();
+    system_.links().Assign(std::move(pass.links), std::move(pass.coupling), h.size());
     stats.seconds = timer.Seconds();
     return stats;
 }

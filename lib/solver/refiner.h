@@ -3,15 +3,17 @@
 //
 //   ProjectKernel(r, s):
 //     error = Oracle(r, s)
-//     if Acceptable(error) or RecursionLimit(r, s): link r ← s (coupling by the basis)
+//     if Acceptable(error) or RecursionLimit(r, s): link r ← s (coupling by its transport)
 //     else: subdivide PreferredSubdivision(r, s) and recurse on its children
 //
-// The recursion runs breadth first in rounds: all pending pairs are evaluated in parallel
-// (oracle, visibility rays, coupling blocks), then one thread applies the decisions (creates
-// children lazily, records links, queues child pairs). The result does not depend on the
-// number of threads. Partially visible links refine further, down to the visibility limit.
-// Re-refinement (multigridding) feeds the existing links back in: a link whose error is still
-// acceptable is kept as it is, one whose error grew is replaced by finer links.
+// The recursion runs breadth first in rounds of chunks: every pending pair of a chunk is
+// decided in parallel (culling, oracle, visibility, coupling record: all asked of the pair's
+// link transport, system/link_transport.h), then one thread applies the decisions in
+// candidate order (creates children lazily, records links, queues child pairs), so the result
+// does not depend on the number of threads. Partially visible links refine further, down to
+// the visibility limit. Re-refinement (multigridding) feeds the existing links back in: a link
+// whose error is still acceptable is kept as it is, one whose error grew is replaced by finer
+// links.
 
 #include <cstdint>
 #include <vector>
@@ -36,11 +38,6 @@ struct RefineSettings {
     int visibility_rays = 16;
     std::uint64_t seed = 0;
     std::size_t max_links = 0;  // 0: unlimited; otherwise stop subdividing at this many links
-    // Keep links from emitters that no shadow ray got through (zero coupling, flagged
-    // kLinkOccluded): the solve ignores them, the final gather re-tests them from each pixel,
-    // so a penumbra is not cut off at the element where the link's rays all happened to be
-    // blocked.
-    bool keep_occluded_emitter_links = true;
 };
 
 struct RefineStats {
@@ -58,7 +55,7 @@ class Refiner {
             RefineSettings settings);
 
     // Initial linking: ProjectKernel over every ordered pair of input surfaces that can
-    // exchange light (back-to-back and coplanar pairs are skipped), or over the extension's
+    // exchange light (back-to-back and coplanar pairs are skipped), or over the node module's
     // starting pairs (the root cluster's self-link) when one is attached. Replaces all links.
     RefineStats LinkSurfaces(Interrupter* interrupter);
     // Re-examines every existing link with the current solution and settings.
@@ -69,18 +66,21 @@ class Refiner {
 
     const RefineSettings& settings() const { return settings_; }
 
-    // True when the two elements can exchange light: part of each lies strictly in front of
-    // the other's plane (so back-to-back and coplanar pairs are excluded). Pairs with a module
-    // node are the extension's call.
-    static bool CanExchange(const RadiositySystem& system, NodeId receiver, NodeId source);
-
   private:
     struct Candidate {
         NodeId receiver, source;
         std::int64_t existing;  // index into the previous links, or -1
     };
+    struct Decision;
+    struct Pass;
     RefineStats Run(std::vector<Candidate> candidates, const std::vector<Link>& old_links,
                     const std::vector<float>& old_coupling, Interrupter* interrupter);
+    // The decision for one candidate (thread-safe); fills its record in `record`.
+    Decision Decide(const Pass& pass, const Candidate& c, bool budget,
+                    std::span<float> record) const;
+    // Applies one decision (one thread, candidate order).
+    void Apply(Pass& pass, const Candidate& c, const Decision& d,
+               std::span<const float> record) const;
 
     RadiositySystem& system_;
     const Visibility& visibility_;

@@ -4,9 +4,10 @@
 #include <cmath>
 
 #include "oracle/importance_oracle.h"
+#include "oracle/link_kind_oracle.h"
 #include "oracle/oracle.h"
 #include "solver/gather_push_pull.h"
-#include "solver/system.h"
+#include "system/radiosity_system.h"
 #include "util/error.h"
 #include "util/interrupter.h"
 #include "util/log.h"
@@ -100,12 +101,11 @@ IterationResult Southwell(RadiositySystem& system, const IterationSettings& sett
         float delta_buf[3 * 81];
         for (std::uint32_t li : by_source[t]) {
             const Link& l = links[li];
-            Link tmp = l;
             // Gather from a temporary "delta" source by swapping B in place for the call.
             float* bs = sol.B.data() + std::size_t(l.source) * stride;
             const float* ss = shot.data() + std::size_t(l.source) * stride;
             for (int k = 0; k < stride; ++k) delta_buf[k] = bs[k], bs[k] -= ss[k];
-            GatherLink(system, tmp,
+            GatherLink(system, li,
                        {sol.E.data() + std::size_t(l.receiver) * stride, std::size_t(stride)});
             for (int k = 0; k < stride; ++k) bs[k] = delta_buf[k];
             touched[root_index[root_of[l.receiver]]] = 1;
@@ -132,14 +132,6 @@ IterationResult Southwell(RadiositySystem& system, const IterationSettings& sett
 
 }  // namespace
 
-SolverKind ParseSolverKind(std::string_view name) {
-    if (name == "jacobi") return SolverKind::Jacobi;
-    if (name == "gauss-seidel" || name == "gs") return SolverKind::GaussSeidel;
-    if (name == "southwell") return SolverKind::Southwell;
-    throw SettingsError("unknown solver '" + std::string(name) +
-                        "' (available: jacobi, gauss-seidel, southwell)");
-}
-
 const char* ToString(SolverKind kind) {
     switch (kind) {
         case SolverKind::Jacobi:
@@ -160,6 +152,8 @@ const char* ToString(SolveOutcome outcome) {
             return "iteration_limit";
         case SolveOutcome::Cancelled:
             return "cancelled";
+        case SolveOutcome::Diverged:
+            return "diverged";
     }
     return "?";
 }
@@ -171,14 +165,16 @@ IterationResult Iterate(RadiositySystem& system, const IterationSettings& settin
     ProgressTask progress(interrupter, "Solve",
                           std::uint64_t(std::max(1, settings.max_iterations)));
     IterationResult result;
-    if (settings.kind == SolverKind::Southwell && system.HasExtensions())
+    if (settings.kind == SolverKind::Southwell && system.HasModules())
         throw SettingsError("the southwell solver does not support " +
-                            std::string(system.extensions().front()->name()) +
+                            std::string(system.modules().front()->name()) +
                             " (use jacobi or gauss-seidel)");
     if (settings.kind == SolverKind::Southwell) {
         result = Southwell(system, settings, progress);
     } else {
         const std::vector<NodeId> roots = Roots(system);
+        double previous_change = 0;
+        int growing = 0;  // sweeps in a row whose change grew
         for (int it = 0; it < settings.max_iterations; ++it) {
             PushPullResult pp;
             if (settings.kind == SolverKind::Jacobi) {
@@ -188,7 +184,7 @@ IterationResult Iterate(RadiositySystem& system, const IterationSettings& settin
                 // Module receivers (clusters) are gathered Jacobi-style once per sweep.
                 GatherModuleReceivers(system);
                 for (NodeId r : roots) pp.Merge(PushPullTree(system, r, true));
-                pp.change = std::max(pp.change, system.PullExtensions());
+                pp.change = std::max(pp.change, system.PullModules());
             }
             ++g_iterations;
             result.iterations = it + 1;
@@ -196,6 +192,12 @@ IterationResult Iterate(RadiositySystem& system, const IterationSettings& settin
             progress.Advance();
             if (result.residual < settings.tolerance) {
                 result.outcome = SolveOutcome::Converged;
+                break;
+            }
+            growing = it > 0 && pp.change > previous_change ? growing + 1 : 0;
+            previous_change = pp.change;
+            if (growing >= kDivergingSweeps) {
+                result.outcome = SolveOutcome::Diverged;
                 break;
             }
         }
@@ -213,8 +215,8 @@ HierarchicalResult SolveHierarchical(RadiositySystem& system, const Visibility& 
     if (settings.iteration.max_iterations < 1) throw SettingsError("max iterations must be ≥ 1");
     if (!(settings.iteration.tolerance > 0)) throw SettingsError("tolerance must be positive");
     std::unique_ptr<Oracle> oracle = MakeOracle(settings.oracle, settings.norm);
-    for (const auto& ext : system.extensions())
-        oracle = ext->WrapOracle(std::move(oracle), settings.norm);
+    if (system.HasModules())
+        oracle = std::make_unique<LinkKindOracle>(system, std::move(oracle), settings.norm);
     HierarchicalResult out;
     const int levels = std::max(1, settings.multigrid_levels);
     if (settings.importance && levels < 2)
@@ -245,13 +247,17 @@ HierarchicalResult SolveHierarchical(RadiositySystem& system, const Visibility& 
         out.solve_seconds += out.last.seconds;
         Log::Info("solve    {}: {} iterations, residual {:.3g}, {:.2f} s", ToString(is.kind),
                   out.last.iterations, out.last.residual, out.last.seconds);
+        if (out.last.outcome == SolveOutcome::Diverged) {
+            out.diverged = true;
+            break;
+        }
         // Adaptive module representations (directional trees) follow the solution just found;
         // after the last pass the system is solved again on what they added, a few rounds.
         const bool last = level + 1 == levels;
         for (int round = 0; round < (last ? kRepresentationRounds : 1); ++round) {
             Timer t;
-            const std::size_t added =
-                system.RefineExtensions(rs.eps, settings.norm, weighted.get());
+            const std::size_t added = system.RefineModules(
+                rs.eps, settings.norm, weighted ? &weighted->weights() : nullptr);
             out.refine_seconds += t.Seconds();
             if (added == 0) break;
             Log::Info("refine   representation: {} coefficients added, {:.2f} s", added,
@@ -262,7 +268,9 @@ HierarchicalResult SolveHierarchical(RadiositySystem& system, const Visibility& 
             out.solve_seconds += out.last.seconds;
             Log::Info("solve    {}: {} iterations, residual {:.3g}, {:.2f} s", ToString(is.kind),
                       out.last.iterations, out.last.residual, out.last.seconds);
+            if (out.last.outcome == SolveOutcome::Diverged) out.diverged = true;
         }
+        if (out.diverged) break;
     }
     out.converged = out.last.outcome == SolveOutcome::Converged;
     return out;

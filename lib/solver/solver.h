@@ -18,11 +18,13 @@ class RadiositySystem;
 class Visibility;
 class Interrupter;
 
-enum class SolverKind { Jacobi, GaussSeidel, Southwell };
-SolverKind ParseSolverKind(std::string_view name);  // throws SettingsError
-const char* ToString(SolverKind kind);
+enum class SolverKind : std::uint8_t { Jacobi, GaussSeidel, Southwell };
+const char* ToString(SolverKind kind);  // "jacobi", "gauss-seidel", "southwell"
 
-enum class SolveOutcome { Converged, IterationLimit, Cancelled };
+// Diverged: the largest change grew for kDivergingSweeps sweeps in a row, so the iteration
+// cannot converge (a material reflecting more than it receives, couplings summing above 1/ρ).
+enum class SolveOutcome { Converged, IterationLimit, Cancelled, Diverged };
+inline constexpr int kDivergingSweeps = 8;
 const char* ToString(SolveOutcome outcome);
 
 struct IterationSettings {
@@ -46,7 +48,7 @@ IterationResult Iterate(RadiositySystem& system, const IterationSettings& settin
                         Interrupter* interrupter);
 
 struct HierarchicalSettings {
-    std::string oracle = "bf";
+    OracleKind oracle = OracleKind::Bf;
     ErrorNorm norm = ErrorNorm::Power;
     RefineSettings refine;
     IterationSettings iteration;
@@ -66,6 +68,7 @@ struct HierarchicalResult {
     std::vector<RefineStats> refinements;
     double refine_seconds = 0, solve_seconds = 0, importance_seconds = 0;
     bool converged = false;
+    bool diverged = false;  // a pass's iteration diverged; the passes after it were not run
     bool budget_reached = false;
 };
 

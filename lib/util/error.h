@@ -46,6 +46,14 @@ class SettingsError : public Error {
     using Error::Error;
 };
 
+// A solve whose iteration diverged (its changes grew sweep after sweep): the input is
+// physically inconsistent, e.g. a surface reflecting more light than it receives (exit code 4
+// in the tool).
+class DivergenceError : public Error {
+  public:
+    using Error::Error;
+};
+
 // Long work was cancelled through its Interrupter.
 class Cancelled : public Error {
   public:

@@ -5,8 +5,8 @@
 
 namespace wavelux {
 namespace {
-std::uint64_t ReadStatusField(const char* field) {
-    std::ifstream in("/proc/self/status");
+std::uint64_t ReadKbField(const char* file, const char* field) {
+    std::ifstream in(file);
     std::string key;
     while (in >> key) {
         if (key == field) {
@@ -21,10 +21,13 @@ std::uint64_t ReadStatusField(const char* field) {
 }  // namespace
 
 std::uint64_t PeakRssBytes() {
-    return ReadStatusField("VmHWM:");
+    return ReadKbField("/proc/self/status", "VmHWM:");
 }
 std::uint64_t CurrentRssBytes() {
-    return ReadStatusField("VmRSS:");
+    return ReadKbField("/proc/self/status", "VmRSS:");
+}
+std::uint64_t AvailableMemoryBytes() {
+    return ReadKbField("/proc/meminfo", "MemAvailable:");
 }
 
 }  // namespace wavelux

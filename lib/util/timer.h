@@ -22,5 +22,7 @@ class Timer {
 std::uint64_t PeakRssBytes();
 // Current resident set size in bytes (VmRSS), 0 if unknown.
 std::uint64_t CurrentRssBytes();
+// Memory the machine can still give processes without swapping (MemAvailable), 0 if unknown.
+std::uint64_t AvailableMemoryBytes();
 
 }  // namespace wavelux

@@ -1,0 +1,44 @@
+#include "radiance/glossy_oracle.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "radiance/glossy_transport.h"
+#include "system/radiosity_system.h"
+#include "util/math.h"
+
+namespace wavelux {
+
+OracleEstimate GlossyOracle::Estimate(const RadiositySystem& system, NodeId r, NodeId s) const {
+    OracleEstimate est = base_.Estimate(system, r, s);
+    const Hierarchy& h = system.hierarchy();
+    const std::uint32_t sr = h.Surface(r), ss = h.Surface(s);
+    const Polygon rp = h.shape(r).ToPolygon(), sp = h.shape(s).ToPolygon();
+    const double d2 = std::max(1e-30, LengthSquared(rp.Centroid() - sp.Centroid()));
+    const double ar = h.node(r).area, as = h.node(s).area;
+    const double spread = (std::sqrt(ar) + std::sqrt(as)) / std::sqrt(d2);
+    const double ff = std::min(1.0, as / (kPi * d2));
+    const double bs = system.solution().Average(s).Max();
+    const double ls = kPi * transport_.MaxRadiance(s);  // as a radiosity
+    double error = 0;
+    if (transport_.IsGlossy(sr))
+        error += transport_.PeakReflectance(sr) * (bs + ls) * ff *
+                 std::min(1.0, spread / transport_.LobeWidth(sr));
+    if (transport_.IsGlossy(ss))
+        error += system.Reflectance(sr).Max() * ls * ff *
+                 std::min(1.0, spread / transport_.LobeWidth(ss));
+    const double normalized = NormalizeError(system, r, error, norm_);
+    if (normalized > est.error) {
+        est.error = normalized;
+        est.preferred = ar >= as ? SplitEnd::Receiver : SplitEnd::Source;
+    }
+    return est;
+}
+
+double GlossyOracle::PartiallyVisibleError(const RadiositySystem& system, NodeId r, NodeId s,
+                                           const OracleEstimate& estimate,
+                                           double visibility) const {
+    return base_.PartiallyVisibleError(system, r, s, estimate, visibility);
+}
+
+}  // namespace wavelux

@@ -1,0 +1,7 @@
+// libFuzzer harness: the glTF loader on arbitrary bytes as a binary GLB container (tests/fuzz/fuzz_scene.h).
+
+#include "fuzz_scene.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    return wavelux::fuzz::LoadInput(data, size, ".glb");
+}
