@@ -7,6 +7,7 @@
 // into four quarters. Each cell holds its RGB radiance: the ∫cosθ dω-weighted mean of the
 // full-grid radiance over its bins, which keeps the reflected power exactly.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -65,6 +66,22 @@ class DirectionalCells {
     }
     void ZeroRadiance();
 
+    // Calls visit(k, weight) for each cell k (relative to the slot's first) of `slot` that
+    // overlaps Morton codes [begin, end), weight its share of the range's ∫cosθ dω; the
+    // weighted cell radiances sum to the range's ∫cosθ dω-weighted mean radiance.
+    template <typename Visit>
+    void ForEachCellOver(std::uint32_t slot, const BrdfTable& table, std::uint32_t begin,
+                         std::uint32_t end, Visit&& visit) const {
+        const double total = table.ProjectedOver(begin, end);
+        if (!(total > 0)) return;
+        for (std::uint32_t k = CellIndex(slot, begin); k < count(slot); ++k) {
+            const auto [cb, ce] = Range(slot, k);
+            if (cb >= end) break;
+            const std::size_t lo = std::max<std::size_t>(cb, begin),
+                              hi = std::min<std::size_t>(ce, end);
+            visit(k, table.ProjectedOver(lo, hi) / total);
+        }
+    }
     // The radiance of `slot` on its full grid, row-major bins × 3.
     void Expand(std::uint32_t slot, const BrdfTable& table, std::vector<float>& fine) const;
     // Σ over the cells of `slot` of (Σ_bins weights[bin]) · radiance, RGB.

@@ -52,8 +52,7 @@ class GlossyTransport::Adjoint final : public ModuleAdjoint,
                 const GlossySurface& sd = gt.surfaces_[system.hierarchy().Surface(l.receiver)];
                 int rows[4];
                 float w[4];
-                if (IncomingRows(sd.frame.ToLocal(Vec3(rec[1], rec[2], rec[3])), sd.resolution,
-                                 rows, w)) {
+                if (UnpackIncomingRows(rec.data() + 1, sd.resolution, rows, w)) {
                     // Rows (j0, i0), (j0, i1), (j1, i0), (j1, i1): the first and the steps.
                     LinkRows& r = link_rows_[i];
                     r.first = std::uint16_t(rows[0]);
@@ -63,13 +62,16 @@ class GlossyTransport::Adjoint final : public ModuleAdjoint,
                     r.ty = w[2] + w[3];
                 }
             }
-            const int code = int(rec[4]);
-            if (code < 0) return;
-            // The cells of the source's own slot, which Gather() reads.
+            std::uint32_t begin = 0, end = 0;
+            if (!GlossyTransport::LinkCells(rec, &begin, &end)) return;
+            // The cells of the source's own slot, which Gather() reads, when it reads one.
             const std::uint32_t slot = Slot(l.source);
-            if (slot != kNoSlot)
-                link_cell_[i] =
-                    gt.cells_.first(slot) + gt.cells_.CellIndex(slot, std::uint32_t(code));
+            if (slot == kNoSlot) return;
+            const std::uint32_t k = gt.cells_.CellIndex(slot, begin);
+            if (gt.cells_.Range(slot, k).second >= end)
+                link_cell_[i] = gt.cells_.first(slot) + k;
+            else
+                link_cell_[i] = kSeveralCells;
         });
         // Each table's largest channel per entry, the reflectance importance passes back with.
         for (const auto& table : gt.tables_) {
@@ -169,8 +171,23 @@ class GlossyTransport::Adjoint final : public ModuleAdjoint,
     void GatherAtSource(std::size_t link_index, double importance) {
         const std::uint32_t cell = link_cell_[link_index];
         if (cell == kNoCell) return;
-        const double area = system_.hierarchy().node(gt_.cells_.node(cell_slot_[cell])).area;
-        if (area > 0) cell_gathered_[cell] += importance / area;
+        if (cell != kSeveralCells) {
+            const double area = system_.hierarchy().node(gt_.cells_.node(cell_slot_[cell])).area;
+            if (area > 0) cell_gathered_[cell] += importance / area;
+            return;
+        }
+        // A block of source cells, weighted as Gather() weighs them.
+        const LinkStore& store = system_.links();
+        const Link& l = store.links()[link_index];
+        std::uint32_t begin = 0, end = 0;
+        GlossyTransport::LinkCells(store.Block(l, kRecordSize), &begin, &end);
+        const std::uint32_t slot = Slot(l.source);
+        const double area = system_.hierarchy().node(l.source).area;
+        if (!(area > 0)) return;
+        const std::uint32_t first = gt_.cells_.first(slot);
+        gt_.cells_.ForEachCellOver(slot, Table(slot), begin, end, [&](std::uint32_t k, double w) {
+            cell_gathered_[first + k] += w * importance / area;
+        });
     }
 
     void GatherToward(NodeId node, const Vec3& direction, double importance) override {
@@ -314,6 +331,7 @@ class GlossyTransport::Adjoint final : public ModuleAdjoint,
         std::uint8_t step_i = 0;
     };
     static constexpr std::uint32_t kNoCell = 0xffffffffu;
+    static constexpr std::uint32_t kSeveralCells = 0xfffffffeu;
     std::vector<LinkRows> link_rows_;
     std::vector<std::uint32_t> link_cell_;
     std::vector<std::uint32_t> cell_slot_;  // per cell: its slot

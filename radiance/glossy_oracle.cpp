@@ -19,11 +19,17 @@ OracleEstimate GlossyOracle::Estimate(const RadiositySystem& system, NodeId r, N
     const double spread = (std::sqrt(ar) + std::sqrt(as)) / std::sqrt(d2);
     const double ff = std::min(1.0, as / (kPi * d2));
     const double bs = system.solution().Average(s).Max();
-    const double ls = kPi * transport_.MaxRadiance(s);  // as a radiosity
+    // The source's glossy light as a radiosity, its brightest bin; a sharp lobe's scaled to
+    // the peak the oracle weighs it by (GlossyTransport::OracleRadianceScale()).
+    const double ls = kPi * transport_.MaxRadiance(s) * transport_.OracleRadianceScale(ss);
+    // What the receiver's lobe makes of the link's light: its peak, or for a sharp lobe, which
+    // the final gather traces where it is seen, its reflectance: the solve carries only where
+    // the sharp lobe's power goes.
+    const double peak = transport_.IsSharp(sr) ? transport_.brdf(sr).glossy().Max()
+                                               : transport_.PeakReflectance(sr);
     double error = 0;
     if (transport_.IsGlossy(sr))
-        error += transport_.PeakReflectance(sr) * (bs + ls) * ff *
-                 std::min(1.0, spread / transport_.LobeWidth(sr));
+        error += peak * (bs + ls) * ff * std::min(1.0, spread / transport_.LobeWidth(sr));
     if (transport_.IsGlossy(ss))
         error += system.Reflectance(sr).Max() * ls * ff *
                  std::min(1.0, spread / transport_.LobeWidth(ss));

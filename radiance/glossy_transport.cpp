@@ -1,5 +1,7 @@
 #include "radiance/glossy_transport.h"
 
+#include "bsdf/lobe_resolution.h"
+
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -29,13 +31,15 @@ GlossyTransport::GlossyTransport(const RadiositySystem& system, const GlossySett
         sd.brdf = Brdf::FromMaterial(m);
         sd.frame = ShadingFrame(surf.normal, m);
         if (sd.brdf.IsDiffuse()) continue;
-        const double lobe_width = sd.lobe_width = sd.brdf.LobeWidth();
-        // A bin spans about π/n of polar angle; aim for half the lobe width.
-        int n = settings.min_resolution;
-        while (n < settings.max_resolution && kPi / n > 0.5 * lobe_width) n *= 2;
-        sd.resolution = n;
-        const Rgb peak = sd.brdf.EvaluateGlossy({0, 0, 1}, {0, 0, 1});
-        sd.peak = kPi * peak.Max();
+        // A lobe no grid resolves is sharp: its table keeps each bin's exact share of the
+        // reflected power (bsdf/lobe_resolution.h), so it is as wide as the finest grid's bin,
+        // and so are its width and peak as the oracle sees them (set from the table below).
+        const double lobe_width = sd.brdf.LobeWidth();
+        sd.resolution =
+            LobeGridResolution(lobe_width, settings.min_resolution, settings.max_resolution);
+        sd.sharp = IsSharpLobe(lobe_width, settings.max_resolution);
+        sd.lobe_width = sd.sharp ? GridLobeWidth(sd.resolution) : lobe_width;
+        sd.peak = kPi * sd.brdf.EvaluateGlossy({0, 0, 1}, {0, 0, 1}).Max();
     }
     // One table per glossy material, in the local frame, shared by its surfaces.
     std::vector<std::uint32_t> first_of_material(scene.materials.size(), 0xffffffffu);
@@ -52,8 +56,15 @@ GlossyTransport::GlossyTransport(const RadiositySystem& system, const GlossySett
     }
     tbb::parallel_for(std::size_t(0), tables_.size(), [&](std::size_t t) {
         const GlossySurface& owner = surfaces_[owners[t]];
-        *tables_[t] = BuildBrdfTable(owner.brdf, owner.resolution);
+        *tables_[t] = BuildBrdfTable(owner.brdf, owner.resolution, owner.sharp);
     });
+    for (GlossySurface& sd : surfaces_)
+        if (sd.sharp) {
+            // A Phong lobe of half-width w has n = 2 ln 2 / w² and peak π f = ρ (n + 2) / 2.
+            const double w = sd.lobe_width;
+            sd.peak = sd.brdf.glossy().Max() * (std::log(2.0) / (w * w) + 1);
+            sd.oracle_scale = std::min(1.0, sd.peak / (kPi * TablePeak(*sd.table)));
+        }
 }
 
 GlossyTransport& GlossyTransport::Attach(RadiositySystem& system, const GlossySettings& settings) {
@@ -103,18 +114,45 @@ int GlossyTransport::Bin(std::uint32_t surface, const Vec3& direction) const {
 void GlossyTransport::Couple(const RadiositySystem& system, NodeId receiver, NodeId source,
                              float visibility, const LinkSampling& sampling,
                              std::span<float> record) const {
-    // The Haar coupling K = F·V first, then the centre direction and the source's bin.
+    // The Haar coupling K = F·V first, then at a glossy receiver the incoming rows of the
+    // centre direction toward the source, and the source's bin.
     ElementTransport::Couple(system, receiver, source, visibility, sampling, record);
     const Hierarchy& h = system.hierarchy();
     const Vec3 d = Normalize(h.shape(source).ToPolygon().Centroid() -
                              h.shape(receiver).ToPolygon().Centroid());
-    record[1] = float(d.x);
-    record[2] = float(d.y);
-    record[3] = float(d.z);
-    // The source's Morton code toward the receiver (its cells may change between passes).
+    const GlossySurface& rd = surfaces_[h.Surface(receiver)];
+    if (rd.resolution > 0)
+        PackIncomingRows(rd.frame.ToLocal(d), rd.resolution, record.data() + 1);
+    else
+        record[1] = -1.0f, record[2] = record[3] = 0.0f;
+    // The source's Morton code toward the receiver (its cells may change between passes). A
+    // link from a sharp source reads the source's radiance averaged over the aligned block of
+    // bins about as wide as the receiver seen from the source (level 0, a single bin,
+    // otherwise): a sharp lobe's radiance changes within the receiver's extent, and one
+    // direction's value would send it the light of that direction over all of its extent.
     const std::uint32_t ss = h.Surface(source);
     const int bin = Bin(ss, -d);
     record[4] = bin < 0 ? -1.0f : float(surfaces_[ss].table->morton[std::size_t(bin)]);
+    int level = 0;
+    if (surfaces_[ss].sharp) {
+        const int n = surfaces_[ss].resolution;
+        const double d2 = LengthSquared(h.shape(source).ToPolygon().Centroid() -
+                                        h.shape(receiver).ToPolygon().Centroid());
+        const double width = std::sqrt(h.node(receiver).area / std::max(d2, 1e-30));
+        const double across = std::min(width, kPi) * n / kPi;  // bins, a bin being π/n wide
+        while ((2 << level) <= across && (2 << level) <= n) ++level;
+    }
+    record[5] = float(level);
+}
+
+bool GlossyTransport::LinkCells(std::span<const float> rec, std::uint32_t* begin,
+                                std::uint32_t* end) {
+    const int code = int(rec[4]);
+    if (code < 0) return false;
+    const std::uint32_t size = 1u << (2 * int(rec[5]));
+    *begin = std::uint32_t(code) & ~(size - 1);
+    *end = *begin + size;
+    return true;
 }
 
 std::size_t GlossyTransport::CellCount(NodeId node) const {
@@ -222,12 +260,16 @@ void GlossyTransport::GatherOne(const RadiositySystem& system, std::size_t index
     const Hierarchy& h = system.hierarchy();
     // Radiance the source sends toward the receiver, as a radiosity π L_s.
     Rgb sent = system.solution().Average(l.source);
-    const int source_code = int(rec[4]);
-    if (source_code >= 0) {
+    std::uint32_t begin = 0, end = 0;
+    if (LinkCells(rec, &begin, &end)) {
         const std::uint32_t slot = cells_.SlotOf(h, l.source);
         if (slot != kNoSlot) {
-            const float* L = cells_.RadianceAt(slot, std::uint32_t(source_code));
-            for (int c = 0; c < 3; ++c) sent[c] += float(kPi) * L[c];
+            const float* L = cells_.radiance(slot);
+            cells_.ForEachCellOver(slot, *surfaces_[h.Surface(l.source)].table, begin, end,
+                                   [&](std::uint32_t k, double w) {
+                                       for (int c = 0; c < 3; ++c)
+                                           sent[c] += float(kPi * w) * L[3 * k + c];
+                                   });
         }
     }
     const Rgb irradiance = sent * k;
@@ -238,7 +280,7 @@ void GlossyTransport::GatherOne(const RadiositySystem& system, std::size_t index
     const std::uint32_t slot = cells_.slot(l.receiver);
     if (slot == kNoSlot) return;
     // Binned by incoming direction: Pull() applies the table once per receiver.
-    AddIncoming(sd, slot, Vec3(rec[1], rec[2], rec[3]), irradiance);
+    AddPackedIncoming(rec.data() + 1, sd.resolution, irradiance, incoming_.data() + offset_[slot]);
 }
 
 void GlossyTransport::ReceiveDirectional(const RadiositySystem& system, NodeId element,

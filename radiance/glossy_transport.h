@@ -71,6 +71,8 @@ class GlossyTransport final : public Module, public DirectionalRadiance, public 
     // --- queries ----------------------------------------------------------------------------
     bool IsGlossy(std::uint32_t surface) const { return surfaces_[surface].resolution > 0; }
     int Resolution(std::uint32_t surface) const { return surfaces_[surface].resolution; }
+    // True when the surface's lobe is sharp (bsdf/lobe_resolution.h).
+    bool IsSharp(std::uint32_t surface) const { return surfaces_[surface].sharp; }
     const Brdf& brdf(std::uint32_t surface) const { return surfaces_[surface].brdf; }
     // Directional bin (row-major on the surface's grid) of world direction `direction`
     // leaving `surface`, or −1 below it.
@@ -86,8 +88,14 @@ class GlossyTransport final : public Module, public DirectionalRadiance, public 
     std::size_t cell_count() const { return cells_.cell_count(); }
     // Largest glossy radiance channel over the bins of `node` (0 when not glossy).
     float MaxRadiance(NodeId node) const;
-    // π × the glossy lobe's largest value (its peak "reflectance"), largest channel.
+    // π × the glossy lobe's largest value (its peak "reflectance"), largest channel. A sharp
+    // lobe's is that of a lobe as wide as the finest grid resolves, reflecting as much.
     double PeakReflectance(std::uint32_t surface) const { return surfaces_[surface].peak; }
+    // What the oracle scales a surface's radiance by: PeakReflectance() over π × the table's
+    // peak for a sharp lobe (whose bins hold it blurred only to a bin's width), 1 otherwise.
+    double OracleRadianceScale(std::uint32_t surface) const {
+        return surfaces_[surface].oracle_scale;
+    }
     // The glossy lobe's angular width (Brdf::LobeWidth()), radians.
     double LobeWidth(std::uint32_t surface) const { return surfaces_[surface].lobe_width; }
     // Hemispherical average (1/2π)∫ L_g dω of the glossy radiance of `node`.
@@ -102,10 +110,16 @@ class GlossyTransport final : public Module, public DirectionalRadiance, public 
 
   private:
     class Adjoint;
-    static constexpr std::size_t kRecordSize = 5;  // K, d (3), source Morton code
+    // K, the receiver's incoming rows toward the source (PackIncomingRows(), 3), the source's
+    // Morton code toward the receiver and the quadtree level of the source cells the link
+    // reads (LinkCells()).
+    static constexpr std::size_t kRecordSize = 6;
     static constexpr std::uint32_t kNoSlot = DirectionalCells::kNoSlot;
 
     explicit GlossyTransport(const RadiositySystem& system, const GlossySettings& settings);
+    // The Morton range [begin, end) of source cells link record `rec` reads: the aligned
+    // block of 4^level codes holding its code. false when the source sends nothing toward it.
+    static bool LinkCells(std::span<const float> rec, std::uint32_t* begin, std::uint32_t* end);
     // Gather() of one link.
     void GatherOne(const RadiositySystem& system, std::size_t index,
                    std::span<float> gathered) const;

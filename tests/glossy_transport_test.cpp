@@ -13,6 +13,7 @@
 #include "basis/basis.h"
 #include "bsdf/brdf.h"
 #include "bsdf/hemisphere_map.h"
+#include "bsdf/lobe_resolution.h"
 #include "clustering/cluster_transport.h"
 #include "pipeline/solve_run.h"
 #include "radiance/glossy_transport.h"
@@ -656,6 +657,68 @@ TEST_CASE("glossy: refused requests", "[glossy]") {
         bad.max_resolution = 12;
         CHECK_THROWS_AS(GlossyTransport::Attach(sys, bad), SettingsError);
     }
+}
+
+TEST_CASE("brdf table: a sharp lobe's rows hold its albedo", "[glossy]") {
+    // A sharp lobe's row j is (1/P_bin) ∫_bin f(ω_j, ω) cosθ dω per outgoing bin, so
+    // Σ_bins f_bin P_bin is the directional albedo a(ω_j) = ∫ f cosθ dω, whatever the lobe's
+    // width. Checked against the BRDF's own Monte Carlo albedo (10⁵ samples, standard error
+    // under 10⁻³ here) for a Ward lobe of α = 0.01 on the 32 × 32 grid, far narrower than a
+    // bin: the table is a 32 × 32-point stratified quadrature of the lobe's sampling and drops
+    // up to 0.1% of a row's power to sparsity, so agreement within 0.002 + 4σ. Point values
+    // (the resolved lobes' rule) would miss the lobe between the bin's sample directions.
+    const Brdf brdf = Brdf::Ward(Rgb(0.3f), Rgb(0.5f), 0.01, 0.01);
+    const int n = 32;
+    REQUIRE(IsSharpLobe(brdf.LobeWidth(), n));
+    const BrdfTable table = BuildBrdfTable(brdf, n, true);
+    const BrdfTable points = BuildBrdfTable(brdf, n, false);
+    auto row_albedo = [](const BrdfTable& t, int row) {
+        double a = 0;
+        for (std::uint32_t e = t.row_offset[std::size_t(row)];
+             e < t.row_offset[std::size_t(row) + 1]; ++e)
+            a += double(t.value[3 * e]) * t.projected[t.column[e]];
+        return a;
+    };
+    double worst_points = 0;
+    for (int row = 0; row < n * n; row += 37) {
+        const Vec3 wi = BinDirection(row, n);
+        const AlbedoEstimate mc =
+            brdf.EstimateDirectionalAlbedo(wi, 100000, 3 + std::uint64_t(row));
+        const double lobe = mc.mean[0] - 0.3;  // the diffuse part is exact in the estimate
+        INFO("row " << row << ", cosθ " << wi.z << ": table " << row_albedo(table, row)
+                    << ", Monte Carlo " << lobe);
+        CHECK(std::abs(row_albedo(table, row) - lobe) <= 0.002 + 4 * mc.standard_error[0]);
+        worst_points = std::max(worst_points, std::abs(row_albedo(points, row) - lobe));
+    }
+    CHECK(worst_points > 0.05);  // the test can tell the two rules apart
+}
+
+TEST_CASE("glossy: a sharp lobe keeps a closed box's power balance", "[glossy]") {
+    // The closed unit box of the furnace above, with a Ward lobe ρ_s = 0.5, α = 0.01 instead:
+    // far narrower than the finest directional grid resolves (bsdf/lobe_resolution.h). Every
+    // watt leaving a wall lands on a wall, so the gathered power Σ A·H equals the sent
+    // Σ A·(B + G). Links from a sharp source read its radiance over the receiver's extent;
+    // read at one direction, a receiver would get that direction's radiance over all of its
+    // extent, and the balance fails. Tolerance 3% (the links' form-factor quadrature and the
+    // block reads). The walls' exitance B + G lies within π L_e / (1 − a) over the albedo's
+    // range, a ∈ [0.3, 0.8] (Ward's narrow lobe reflects about ρ_s cosθ), widened by 3%.
+    Scene scene;
+    Material wall = test::MakeMaterial("wall", 0.3f, 1.0f);
+    wall.ward = WardLobe{Rgb(0.5f), 0.01f, 0.01f, {1, 0, 0}};
+    test::AddClosedBox(scene, {0, 0, 0}, {1, 1, 1}, scene.AddMaterial(wall));
+    scene.Finalize();
+    SolveRun s = Solve(scene, 0.02, ErrorNorm::Power, 2);
+    REQUIRE(s.result.converged);
+    REQUIRE(s.glossy->IsSharp(0));
+    const PowerBalance p = Balance(s);
+    INFO("incident " << p.incident << ", outgoing " << p.outgoing << ", glossy " << p.glossy
+                     << ", links " << s.system->links().size());
+    CHECK(p.glossy > 0.2 * p.outgoing);
+    CHECK(p.incident == Approx(p.outgoing).epsilon(0.03));
+    const double exitance = p.outgoing / (6 * kPi);  // six unit walls, in units of π L_e
+    INFO("exitance " << exitance << " π L_e");
+    CHECK(exitance >= 0.97 / (1 - 0.3));
+    CHECK(exitance <= 1.03 / (1 - 0.8));
 }
 
 }  // namespace wavelux

@@ -84,13 +84,8 @@ int RunSolveCommand(const SolveOptions& opt) {
     const bool gather = settings.render == RenderMode::Gather;
     FinalGatherImages gathered;
     if (gather) {
-        FinalGatherSettings gs;
-        gs.spp = int(settings.spp);
-        gs.shadow_rays = int(settings.gather_rays);
-        gs.strong_fraction = settings.gather_threshold;
-        gs.sources = settings.gather_sources;
-        gs.seed = settings.seed;
-        gathered = RenderFinalGather(*run.system, *run.visibility, camera, gs, &progress);
+        gathered = RenderFinalGather(*run.system, *run.visibility, camera,
+                                     MakeFinalGatherSettings(settings), &progress);
     }
     const Image& image = gather ? gathered.image : display;
     run.times["render"] = render_timer.Seconds();

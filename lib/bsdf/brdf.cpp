@@ -340,6 +340,20 @@ BrdfSample Brdf::Sample(const Vec3& wo, double u1, double u2, double u_lobe) con
     return s;
 }
 
+BrdfSample Brdf::SampleGlossyLobe(const Vec3& wo, double u1, double u2) const {
+    BrdfSample s;
+    if (!(wo.z > 0) || IsDiffuse()) return s;
+    s.wi = SampleGlossy(wo, u1, u2);
+    if (!(s.wi.z > 0)) return s;
+    s.pdf = GlossyPdf(wo, s.wi);
+    if (!(s.pdf > 0)) {
+        s.pdf = 0;
+        return s;
+    }
+    s.f = GlossyEvaluate(s.wi, wo);
+    return s;
+}
+
 AlbedoEstimate Brdf::EstimateDirectionalAlbedo(const Vec3& wo, int samples,
                                                std::uint64_t seed) const {
     WAVELUX_CHECK(samples > 1);

@@ -101,6 +101,10 @@ class Brdf {
     BrdfSample Sample(const Vec3& wo, double u1, double u2, double u_lobe) const;
     // Solid-angle density with which Sample(wo, …) returns wi (zero below the horizon).
     double Pdf(const Vec3& wo, const Vec3& wi) const;
+    // Draws wi given wo from the glossy lobe alone: pdf is the lobe's own density and f is
+    // EvaluateGlossy(wi, wo) (invalid for a diffuse BRDF). The lobes are reciprocal, so the
+    // same call draws an outgoing direction for a given incoming one.
+    BrdfSample SampleGlossyLobe(const Vec3& wo, double u1, double u2) const;
 
     // Directional albedo ∫ f cosθi dωi by Monte Carlo with Sample() and an Rng(seed) stream.
     AlbedoEstimate EstimateDirectionalAlbedo(const Vec3& wo, int samples, std::uint64_t seed) const;

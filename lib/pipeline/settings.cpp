@@ -215,6 +215,11 @@ std::vector<SettingSpec> MakeTable() {
         "gathered irradiance use the visibility stored on the link instead of fresh rays "
         "(partially visible and occluded links always get fresh rays, so penumbrae do not "
         "show the mesh)"));
+    t.push_back(Integer<&S::specular_depth>(
+        "specular_depth", "--specular-depth", kImage, 0, 16,
+        "reflections of sharp glossy lobes (narrower than the finest directional grid "
+        "resolves) the final gather traces per path; beyond them a sharp lobe is integrated "
+        "over the link sources like the others"));
     t.push_back(Real<&S::exposure>("exposure", "--exposure", kImage, -64, false, 64, false,
                                    "exposure of the PNG preview in stops"));
     constexpr SettingScope kReference = SettingScope::Reference;

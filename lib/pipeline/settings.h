@@ -66,6 +66,7 @@ struct SolveSettings {
     GatherSources gather_sources = GatherSources::Emitters;
     std::uint64_t gather_rays = 8;
     double gather_threshold = 0.02;
+    std::uint64_t specular_depth = 4;  // reflections of sharp lobes traced per gather path
     double exposure = 0;
     // --- the reference path tracer ---------------------------------------------------------
     std::uint64_t max_depth = 64;  // bounces per path

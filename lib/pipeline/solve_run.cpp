@@ -91,6 +91,18 @@ MemoryPlan PlanMemory(const SolveSettings& settings, const RadiositySystem& syst
     return m;
 }
 
+FinalGatherSettings MakeFinalGatherSettings(const SolveSettings& settings) {
+    FinalGatherSettings gs;
+    gs.spp = int(settings.spp);
+    gs.shadow_rays = int(settings.gather_rays);
+    gs.strong_fraction = settings.gather_threshold;
+    gs.sources = settings.gather_sources;
+    gs.specular_depth = int(settings.specular_depth);
+    gs.directional_resolution = settings.glossy.max_resolution;
+    gs.seed = settings.seed;
+    return gs;
+}
+
 HierarchicalSettings MakeHierarchicalSettings(const SolveSettings& settings,
                                               const RadiositySystem& system,
                                               const MemoryPlan& memory) {

@@ -55,6 +55,9 @@ MemoryPlan PlanMemory(const SolveSettings& settings, const RadiositySystem& syst
 HierarchicalSettings MakeHierarchicalSettings(const SolveSettings& settings,
                                               const RadiositySystem& system,
                                               const MemoryPlan& memory);
+// The final gather's settings from the image settings (the solve's finest directional grid
+// decides which lobes are sharp).
+FinalGatherSettings MakeFinalGatherSettings(const SolveSettings& settings);
 
 // One solve and everything it refers to. The scene lives on the heap so the visibility and the
 // system, which point at it, stay valid when a SolveRun is moved.

@@ -100,9 +100,7 @@ class PathTracer {
   public:
     PathTracer(const Scene& scene, const Visibility& visibility, const ReferenceSettings& settings)
         : scene_(scene), visibility_(visibility), settings_(settings), lights_(scene) {
-        const Bounds3 b = scene.Bounds();
-        const double size = b.Empty() ? 1.0 : std::max(1e-30, Length(b.Diagonal()));
-        tmin_ = 1e-6 * size;
+        tmin_ = SurfaceRayOffset(scene);
         // Back copies of two-sided surfaces carry their own (flipped) normal, so each surface
         // gets its own frame.
         brdfs_.reserve(scene.surfaces.size());
@@ -198,7 +196,9 @@ class PathTracer {
             std::uint32_t next = 0;
             Vec3 hit_point;
             double distance = 0;
-            if (!TraceBounce(y, wi, FrontIndex(s), &next, &hit_point, &distance)) break;
+            if (!TraceFromSurface(scene_, visibility_, y, wi, s, tmin_, &next, &hit_point,
+                                  &distance))
+                break;
             const Rgb& le = Emission(next);
             if (!le.IsBlack()) {
                 double weight = 1.0;
@@ -228,37 +228,6 @@ class PathTracer {
   private:
     const Rgb& Emission(std::uint32_t s) const {
         return scene_.materials[scene_.surfaces[s].material].emission;
-    }
-    std::uint32_t FrontIndex(std::uint32_t s) const {
-        const Surface& surf = scene_.surfaces[s];
-        return surf.back_side ? std::uint32_t(surf.twin) : s;
-    }
-
-    // Closest surface along y + t·dir (dir unit length), seen from the side it faces, as in
-    // ResolveVisibleSurface, but starting at a small tmin and skipping hits on the planar surface
-    // the ray leaves (`self`, a front index), which can only be numerical self-intersections.
-    // False for misses and one-sided surfaces hit from behind (the path is absorbed).
-    bool TraceBounce(const Vec3& origin, const Vec3& dir, std::uint32_t self,
-                     std::uint32_t* surface, Vec3* point, double* distance) const {
-        double tmin = tmin_;
-        for (int attempt = 0; attempt < 4; ++attempt) {
-            const RayHit hit = visibility_.Intersect(origin, dir, tmin);
-            if (!hit.hit) return false;
-            if (hit.surface == self) {
-                tmin = hit.t * (1.0 + 1e-6) + tmin_;
-                continue;
-            }
-            std::uint32_t s = hit.surface;
-            if (Dot(scene_.surfaces[s].normal, dir) > 0) {
-                if (scene_.surfaces[s].twin < 0) return false;
-                s = std::uint32_t(scene_.surfaces[s].twin);
-            }
-            *surface = s;
-            *point = hit.point;
-            *distance = hit.t;
-            return true;
-        }
-        return false;
     }
 
     const Scene& scene_;

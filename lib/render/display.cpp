@@ -1,5 +1,6 @@
 #include "render/display.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "render/camera_rays.h"
@@ -13,18 +14,53 @@
 
 namespace wavelux {
 
-bool ResolveVisibleSurface(const Scene& scene, const Visibility& visibility, const Vec3& origin,
-                           const Vec3& dir, std::uint32_t* surface, Vec3* point) {
-    const RayHit hit = visibility.Intersect(origin, dir);
-    if (!hit.hit) return false;
-    std::uint32_t s = hit.surface;
+namespace {
+
+// The side of the front copy `s` that a ray along `dir` sees: `s` itself or its back copy;
+// false for a one-sided surface seen from behind.
+bool SeenSide(const Scene& scene, std::uint32_t s, const Vec3& dir, std::uint32_t* surface) {
     if (Dot(scene.surfaces[s].normal, dir) > 0) {
         if (scene.surfaces[s].twin < 0) return false;
         s = std::uint32_t(scene.surfaces[s].twin);
     }
     *surface = s;
+    return true;
+}
+
+}  // namespace
+
+bool ResolveVisibleSurface(const Scene& scene, const Visibility& visibility, const Vec3& origin,
+                           const Vec3& dir, std::uint32_t* surface, Vec3* point) {
+    const RayHit hit = visibility.Intersect(origin, dir);
+    if (!hit.hit || !SeenSide(scene, hit.surface, dir, surface)) return false;
     *point = hit.point;
     return true;
+}
+
+bool TraceFromSurface(const Scene& scene, const Visibility& visibility, const Vec3& origin,
+                      const Vec3& dir, std::uint32_t self, double tmin, std::uint32_t* surface,
+                      Vec3* point, double* distance) {
+    const Surface& own = scene.surfaces[self];
+    const std::uint32_t front = own.back_side ? std::uint32_t(own.twin) : self;
+    double from = tmin;
+    for (int attempt = 0; attempt < 4; ++attempt) {
+        const RayHit hit = visibility.Intersect(origin, dir, from);
+        if (!hit.hit) return false;
+        if (hit.surface == front) {
+            from = hit.t * (1.0 + 1e-6) + tmin;
+            continue;
+        }
+        if (!SeenSide(scene, hit.surface, dir, surface)) return false;
+        *point = hit.point;
+        *distance = hit.t;
+        return true;
+    }
+    return false;
+}
+
+double SurfaceRayOffset(const Scene& scene) {
+    const Bounds3 b = scene.Bounds();
+    return 1e-6 * (b.Empty() ? 1.0 : std::max(1e-30, Length(b.Diagonal())));
 }
 
 Image RenderDisplay(const RadiositySystem& system, const Visibility& visibility,

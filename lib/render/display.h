@@ -32,5 +32,13 @@ Image RenderDisplay(const RadiositySystem& system, const Visibility& visibility,
 // seen from behind.
 bool ResolveVisibleSurface(const Scene& scene, const Visibility& visibility, const Vec3& origin,
                            const Vec3& dir, std::uint32_t* surface, Vec3* point);
+// The same for a ray leaving a point of surface `self` along unit `dir`: from distance `tmin`
+// on, skipping hits on `self`'s plane (numerical self-intersections); `distance` receives the
+// hit's distance.
+bool TraceFromSurface(const Scene& scene, const Visibility& visibility, const Vec3& origin,
+                      const Vec3& dir, std::uint32_t self, double tmin, std::uint32_t* surface,
+                      Vec3* point, double* distance);
+// The tmin TraceFromSurface() needs in `scene`: 1e-6 of its bounding box diagonal.
+double SurfaceRayOffset(const Scene& scene);
 
 }  // namespace wavelux

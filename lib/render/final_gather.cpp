@@ -178,6 +178,136 @@ double PointVisibility(const Visibility& vis, const Vec3& y, const Vec3& ny, con
     return wsum > 0 ? vsum / wsum : 0.0;
 }
 
+// Shadow rays and re-gathered links a sample cost.
+struct SampleCounts {
+    std::uint64_t rays = 0, links = 0;
+};
+
+// Draws per sharp lobe at a first reflection: one for a mirror-like lobe, more as the lobe
+// widens toward the width a grid resolves (deeper reflections draw one).
+int SharpLobeDraws(double lobe_width) {
+    constexpr double kWidthPerDraw = 0.05;  // radians of half-width one draw covers
+    const double draws = (lobe_width / kWidthPerDraw) * (lobe_width / kWidthPerDraw);
+    return std::clamp(int(std::lround(draws)), 1, 16);
+}
+
+// The gather at one surface point: the diffuse part from the plan, glossy lobes from
+// GlossyGather, sharp lobes traced.
+class PointGather {
+  public:
+    PointGather(const RadiositySystem& system, const Visibility& visibility,
+                const FinalGatherSettings& settings)
+        : system_(system),
+          visibility_(visibility),
+          settings_(settings),
+          plan_(MakePlan(system, settings)),
+          weak_(system, plan_.weak_radiosity, system.basis().order() > 1 ? 2 : 0),
+          glossy_(system, visibility, settings.directional_resolution),
+          ray_offset_(SurfaceRayOffset(system.scene())) {}
+
+    // Radiance leaving point p of surface s toward unit direction `wo`, `depth` reflections of
+    // sharp lobes away from the eye.
+    Rgb Shade(std::uint32_t s, const Vec3& p, const Vec3& wo, int depth, Rng& rng,
+              SampleCounts& counts) const {
+        const Hierarchy& h = system_.hierarchy();
+        const Surface& surf = system_.scene().surfaces[s];
+        const LinkStore& links = system_.links();
+        const int m = system_.solution().basis_size, stride = system_.solution().stride();
+        const Vec2 uv = surf.shape.ParameterOf(p);
+        const NodeId leaf = h.Locate(s, uv.x, uv.y);
+        Rgb b = weak_.RadiosityAt(s, uv.x, uv.y);
+        Rgb gathered;
+        const std::uint32_t first = plan_.offsets[leaf], last = plan_.offsets[leaf + 1];
+        const double share = plan_.total_strength[leaf] > 0
+                                 ? double(settings_.shadow_rays) / plan_.total_strength[leaf]
+                                 : 0;
+        for (std::uint32_t k = first; k < last; ++k) {
+            const Link& l = links.links()[plan_.strong[k]];
+            const Polygon src = h.shape(l.source).ToPolygon();
+            const Vec3 ns(h.shape(l.source).normal);
+            const SourceCoupling from(system_.basis(), src, ns,
+                                      system_.basis().CouplingOrder(surf.shape, src));
+            double t[3];
+            from.Transfer(p, surf.normal,
+                          system_.solution().B.data() + std::size_t(l.source) * stride, m, t);
+            if (t[0] <= 0 && t[1] <= 0 && t[2] <= 0) continue;
+            double v = l.visibility;
+            if (plan_.strength[k] > 0) {
+                const int n_rays = std::clamp(int(std::lround(share * plan_.strength[k])), 1, 64);
+                v = PointVisibility(visibility_, p, surf.normal, src, ns, n_rays, rng);
+                counts.rays += std::uint64_t(n_rays);
+            }
+            ++counts.links;
+            gathered += Rgb(float(t[0]), float(t[1]), float(t[2])) * float(v);
+        }
+        b += system_.Reflectance(s) * gathered;
+        Rgb radiance = b * float(1.0 / std::numbers::pi);
+        if (!glossy_.IsGlossy(s)) return radiance;
+        if (glossy_.IsSharp(s) && depth < settings_.specular_depth)
+            return radiance + TraceSharpLobe(s, leaf, p, wo, depth, rng, counts);
+        std::uint64_t cast = 0;
+        radiance += glossy_.Radiance(s, leaf, p, wo, rng, &cast);
+        counts.rays += cast;
+        return radiance;
+    }
+
+  private:
+    // The sharp lobe of surface s at p (leaf `leaf`) toward wo, ∫ f_g L cosθ dω, in two
+    // parts that split the directions: toward emitters small enough for GlossyGather to
+    // resolve the lobe over them, its integration over their points (it samples the light);
+    // elsewhere the lobe's own sampling, L from Shade() at what each drawn direction hits.
+    Rgb TraceSharpLobe(std::uint32_t s, NodeId leaf, const Vec3& p, const Vec3& wo, int depth,
+                       Rng& rng, SampleCounts& counts) const {
+        const Brdf& brdf = glossy_.brdf(s);
+        const Frame& frame = glossy_.frame(s);
+        const Vec3 wo_local = frame.ToLocal(wo);
+        if (!(wo_local.z > 0)) return {};
+        thread_local std::vector<std::uint32_t> emitters;
+        emitters.clear();
+        std::uint64_t cast = 0;
+        const Rgb direct = glossy_.Radiance(s, leaf, p, wo, rng, &cast, &emitters);
+        counts.rays += cast;
+        // Copied: the Shade() calls below reuse the thread's list.
+        const std::vector<std::uint32_t> integrated = emitters;
+        const Scene& scene = system_.scene();
+        auto integrated_surface = [&](std::uint32_t hit) {
+            const int twin = scene.surfaces[hit].twin;
+            for (std::uint32_t e : integrated)
+                if (e == hit || int(e) == twin) return true;
+            return false;
+        };
+        const int draws = depth == 0 ? SharpLobeDraws(brdf.LobeWidth()) : 1;
+        const int grid = int(std::ceil(std::sqrt(double(draws))));
+        Rgb sum;
+        for (int k = 0; k < draws; ++k) {
+            const double u1 = (k % grid + rng.Uniform()) / grid;
+            const double u2 = (k / grid + rng.Uniform()) / grid;
+            const BrdfSample bs = brdf.SampleGlossyLobe(wo_local, u1, std::min(u2, 0.999999));
+            if (!bs.Valid()) continue;
+            const Vec3 dir = frame.FromLocal(bs.wi);
+            std::uint32_t hit = 0;
+            Vec3 point;
+            double distance = 0;
+            ++counts.rays;
+            if (!TraceFromSurface(scene, visibility_, p, dir, s, ray_offset_, &hit, &point,
+                                  &distance) ||
+                integrated_surface(hit))
+                continue;
+            const Rgb l = Shade(hit, point, -dir, depth + 1, rng, counts);
+            sum += bs.f * l * float(bs.wi.z / bs.pdf);
+        }
+        return direct + sum / float(draws);
+    }
+
+    const RadiositySystem& system_;
+    const Visibility& visibility_;
+    const FinalGatherSettings& settings_;
+    const GatherPlan plan_;
+    const SolutionField weak_;
+    const GlossyGather glossy_;
+    const double ray_offset_;
+};
+
 }  // namespace
 
 const char* ToString(GatherSources sources) {
@@ -187,92 +317,43 @@ const char* ToString(GatherSources sources) {
 FinalGatherImages RenderFinalGather(const RadiositySystem& system, const Visibility& visibility,
                                     const Camera& camera, const FinalGatherSettings& settings,
                                     Interrupter* interrupter) {
-    const GatherPlan plan = MakePlan(system, settings);
-    const int m = system.solution().basis_size, stride = system.solution().stride();
-    const SolutionField weak(system, plan.weak_radiosity, system.basis().order() > 1 ? 2 : 0);
-    const Hierarchy& h = system.hierarchy();
+    const PointGather gather(system, visibility, settings);
     const Scene& scene = system.scene();
-    const LinkStore& links = system.links();
     const CameraRays rays(camera);
     const int grid = std::max(1, int(std::ceil(std::sqrt(double(std::max(1, settings.spp))))));
     const PixelStrata strata(grid * grid);
     const int spp = strata.size();
-    const GlossyGather glossy(system, visibility);
 
     FinalGatherImages out;
     out.image = Image(camera.width, camera.height);
     out.samples = Image(camera.width, camera.height);
     std::atomic<std::uint64_t> ray_total{0}, link_total{0};
-    struct Counts {
-        std::uint64_t rays = 0, links = 0;
-    };
-    ForEachPixel<Counts>(
+    ForEachPixel<SampleCounts>(
         camera.width, camera.height, settings.seed, 0x67617468ULL, "Gather", interrupter,
-        [&](int x, int y, Rng& rng, Counts& counts) {
+        [&](int x, int y, Rng& rng, SampleCounts& counts) {
             Rgb sum, sum2;
-            int strong_links = 0, pixel_rays = 0;
+            SampleCounts pixel;
             strata.ForEach(rng, [&](int, const Vec2& offset) {
-                const double px = x + offset.x;
-                const double py = y + offset.y;
                 std::uint32_t s = 0;
                 Vec3 p;
                 Rgb radiance;
-                const Vec3 view = rays.Direction(px, py);
-                if (ResolveVisibleSurface(scene, visibility, rays.eye(), view, &s, &p)) {
-                    const Surface& surf = scene.surfaces[s];
-                    const Vec2 uv = surf.shape.ParameterOf(p);
-                    const NodeId leaf = h.Locate(s, uv.x, uv.y);
-                    Rgb b = weak.RadiosityAt(s, uv.x, uv.y);
-                    Rgb gathered;
-                    const std::uint32_t first = plan.offsets[leaf], last = plan.offsets[leaf + 1];
-                    const double share =
-                        plan.total_strength[leaf] > 0
-                            ? double(settings.shadow_rays) / plan.total_strength[leaf]
-                            : 0;
-                    for (std::uint32_t k = first; k < last; ++k) {
-                        const Link& l = links.links()[plan.strong[k]];
-                        const Polygon src = h.shape(l.source).ToPolygon();
-                        const Vec3 ns(h.shape(l.source).normal);
-                        const SourceCoupling from(system.basis(), src, ns,
-                                                  system.basis().CouplingOrder(surf.shape, src));
-                        double t[3];
-                        from.Transfer(p, surf.normal,
-                                      system.solution().B.data() + std::size_t(l.source) * stride,
-                                      m, t);
-                        if (t[0] <= 0 && t[1] <= 0 && t[2] <= 0) continue;
-                        double v = l.visibility;
-                        if (plan.strength[k] > 0) {
-                            const int n_rays =
-                                std::clamp(int(std::lround(share * plan.strength[k])), 1, 64);
-                            v = PointVisibility(visibility, p, surf.normal, src, ns, n_rays, rng);
-                            counts.rays += std::uint64_t(n_rays);
-                            pixel_rays += n_rays;
-                        }
-                        ++counts.links;
-                        ++strong_links;
-                        gathered += Rgb(float(t[0]), float(t[1]), float(t[2])) * float(v);
-                    }
-                    b += system.Reflectance(s) * gathered;
-                    radiance = b * float(1.0 / std::numbers::pi);
-                    if (glossy.IsGlossy(s)) {
-                        std::uint64_t cast = 0;
-                        radiance += glossy.Radiance(s, leaf, p, -Normalize(view), rng, &cast);
-                        counts.rays += cast;
-                        pixel_rays += int(cast);
-                    }
-                }
+                const Vec3 view = rays.Direction(x + offset.x, y + offset.y);
+                if (ResolveVisibleSurface(scene, visibility, rays.eye(), view, &s, &p))
+                    radiance = gather.Shade(s, p, -Normalize(view), 0, rng, pixel);
                 sum += radiance;
                 sum2 += radiance * radiance;
             });
+            counts.rays += pixel.rays;
+            counts.links += pixel.links;
             const Rgb mean = sum / float(spp);
             out.image.at(x, y) = mean;
             // Standard error of the pixel mean from the spread of its samples.
             const Rgb var = sum2 / float(spp) - mean * mean;
             const float se =
                 spp > 1 ? std::sqrt(std::max(0.0f, var.Average()) / float(spp - 1)) : 0.0f;
-            out.samples.at(x, y) = Rgb(se, float(strong_links) / float(spp), float(pixel_rays));
+            out.samples.at(x, y) = Rgb(se, float(pixel.links) / float(spp), float(pixel.rays));
         },
-        [&](Counts& counts) {
+        [&](SampleCounts& counts) {
             ray_total += counts.rays;
             link_total += counts.links;
         });

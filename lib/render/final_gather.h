@@ -16,9 +16,17 @@
 // carried by all other links, W = B_e + ρ·E_rest, is reconstructed continuously over each
 // surface exactly as in direct display. Because the split depends only on the source surface,
 // W is consistent from element to element and shows no mesh.
+//
+// A glossy lobe is reflected by GlossyGather (render/glossy_gather.h), except a sharp one
+// (bsdf/lobe_resolution.h), which no link-source integration can render: at a point of such a
+// surface the lobe's own directions are traced (drawn by its importance sampling, one for a
+// mirror-like lobe, up to 16 for the widest sharp lobes) and what each ray hits is shaded by
+// this same gather, recursively up to `specular_depth` reflections; beyond that depth the lobe
+// falls back to GlossyGather.
 
 #include <cstdint>
 
+#include "bsdf/lobe_resolution.h"
 #include "io/image.h"
 
 namespace wavelux {
@@ -41,6 +49,10 @@ struct FinalGatherSettings {
     // irradiance use the visibility stored on the link (1) instead of fresh rays; partially
     // visible and occluded links are always re-tested.
     double strong_fraction = 0.02;
+    // Sharp lobes: reflections traced per path, and the finest directional grid (bins per
+    // side) against which a lobe is sharp (the solve's GlossySettings::max_resolution).
+    int specular_depth = 4;
+    int directional_resolution = kMaxDirectionalResolution;
     std::uint64_t seed = 1;
 };
 

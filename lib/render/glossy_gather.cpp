@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "bsdf/lobe_resolution.h"
 #include "render/solution_field.h"
 #include "scene/scene.h"
 #include "system/directional_radiance.h"
@@ -32,14 +33,20 @@ Vec3 ClosestInCone(const Vec3& dir, const Vec3& target, double radius) {
 
 }  // namespace
 
-GlossyGather::GlossyGather(const RadiositySystem& system, const Visibility& visibility)
+GlossyGather::GlossyGather(const RadiositySystem& system, const Visibility& visibility,
+                           int directional_resolution)
     : system_(system), visibility_(visibility), field_(std::make_unique<SolutionField>(system)) {
     const Scene& scene = system.scene();
     for (const Surface& s : scene.surfaces) {
         const Material& m = scene.materials[s.material];
         brdf_.push_back(Brdf::FromMaterial(m));
         frame_.push_back(ShadingFrame(s.normal, m));
-        glossy_.push_back(brdf_.back().IsDiffuse() ? 0 : 1);
+        emitter_.push_back(m.IsEmitter() ? 1 : 0);
+        surface_centre_.push_back(s.shape.Centroid());
+        const Brdf& b = brdf_.back();
+        glossy_.push_back(b.IsDiffuse()                                        ? 0
+                          : IsSharpLobe(b.LobeWidth(), directional_resolution) ? 2
+                                                                               : 1);
     }
     const Hierarchy& h = system.hierarchy();
     centre_.resize(h.size());
@@ -50,7 +57,8 @@ GlossyGather::GlossyGather(const RadiositySystem& system, const Visibility& visi
 GlossyGather::~GlossyGather() = default;
 
 Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, const Vec3& wo,
-                           Rng& rng, std::uint64_t* rays) const {
+                           Rng& rng, std::uint64_t* rays,
+                           std::vector<std::uint32_t>* emitters_here) const {
     const Brdf& brdf = brdf_[surface];
     const Frame& frame = frame_[surface];
     const Vec3 wo_local = frame.ToLocal(wo);
@@ -76,7 +84,18 @@ Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, co
     Rgb lumped;
     thread_local std::vector<IncomingIrradiance> arriving;
     arriving.clear();
+    // A sharp lobe: only the emitters whose angular size the source grid resolves the lobe
+    // over; the tracer sees the rest, lumped light included.
+    const bool sharp = emitters_here != nullptr;
+    auto integrated_here = [&](std::uint32_t qs) {
+        if (!sharp) return true;
+        if (!emitter_[qs]) return false;
+        const double r2 = LengthSquared(surface_centre_[qs] - y);
+        const double radius = std::sqrt(scene.surfaces[qs].area / std::max(r2, 1e-30));
+        return 2 * radius <= kMaxGrid * lobe;
+    };
     auto reflect_lumped = [&](const IncomingIrradiance& a) {
+        if (sharp) return;
         const Vec3 wi = frame.ToLocal(a.toward_source);
         if (wi.z > 0) lumped += brdf.EvaluateGlossy(wi, wo_local) * a.irradiance;
     };
@@ -94,7 +113,11 @@ Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, co
                     reflect_lumped(a);
                 continue;
             }
-            if (h.Surface(l.source) == surface) continue;
+            const std::uint32_t qs = h.Surface(l.source);
+            if (qs == surface || !integrated_here(qs)) continue;
+            if (sharp &&
+                std::find(emitters_here->begin(), emitters_here->end(), qs) == emitters_here->end())
+                emitters_here->push_back(qs);
             const Vec3 d = centre_[l.source] - y;
             const double r2 = LengthSquared(d);
             if (!(r2 > 0)) continue;
@@ -114,7 +137,7 @@ Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, co
             total += bound;
         }
     }
-    if (const NodeModule* nodes = system_.node_module()) {
+    if (const NodeModule* nodes = sharp ? nullptr : system_.node_module()) {
         nodes->DirectionalIrradiance(system_, surface, arriving);
         for (const IncomingIrradiance& a : arriving) reflect_lumped(a);
     }

@@ -12,7 +12,8 @@
 // module's LinkIrradiance()/DirectionalIrradiance(). Each element link is integrated on an n × n
 // jittered grid of source points, n from the source's angular size against the lobe width (1 … 6),
 // after links whose bound f̂·Ω·L̂ is negligible (together below 0.2% of the total bound) are skipped.
-// The diffuse part ρ_d/π · B stays with RenderFinalGather.
+// The diffuse part ρ_d/π · B stays with RenderFinalGather, and so do sharp lobes
+// (bsdf/lobe_resolution.h), which it traces instead.
 
 #include <cstdint>
 #include <memory>
@@ -32,15 +33,23 @@ class Rng;
 
 class GlossyGather {
   public:
-    GlossyGather(const RadiositySystem& system, const Visibility& visibility);
+    // Lobes that a grid of `directional_resolution` bins per side cannot resolve are sharp.
+    GlossyGather(const RadiositySystem& system, const Visibility& visibility,
+                 int directional_resolution);
     ~GlossyGather();
 
-    // True when `surface` has a glossy lobe.
+    // True when `surface` has a glossy lobe, and when that lobe is sharp.
     bool IsGlossy(std::uint32_t surface) const { return glossy_[surface] != 0; }
+    bool IsSharp(std::uint32_t surface) const { return glossy_[surface] == 2; }
+    const Brdf& brdf(std::uint32_t surface) const { return brdf_[surface]; }
+    const Frame& frame(std::uint32_t surface) const { return frame_[surface]; }
     // L_g at point y of `surface` (leaf element `leaf`) toward unit world direction `wo`;
-    // adds the shadow rays it cast to `*rays`.
+    // adds the shadow rays it cast to `*rays`. With `emitters_here`, the part of a sharp lobe
+    // (IsSharp()) that the final gather does not trace: the light of the emitting surfaces
+    // small enough, seen from y, for the source grid to resolve the lobe over them (their
+    // indices are appended to `*emitters_here`, so that the tracer skips its hits on them).
     Rgb Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, const Vec3& wo, Rng& rng,
-                 std::uint64_t* rays) const;
+                 std::uint64_t* rays, std::vector<std::uint32_t>* emitters_here = nullptr) const;
 
   private:
     const RadiositySystem& system_;
@@ -48,8 +57,10 @@ class GlossyGather {
     std::unique_ptr<SolutionField> field_;
     std::vector<Brdf> brdf_;
     std::vector<Frame> frame_;
-    std::vector<char> glossy_;
-    std::vector<Vec3> centre_;  // per node: area centroid of an element (unused for modules)
+    std::vector<char> glossy_;   // per surface: 0 diffuse, 1 glossy, 2 sharp
+    std::vector<Vec3> centre_;   // per node: area centroid of an element (unused for modules)
+    std::vector<char> emitter_;  // per surface
+    std::vector<Vec3> surface_centre_;  // per surface: area centroid
 };
 
 }  // namespace wavelux
