@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "bsdf/brdf.h"
 #include "kernel/kernel.h"
 #include "metrics/image_metrics.h"
 #include "pipeline/solve_run.h"
@@ -202,4 +203,75 @@ TEST_CASE("Cornell box: final gather agrees with the path tracer, display is wor
     CHECK(gather_all < 0.03);
     CHECK(emitters_all < display_all);
     CHECK(display_contact > gather_contact);
+}
+
+TEST_CASE("gather: a mirror-like floor shows the light's mirror image", "[gather][glossy]") {
+    // A black floor (ρ_d = 0) with a Ward lobe ρ_s = 0.9, α = 0.005 (sharp: far narrower than a
+    // directional bin) under a square emitter L_e = 1, facing down, at height 1; the camera
+    // at height 0.5 looks straight down. A pixel whose mirrored ray hits the emitter well
+    // inside it sees L = L_e ∫ f cosθ dω = L_e a(ω_o), the lobe's directional albedo toward the
+    // eye (the BRDF's own Monte Carlo estimate, 10⁵ samples, is the closed form), since the
+    // whole lobe lies on the emitter; a pixel whose mirrored ray misses it by more than the
+    // lobe sees nothing (nothing else is in the scene). The final gather traces the sharp lobe
+    // (one draw per sample, 16 samples: tolerance 2%); integrating the emitter over a grid of
+    // source points instead (--specular-depth 0) cannot resolve a lobe this narrow.
+    Scene scene;
+    Material floor = test::MakeMaterial("floor", 0.0f);
+    floor.ward = WardLobe{Rgb(0.9f), 0.005f, 0.005f, {1, 0, 0}};
+    const std::uint32_t fm = scene.AddMaterial(floor);
+    const std::uint32_t lm = scene.AddMaterial(test::MakeMaterial("light", 0.0f, 1.0f));
+    scene.AddPolygon({{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}}, fm, "floor",
+                     {"test", 0, {}});
+    scene.AddPolygon({{-0.3, -0.3, 1}, {-0.3, 0.3, 1}, {0.3, 0.3, 1}, {0.3, -0.3, 1}}, lm, "light",
+                     {"test", 0, {}});
+    scene.camera.eye = {0, 0, 0.5};
+    scene.camera.target = {0, 0, 0};
+    scene.camera.up = {0, 1, 0};
+    scene.camera.fov_deg = 40;
+    scene.camera.width = scene.camera.height = 16;
+    scene.Finalize();
+    SolveSettings settings;
+    settings.eps = 1e-3;
+    settings.transport = TransportMode::Radiance;
+    const SolveRun s = RunSolve(std::move(scene), settings, nullptr);
+    FinalGatherSettings gs = MakeFinalGatherSettings(settings);
+    gs.spp = 16;
+    const Image img =
+        RenderFinalGather(*s.system, *s.visibility, s.scene.camera, gs, nullptr).image;
+    gs.specular_depth = 0;
+    const Image integrated =
+        RenderFinalGather(*s.system, *s.visibility, s.scene.camera, gs, nullptr).image;
+
+    const Brdf brdf = Brdf::FromMaterial(s.scene.materials[fm]);
+    const CameraRays rays(s.scene.camera);
+    int inside = 0, outside = 0;
+    double worst_inside = 0, worst_outside = 0, worst_integrated = 0;
+    for (int y = 0; y < 16; ++y) {
+        for (int x = 0; x < 16; ++x) {
+            const Vec3 d = Normalize(rays.Direction(x + 0.5, y + 0.5));
+            const Vec3 p = rays.eye() + d * (-rays.eye().z / d.z);
+            const Vec3 r{d.x, d.y, -d.z};
+            const Vec3 q = p + r * (1 / r.z);  // where the mirrored ray meets z = 1
+            const double reach = std::max(std::abs(q.x), std::abs(q.y));
+            const double l = img.at(x, y).g;
+            if (reach < 0.25) {
+                const double a = brdf.DirectionalAlbedo(-d, 100000, 5 + std::uint64_t(x))[1];
+                worst_inside = std::max(worst_inside, std::abs(l / a - 1));
+                worst_integrated =
+                    std::max(worst_integrated, std::abs(integrated.at(x, y).g / a - 1));
+                ++inside;
+            } else if (reach > 0.35) {
+                worst_outside = std::max(worst_outside, l);
+                ++outside;
+            }
+        }
+    }
+    INFO(inside << " pixels inside the image, worst relative error " << worst_inside
+                << " (integrated over source points: " << worst_integrated << "); " << outside
+                << " outside, brightest " << worst_outside);
+    REQUIRE(inside > 20);
+    REQUIRE(outside > 20);
+    CHECK(worst_inside < 0.02);
+    CHECK(worst_outside < 1e-3);
+    CHECK(worst_integrated > 0.1);  // the test tells tracing from the grid
 }
