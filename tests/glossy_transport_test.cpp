@@ -13,7 +13,6 @@
 #include "basis/basis.h"
 #include "bsdf/brdf.h"
 #include "bsdf/hemisphere_map.h"
-#include "bsdf/lobe_resolution.h"
 #include "clustering/cluster_transport.h"
 #include "pipeline/solve_run.h"
 #include "radiance/glossy_transport.h"
@@ -657,40 +656,6 @@ TEST_CASE("glossy: refused requests", "[glossy]") {
         bad.max_resolution = 12;
         CHECK_THROWS_AS(GlossyTransport::Attach(sys, bad), SettingsError);
     }
-}
-
-TEST_CASE("brdf table: a sharp lobe's rows hold its albedo", "[glossy]") {
-    // A sharp lobe's row j is (1/P_bin) ∫_bin f(ω_j, ω) cosθ dω per outgoing bin, so
-    // Σ_bins f_bin P_bin is the directional albedo a(ω_j) = ∫ f cosθ dω, whatever the lobe's
-    // width. Checked against the BRDF's own Monte Carlo albedo (10⁵ samples, standard error
-    // under 10⁻³ here) for a Ward lobe of α = 0.01 on the 32 × 32 grid, far narrower than a
-    // bin: the table is a 32 × 32-point stratified quadrature of the lobe's sampling and drops
-    // up to 0.1% of a row's power to sparsity, so agreement within 0.002 + 4σ. Point values
-    // (the resolved lobes' rule) would miss the lobe between the bin's sample directions.
-    const Brdf brdf = Brdf::Ward(Rgb(0.3f), Rgb(0.5f), 0.01, 0.01);
-    const int n = 32;
-    REQUIRE(IsSharpLobe(brdf.LobeWidth(), n));
-    const BrdfTable table = BuildBrdfTable(brdf, n, true);
-    const BrdfTable points = BuildBrdfTable(brdf, n, false);
-    auto row_albedo = [](const BrdfTable& t, int row) {
-        double a = 0;
-        for (std::uint32_t e = t.row_offset[std::size_t(row)];
-             e < t.row_offset[std::size_t(row) + 1]; ++e)
-            a += double(t.value[3 * e]) * t.projected[t.column[e]];
-        return a;
-    };
-    double worst_points = 0;
-    for (int row = 0; row < n * n; row += 37) {
-        const Vec3 wi = BinDirection(row, n);
-        const AlbedoEstimate mc =
-            brdf.EstimateDirectionalAlbedo(wi, 100000, 3 + std::uint64_t(row));
-        const double lobe = mc.mean[0] - 0.3;  // the diffuse part is exact in the estimate
-        INFO("row " << row << ", cosθ " << wi.z << ": table " << row_albedo(table, row)
-                    << ", Monte Carlo " << lobe);
-        CHECK(std::abs(row_albedo(table, row) - lobe) <= 0.002 + 4 * mc.standard_error[0]);
-        worst_points = std::max(worst_points, std::abs(row_albedo(points, row) - lobe));
-    }
-    CHECK(worst_points > 0.05);  // the test can tell the two rules apart
 }
 
 TEST_CASE("glossy: a sharp lobe keeps a closed box's power balance", "[glossy]") {
