@@ -61,7 +61,28 @@ TEST_CASE("cube.mgf loads with exact counts", "[mgf]") {
     CHECK(st.bounds.hi.x == Approx(10).margin(1e-9));
     CHECK(st.bounds.hi.z == Approx(10).margin(1e-9));
     CHECK_FALSE(s.has_camera);
-    CHECK(s.camera.target.x == Approx(5).margin(0.5));  // FramingCamera
+    // MGF is z-up: the framing camera looks horizontally at the centre with +z up, from
+    // outside the bounds, and sees every corner of the box.
+    const Camera& cam = s.camera;
+    const Vec3 centre = st.bounds.Center();
+    CHECK(cam.up.z == 1);
+    CHECK(cam.target.x == Approx(centre.x));
+    CHECK(cam.target.y == Approx(centre.y));
+    CHECK(cam.target.z == Approx(centre.z));
+    CHECK(cam.eye.z == Approx(cam.target.z));  // horizontal
+    CHECK(cam.eye.y < st.bounds.lo.y);         // outside
+    const Vec3 forward = Normalize(cam.target - cam.eye);
+    const double half = 0.5 * cam.fov_deg * kPi / 180;
+    for (int k = 0; k < 8; ++k) {
+        const Vec3 corner{k & 1 ? st.bounds.hi.x : st.bounds.lo.x,
+                          k & 2 ? st.bounds.hi.y : st.bounds.lo.y,
+                          k & 4 ? st.bounds.hi.z : st.bounds.lo.z};
+        const Vec3 to = corner - cam.eye;
+        const double depth = Dot(to, forward);
+        REQUIRE(depth > 0);
+        CHECK(std::abs(to.z) / depth <= std::tan(half));                    // vertically
+        CHECK(std::abs(Dot(to, Vec3{1, 0, 0})) / depth <= std::tan(half));  // square image
+    }
 }
 
 TEST_CASE("floor_gloss.mgf: transformed block, glossy floor, clamped colour", "[mgf]") {

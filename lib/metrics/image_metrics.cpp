@@ -251,8 +251,8 @@ std::vector<std::uint8_t> InteriorPixelMask(const Scene& scene, const Visibility
                     std::uint32_t s = 0;
                     Vec3 p;
                     int id = -1;
-                    if (ResolveVisibleSurface(scene, visibility, rays.eye(),
-                                              rays.Direction(x + dx, y + dy), &s, &p) &&
+                    const Vec3 view = rays.Direction(x + dx, y + dy);
+                    if (ResolveVisibleSurface(scene, visibility, rays.Origin(view), view, &s, &p) &&
                         !scene.materials[scene.surfaces[s].material].IsEmitter())
                         id = int(s);
                     if (first == -2) first = id;

@@ -281,8 +281,8 @@ Image RenderReference(const Scene& scene, const Visibility& visibility, const Ca
         [&](int px, int py, Rng& rng, TileCounts& counts) {
             double sum[3] = {0, 0, 0}, sum_sq[3] = {0, 0, 0};
             strata.ForEach(rng, [&](int, const Vec2& offset) {
-                const Vec3 dir = Normalize(rays.Direction(px + offset.x, py + offset.y));
-                const Rgb l = tracer.Trace(rays.eye(), dir, rng, counts);
+                const Vec3 view = rays.Direction(px + offset.x, py + offset.y);
+                const Rgb l = tracer.Trace(rays.Origin(view), Normalize(view), rng, counts);
                 for (int ch = 0; ch < 3; ++ch) {
                     sum[ch] += l[ch];
                     sum_sq[ch] += double(l[ch]) * l[ch];

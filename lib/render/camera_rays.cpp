@@ -5,7 +5,8 @@
 
 namespace wavelux {
 
-CameraRays::CameraRays(const Camera& c) : eye_(c.eye), width_(c.width), height_(c.height) {
+CameraRays::CameraRays(const Camera& c)
+    : eye_(c.eye), near_(c.near_clip), width_(c.width), height_(c.height) {
     forward_ = Normalize(c.target - c.eye);
     right_ = Normalize(Cross(forward_, c.up));
     up_ = Cross(right_, forward_);

@@ -82,7 +82,8 @@ Image RenderDisplay(const RadiositySystem& system, const Visibility& visibility,
                 const Vec3 view = rays.Direction(x + offset.x, y + offset.y);
                 std::uint32_t s = 0;
                 Vec3 p;
-                if (!ResolveVisibleSurface(scene, visibility, rays.eye(), view, &s, &p)) return;
+                if (!ResolveVisibleSurface(scene, visibility, rays.Origin(view), view, &s, &p))
+                    return;
                 const Vec2 uv = scene.surfaces[s].shape.ParameterOf(p);
                 sum += settings.smooth ? field.RadiosityAt(s, uv.x, uv.y)
                                        : field.LeafRadiosityAt(s, uv.x, uv.y);

@@ -338,7 +338,7 @@ FinalGatherImages RenderFinalGather(const RadiositySystem& system, const Visibil
                 Vec3 p;
                 Rgb radiance;
                 const Vec3 view = rays.Direction(x + offset.x, y + offset.y);
-                if (ResolveVisibleSurface(scene, visibility, rays.eye(), view, &s, &p))
+                if (ResolveVisibleSurface(scene, visibility, rays.Origin(view), view, &s, &p))
                     radiance = gather.Shade(s, p, -Normalize(view), 0, rng, pixel);
                 sum += radiance;
                 sum2 += radiance * radiance;

@@ -94,8 +94,8 @@ ImportanceFields SolveFields(const RadiositySystem& system, const Visibility& vi
             const double px = (i + 0.5) * camera.width / n, py = (j + 0.5) * camera.height / n;
             std::uint32_t s = 0;
             Vec3 p;
-            if (!ResolveVisibleSurface(scene, visibility, rays.eye(), rays.Direction(px, py), &s,
-                                       &p))
+            const Vec3 view = rays.Direction(px, py);
+            if (!ResolveVisibleSurface(scene, visibility, rays.Origin(view), view, &s, &p))
                 continue;
             const Vec2 uv = scene.surfaces[s].shape.ParameterOf(p);
             hit[std::size_t(j) * n + i] = h.Locate(s, uv.x, uv.y);

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "scene/loader.h"
+#include "util/math.h"
 
 namespace wavelux {
 namespace {
@@ -32,22 +33,27 @@ Camera FramingCamera(const Scene& scene) {
     if (b.Empty()) return cam;
     const Vec3 c = b.Center();
     const double radius = 0.5 * Length(b.Diagonal());
-    const double dist = radius / std::tan(0.5 * cam.fov_deg * 3.14159265358979323846 / 180.0);
+    const double dist = radius / std::tan(0.5 * cam.fov_deg * kPi / 180.0);
     cam.target = c;
     cam.eye = c - Vec3{0, 0, dist * 1.05 + 0.5 * b.Diagonal().z};
     cam.up = {0, 1, 0};
     return cam;
 }
 
-Camera InteriorCameraZUp(const Scene& scene) {
+Camera FramingCameraZUp(const Scene& scene) {
     Camera cam;
     const Bounds3 b = scene.Bounds();
     if (b.Empty()) return cam;
     const Vec3 c = b.Center(), d = b.Diagonal();
-    cam.eye = {c.x, b.lo.y + 0.05 * d.y, b.lo.z + 0.5 * d.z};
-    cam.target = {c.x, b.hi.y, b.lo.z + 0.45 * d.z};
+    cam.fov_deg = 45;
+    const double radius = 0.5 * Length(d);
+    const double dist =
+        std::max(radius / std::sin(0.5 * cam.fov_deg * kPi / 180.0), 0.5 * d.y + 1e-3 * radius);
+    cam.eye = {c.x, c.y - dist, c.z};
+    cam.target = c;
     cam.up = {0, 0, 1};
-    cam.fov_deg = 60;
+    // Clipped just past the bounds' front face, so a closed room is seen from inside.
+    cam.near_clip = dist - 0.5 * d.y + 0.01 * d.y;
     return cam;
 }
 
@@ -156,7 +162,7 @@ Scene LoadScene(const std::string& spec) {
     if (ext == ".obj") return load_file(LoadObjInto, FramingCamera);
     if (ext == ".mgf")
         return load_file([](const std::string& p, Scene& s) { LoadMgfInto(p, s); },
-                         InteriorCameraZUp);
+                         FramingCameraZUp);
     if (ext == ".gltf" || ext == ".glb") return load_file(LoadGltfInto, FramingCamera);
     throw SceneError({spec, 0, {}},
                      fmt::format("unsupported scene format '{}' (use .obj, .mgf, .gltf, .glb or "

@@ -14,9 +14,11 @@ std::vector<std::string> BuiltinSceneNames();
 
 // A camera that frames the scene's bounding box from the −z side (used when a file has none).
 Camera FramingCamera(const Scene& scene);
-// A camera for z-up interiors (MGF scenes are usually rooms): inside the bounding box near its
-// −y side at mid height, looking toward +y with z up and a 60° field of view.
-Camera InteriorCameraZUp(const Scene& scene);
+// The framing camera of a z-up scene (MGF): outside the bounding box on its −y side at the
+// height of its centre, looking horizontally (+y) at the centre with +z up, far enough for the
+// box's bounding sphere to fit the 45° vertical field of view, its near clip plane 1% of the
+// box's depth inside the box (a cutaway through the front wall of a closed room).
+Camera FramingCameraZUp(const Scene& scene);
 
 // Loads `spec`: an .obj, .mgf, .gltf, .glb or .json file, or "builtin:NAME"; an empty spec is the
 // built-in Cornell box. The returned scene is finalized.

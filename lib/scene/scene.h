@@ -25,6 +25,9 @@ struct Camera {
     Vec3 target{278, 273, 0};
     Vec3 up{0, 1, 0};
     double fov_deg = 39.3077;  // vertical field of view
+    // Nothing nearer than this along the view axis is seen (a cutaway: the z-up framing
+    // camera looks into a closed room through its front wall); 0 for JSON cameras.
+    double near_clip = 0;
     int width = 512;
     int height = 512;
 };
