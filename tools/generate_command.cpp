@@ -21,7 +21,7 @@ void RegisterGenerate(CLI::App& app, CommandRegistry& registry) {
         std::string kind = "cubes", out;
         std::size_t polygons = 10000;
         std::uint64_t seed = 1;
-        bool quiet = false;
+        bool quiet = false, glossy = false;
     };
     auto opt = std::make_shared<Options>();
     CLI::App* sub = app.add_subcommand(
@@ -33,6 +33,8 @@ void RegisterGenerate(CLI::App& app, CommandRegistry& registry) {
         ->capture_default_str();
     sub->add_option("--out", opt->out, "Output OBJ file (MTL and JSON are written beside it)")
         ->required();
+    sub->add_flag("--glossy", opt->glossy,
+                  "Phong lobes on the ground and the objects (a glossy test scene)");
     sub->add_flag("--quiet,-q", opt->quiet, "No informational output");
     registry.Add(sub, [opt]() {
         InstallStderrLog(opt->quiet, false);
@@ -41,7 +43,7 @@ void RegisterGenerate(CLI::App& app, CommandRegistry& registry) {
             throw SettingsError("--polygons must be in 64 … 20,000,000");
         CheckOutputFile(opt->out, ".obj", "--out must name an .obj file");
         const std::filesystem::path out(opt->out);
-        const Scene scene = GenerateLargeScene(kind, opt->polygons, opt->seed);
+        const Scene scene = GenerateLargeScene(kind, opt->polygons, opt->seed, opt->glossy);
         const ObjWriteStats st = WriteObj(scene, opt->out);
         std::filesystem::path json_path = out;
         json_path.replace_extension(".json");

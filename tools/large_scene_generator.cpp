@@ -92,7 +92,8 @@ class Builder {
 
 }  // namespace
 
-Scene GenerateLargeScene(LargeSceneKind kind, std::size_t polygons, std::uint64_t seed) {
+Scene GenerateLargeScene(LargeSceneKind kind, std::size_t polygons, std::uint64_t seed,
+                         bool glossy) {
     Scene scene;
     Rng rng(HashSeed(seed, std::uint64_t(kind), 0x67656eULL));
     Builder b(scene);
@@ -108,6 +109,15 @@ Scene GenerateLargeScene(LargeSceneKind kind, std::size_t polygons, std::uint64_
         {0.7f, 0.68f, 0.62f}, {0.55f, 0.3f, 0.25f}, {0.3f, 0.45f, 0.25f}, {0.35f, 0.4f, 0.6f}};
     for (int i = 0; i < 4; ++i)
         palette[i] = scene.AddMaterial(Diffuse("object" + std::to_string(i), colours[i]));
+    if (glossy) {
+        auto add_lobe = [&](std::uint32_t id, float ks, float exponent) {
+            Material& m = scene.materials[id];
+            for (int c = 0; c < 3; ++c) m.diffuse[c] = std::min(m.diffuse[c], 0.8f - ks);
+            m.phong = PhongLobe{Rgb(ks), exponent};
+        };
+        add_lobe(ground, 0.25f, 30.0f);
+        for (const std::uint32_t p : palette) add_lobe(p, 0.15f, 10.0f);
+    }
 
     // Size the site so objects keep a similar spacing whatever the count.
     const std::size_t budget = std::max<std::size_t>(polygons, 64);

@@ -20,6 +20,10 @@ LargeSceneKind ParseLargeSceneKind(std::string_view name);  // throws SettingsEr
 
 // About `polygons` input polygons (within a few percent), the same scene for the same seed.
 // The scene is finalized and carries a camera looking at it from above one corner.
-Scene GenerateLargeScene(LargeSceneKind kind, std::size_t polygons, std::uint64_t seed);
+// With `glossy`, the ground and the objects get Phong lobes the directional grid resolves
+// (ground K_s 0.25, n 30; objects K_s 0.15, n 10), their diffuse parts lowered to keep
+// ρ_d + K_s below 0.8.
+Scene GenerateLargeScene(LargeSceneKind kind, std::size_t polygons, std::uint64_t seed,
+                         bool glossy = false);
 
 }  // namespace wavelux::tools

@@ -4,14 +4,19 @@
 // scene's camera and for a second view, against high-spp path-traced references, and time the
 // path tracer to the same error on the second view (the view change a solution pays once).
 // Two more solve it on the full directional grid and with importance for the scene camera.
+// The RenderPark scenes cube.mgf (sharp lobes on every surface) and floor_gloss.mgf compare the
+// default solve (radiance transport) with --transport radiosity: time and peak RSS of each.
 
 #include <cstdint>
+#include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "bench/bench_case.h"
 #include "bench/reference_view.h"
+#include "peak_rss.h"
 #include "pipeline/report.h"
 #include "pipeline/solve_run.h"
 #include "radiance/glossy_transport.h"
@@ -109,6 +114,41 @@ nlohmann::json VariantJson(const VariantSolve& v) {
             {"relative_rmse_view1_4spp", v.relative_rmse}};
 }
 
+// The default solve of RenderPark scene `file` (under WAVELUX_SHARED_DIR or ../shared) against
+// the same solve with diffuse transport: solve time, links and peak RSS of each, and ratios.
+nlohmann::json TransportComparison(const char* file) {
+    const char* env = std::getenv("WAVELUX_SHARED_DIR");
+    const std::filesystem::path shared = env && *env
+                                             ? std::filesystem::path(env)
+                                             : std::filesystem::current_path() / ".." / "shared";
+    const std::string path = (shared / "scenes" / "mgf" / file).string();
+    if (!std::filesystem::exists(path))
+        throw std::runtime_error(path + " does not exist (set WAVELUX_SHARED_DIR)");
+    nlohmann::json j{{"scene", path}};
+    for (const TransportMode mode : {TransportMode::Radiosity, TransportMode::Auto}) {
+        SolveSettings settings;
+        settings.transport = mode;
+        Scene scene = LoadScene(path);
+        ResetPeakRss();
+        Timer t;
+        const SolveRun run = RunSolve(std::move(scene), settings, nullptr);
+        const double seconds = t.Seconds();
+        j[mode == TransportMode::Auto ? "default" : "radiosity"] = {
+            {"transport", ToString(run.transport)},
+            {"solve_seconds", seconds},
+            {"links", run.system->links().size()},
+            {"elements", run.system->hierarchy().size()},
+            {"converged", run.result.converged},
+            {"directional_cells", run.glossy ? run.glossy->cell_count() : 0},
+            {"peak_rss_bytes", PeakRssBytes()}};
+    }
+    j["time_ratio"] =
+        j["default"]["solve_seconds"].get<double>() / j["radiosity"]["solve_seconds"].get<double>();
+    j["peak_rss_ratio"] = double(j["default"]["peak_rss_bytes"].get<std::size_t>()) /
+                          double(j["radiosity"]["peak_rss_bytes"].get<std::size_t>());
+    return j;
+}
+
 }  // namespace
 
 std::vector<BenchCase> GlossyCases() {
@@ -188,6 +228,9 @@ std::vector<BenchCase> GlossyCases() {
                  {"path_tracer_seconds_to_gather_error", to_target},
                  {"gather_speedup", to_target / gather["gather_seconds"].get<double>()}};
          }});
+    cases.push_back({"cube-mgf-transports", []() { return TransportComparison("cube.mgf"); }});
+    cases.push_back(
+        {"floor-gloss-mgf-transports", []() { return TransportComparison("floor_gloss.mgf"); }});
     return cases;
 }
 
