@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "basis/basis.h"
@@ -350,4 +351,26 @@ TEST_CASE("an iteration whose changes grow is stopped as diverged", "[solver]") 
     const IterationResult r = Iterate(*s.system, it, nullptr);
     CHECK(r.outcome == SolveOutcome::Diverged);
     CHECK(r.iterations == kDivergingSweeps + 1);
+}
+
+TEST_CASE("an iteration whose solution turns non-finite is stopped at once", "[solver]") {
+    // One NaN coupling makes its receiver's irradiance NaN, and the push-pull spreads it; the
+    // convergence measures are maxima, which would skip it and report convergence, so the
+    // iteration checks the solution itself and stops after the first sweep, diverged with an
+    // infinite residual (the pipeline names it: a non-finite solution, exit code 4).
+    const Scene scene = Furnace(0.5f, 1.0f);
+    SolveSettings settings = Settings(1e-2, 1e-2);
+    settings.multigrid = 1;
+    SolveRun s = RunSolve(scene, settings, nullptr);
+    REQUIRE(s.result.converged);
+    std::vector<Link> links = s.system->links().links();
+    std::vector<float> coupling = s.system->links().coupling();
+    coupling.front() = std::numeric_limits<float>::quiet_NaN();
+    s.system->links().Assign(std::move(links), std::move(coupling), s.system->hierarchy().size());
+    IterationSettings it;
+    it.tolerance = 1e-6;
+    const IterationResult r = Iterate(*s.system, it, nullptr);
+    CHECK(r.outcome == SolveOutcome::Diverged);
+    CHECK(r.iterations == 1);
+    CHECK(std::isinf(r.residual));
 }

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "basis/basis.h"
 #include "bsdf/energy.h"
@@ -166,6 +167,11 @@ SolveRun RunSolve(Scene scene, const SolveSettings& settings, Interrupter* inter
         };
     }
     run.result = SolveHierarchical(*run.system, *run.visibility, hs, interrupter);
+    if (run.result.diverged && !std::isfinite(run.result.last.residual))
+        throw DivergenceError(fmt::format(
+            "{}: the solve failed: the solution became non-finite (NaN or infinite) in pass {}, "
+            "iteration {}; this is a defect of the solver on this scene, please report it",
+            run.scene.source, run.result.refinements.size(), run.result.last.iterations));
     if (run.result.diverged)
         throw DivergenceError(fmt::format(
             "{}: the solve diverged: its largest change grew for {} sweeps in a row (pass {}, "

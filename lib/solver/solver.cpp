@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "oracle/importance_oracle.h"
 #include "oracle/link_kind_oracle.h"
@@ -26,6 +27,13 @@ constexpr int kRepresentationRounds = 2;
 // Changes are measured relative to the largest reflected radiosity: the part of the solution
 // iteration changes (a scene's emitters may be orders of magnitude brighter). Before any light
 // has been reflected, the emitted radiosity stands in.
+// True when every radiosity coefficient is finite. The convergence measures are maxima, which
+// would hide a NaN.
+bool SolutionFinite(const RadiositySystem& system) {
+    const std::vector<float>& b = system.solution().B;
+    return std::all_of(b.begin(), b.end(), [](float v) { return std::isfinite(v); });
+}
+
 double ConvergenceScale(const RadiositySystem& system, double reflected) {
     if (reflected > 0) return reflected;
     return std::max(1e-30, double(system.MaxEmittedRadiosity()));
@@ -190,6 +198,11 @@ IterationResult Iterate(RadiositySystem& system, const IterationSettings& settin
             result.iterations = it + 1;
             result.residual = pp.change / ConvergenceScale(system, pp.reflected);
             progress.Advance();
+            if (!SolutionFinite(system)) {
+                result.residual = std::numeric_limits<double>::infinity();
+                result.outcome = SolveOutcome::Diverged;
+                break;
+            }
             if (result.residual < settings.tolerance) {
                 result.outcome = SolveOutcome::Converged;
                 break;

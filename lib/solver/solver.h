@@ -21,7 +21,8 @@ class Interrupter;
 enum class SolverKind : std::uint8_t { Jacobi, GaussSeidel, Southwell };
 const char* ToString(SolverKind kind);  // "jacobi", "gauss-seidel", "southwell"
 
-// Diverged: the largest change grew for kDivergingSweeps sweeps in a row, so the iteration
+// Diverged: the largest change grew for kDivergingSweeps sweeps in a row (or the solution
+// became non-finite: the residual is then infinite), so the iteration
 // cannot converge (a material reflecting more than it receives, couplings summing above 1/ρ).
 enum class SolveOutcome { Converged, IterationLimit, Cancelled, Diverged };
 inline constexpr int kDivergingSweeps = 8;
