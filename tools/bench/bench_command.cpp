@@ -67,7 +67,7 @@ double Median(std::vector<double> v) {
 void RegisterBench(CLI::App& app, CommandRegistry& registry) {
     struct Options {
         std::vector<std::string> suites;
-        std::string json;
+        std::string json, only;
         int repeats = 3;
         int warmup = 1;
         bool list = false;
@@ -80,6 +80,7 @@ void RegisterBench(CLI::App& app, CommandRegistry& registry) {
         ->capture_default_str();
     sub->add_option("--warmup", opt->warmup, "Untimed warm-up runs per case")
         ->capture_default_str();
+    sub->add_option("--case", opt->only, "Run only the cases whose name contains this text");
     sub->add_flag("--list", opt->list, "List the suites and exit");
     registry.Add(sub, [opt]() {
         InstallStderrLog(true, false);
@@ -106,6 +107,7 @@ void RegisterBench(CLI::App& app, CommandRegistry& registry) {
                 continue;
             nlohmann::json suite_json = nlohmann::json::object();
             for (const BenchCase& c : suite.cases()) {
+                if (c.name.find(opt->only) == std::string::npos) continue;
                 for (int w = 0; w < opt->warmup; ++w) c.run();
                 std::vector<double> times;
                 nlohmann::json metrics;
