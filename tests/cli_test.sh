@@ -253,6 +253,12 @@ refused 2 "negative spp" "--spp: must be an integer in 1 … 65536 (got -4)" "$W
 refused 2 "negative max links" "--max-links: must be an integer in 0" "$W" solve "${out[@]}" --max-links -1
 refused 2 "nan exposure" "--exposure: expected a finite number (got 'nan')" "$W" solve "${out[@]}" --exposure nan
 refused 2 "negative seed" "--seed: must be an integer in 0 … 2⁶⁴ − 1 (got -1)" "$W" solve "${out[@]}" --seed -1
+refused 2 "specular depth past 16" "--specular-depth: must be an integer in 0 … 16 (got 17)" "$W" solve "${out[@]}" --specular-depth 17
+refused 2 "negative specular depth" "--specular-depth: must be an integer in 0 … 16 (got -1)" "$W" solve "${out[@]}" --specular-depth -1
+printf 'm floor =\n\trd 0.3\n\trs 0.3 -0.1\nv a =\n\tp 0 0 0\nv b =\n\tp 1 0 0\nv c =\n\tp 1 1 0\nf a b c\n' >"$T/rough.mgf"
+refused 2 "negative MGF roughness" "rough.mgf:3: 'rs' values must be non-negative" "$W" solve "$T/rough.mgf" "${out[@]}"
+printf '{%s, "materials": {"m": {"diffuse": [0.5, 0.5, 0.5], "emission": [1, 1, 1], "ggx": {"reflectance": [0.5, 0.5, 0.5], "roughness": -0.2}}}}\n' "$quad" >"$T/ggxrough.json"
+refused 2 "negative GGX roughness" "ggx roughness -0.2 must be in (0, 1]" "$W" solve "$T/ggxrough.json" "${out[@]}"
 refused 2 "png as the image" "--out must name an OpenEXR .exr file" "$W" solve --quiet --out "$T/bad.png"
 refused 2 "reference spp 0" "--spp: must be an integer in 1 … 65536 (got 0)" "$W" reference --spp 0 --out "$T/bad.exr"
 printf '{%s, "materials": {%s}, "solver": {"eps": -1}}\n' "$quad" "$light" >"$T/eps.json"
