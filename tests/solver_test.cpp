@@ -331,20 +331,31 @@ TEST_CASE("link form factors obey reciprocity A_r F_rs = A_s F_sr", "[solver]") 
     CHECK(worst < 0.05);
 }
 
+namespace {
+// The furnace (ρ 0.5) solved at ε 1e-2 in one pass, then its link couplings changed by
+// `edit` (for tests of the iteration on a broken operator).
+template <typename Edit>
+SolveRun SolvedFurnaceWithCouplings(Edit&& edit) {
+    SolveSettings settings = Settings(1e-2, 1e-2);
+    settings.multigrid = 1;
+    SolveRun s = RunSolve(Furnace(0.5f, 1.0f), settings, nullptr);
+    REQUIRE(s.result.converged);
+    std::vector<Link> links = s.system->links().links();
+    std::vector<float> coupling = s.system->links().coupling();
+    edit(coupling);
+    s.system->links().Assign(std::move(links), std::move(coupling), s.system->hierarchy().size());
+    return s;
+}
+}  // namespace
+
 TEST_CASE("an iteration whose changes grow is stopped as diverged", "[solver]") {
     // A furnace (ρ 0.5) whose couplings are scaled by 3: each surface gathers 1.5 times what it
     // sends, the Jacobi operator's spectral radius is 1.5 and every sweep's change is larger
     // than the last, so after kDivergingSweeps of them the iteration stops as diverged (the
     // pipeline turns this into a DivergenceError, exit code 4).
-    const Scene scene = Furnace(0.5f, 1.0f);
-    SolveSettings settings = Settings(1e-2, 1e-2);
-    settings.multigrid = 1;
-    SolveRun s = RunSolve(scene, settings, nullptr);
-    REQUIRE(s.result.converged);
-    std::vector<Link> links = s.system->links().links();
-    std::vector<float> coupling = s.system->links().coupling();
-    for (float& k : coupling) k *= 3;
-    s.system->links().Assign(std::move(links), std::move(coupling), s.system->hierarchy().size());
+    SolveRun s = SolvedFurnaceWithCouplings([](std::vector<float>& coupling) {
+        for (float& k : coupling) k *= 3;
+    });
     IterationSettings it;
     it.tolerance = 1e-6;
     it.max_iterations = 200;
@@ -358,15 +369,9 @@ TEST_CASE("an iteration whose solution turns non-finite is stopped at once", "[s
     // convergence measures are maxima, which would skip it and report convergence, so the
     // iteration checks the solution itself and stops after the first sweep, diverged with an
     // infinite residual (the pipeline names it: a non-finite solution, exit code 4).
-    const Scene scene = Furnace(0.5f, 1.0f);
-    SolveSettings settings = Settings(1e-2, 1e-2);
-    settings.multigrid = 1;
-    SolveRun s = RunSolve(scene, settings, nullptr);
-    REQUIRE(s.result.converged);
-    std::vector<Link> links = s.system->links().links();
-    std::vector<float> coupling = s.system->links().coupling();
-    coupling.front() = std::numeric_limits<float>::quiet_NaN();
-    s.system->links().Assign(std::move(links), std::move(coupling), s.system->hierarchy().size());
+    SolveRun s = SolvedFurnaceWithCouplings([](std::vector<float>& coupling) {
+        coupling.front() = std::numeric_limits<float>::quiet_NaN();
+    });
     IterationSettings it;
     it.tolerance = 1e-6;
     const IterationResult r = Iterate(*s.system, it, nullptr);

@@ -326,32 +326,37 @@ double Brdf::Pdf(const Vec3& wo, const Vec3& wi) const {
     return pdf;
 }
 
-BrdfSample Brdf::Sample(const Vec3& wo, double u1, double u2, double u_lobe) const {
+namespace {
+
+// A sample at direction wi with density pdf(wi) and value f(wi), or none (pdf 0) when wi is at
+// or below the horizon or has no density.
+template <typename Pdf, typename F>
+BrdfSample MakeSample(const Vec3& wi, Pdf&& pdf, F&& f) {
     BrdfSample s;
-    if (!(wo.z > 0)) return s;
-    s.wi = u_lobe < glossy_probability_ ? SampleGlossy(wo, u1, u2) : SampleCosine(u1, u2);
-    if (!(s.wi.z > 0)) return s;
-    s.pdf = Pdf(wo, s.wi);
-    if (!(s.pdf > 0)) {
-        s.pdf = 0;
-        return s;
-    }
-    s.f = Evaluate(s.wi, wo);
+    s.wi = wi;
+    if (!(wi.z > 0)) return s;
+    const double p = pdf(wi);
+    if (!(p > 0)) return s;
+    s.pdf = p;
+    s.f = f(wi);
     return s;
 }
 
+}  // namespace
+
+BrdfSample Brdf::Sample(const Vec3& wo, double u1, double u2, double u_lobe) const {
+    if (!(wo.z > 0)) return {};
+    const Vec3 wi = u_lobe < glossy_probability_ ? SampleGlossy(wo, u1, u2) : SampleCosine(u1, u2);
+    return MakeSample(
+        wi, [&](const Vec3& w) { return Pdf(wo, w); },
+        [&](const Vec3& w) { return Evaluate(w, wo); });
+}
+
 BrdfSample Brdf::SampleGlossyLobe(const Vec3& wo, double u1, double u2) const {
-    BrdfSample s;
-    if (!(wo.z > 0) || IsDiffuse()) return s;
-    s.wi = SampleGlossy(wo, u1, u2);
-    if (!(s.wi.z > 0)) return s;
-    s.pdf = GlossyPdf(wo, s.wi);
-    if (!(s.pdf > 0)) {
-        s.pdf = 0;
-        return s;
-    }
-    s.f = GlossyEvaluate(s.wi, wo);
-    return s;
+    if (!(wo.z > 0) || IsDiffuse()) return {};
+    return MakeSample(
+        SampleGlossy(wo, u1, u2), [&](const Vec3& w) { return GlossyPdf(wo, w); },
+        [&](const Vec3& w) { return GlossyEvaluate(w, wo); });
 }
 
 AlbedoEstimate Brdf::EstimateDirectionalAlbedo(const Vec3& wo, int samples,
