@@ -80,8 +80,7 @@ TEST_CASE("settings: values outside their range are refused, naming the flag", "
     CHECK_THROWS_AS(Applied("basis", "m7"), SettingsError);
 }
 
-TEST_CASE("settings: a scene's solver block is checked by the same table, located",
-          "[pipeline]") {
+TEST_CASE("settings: a scene's solver block is checked by the same table, located", "[pipeline]") {
     test::TempDir dir;
     SolveSettings s;
     ApplySolverBlock(s, WithSolverBlock(dir, R"({"eps": 0.01, "basis": "m2", "seed": 7})"));
@@ -136,8 +135,8 @@ TEST_CASE("pipeline: the auto rules resolve as documented", "[pipeline]") {
     Scene big;
     big.AddMaterial(test::MakeMaterial("grey", 0.5f, 1.0f));
     for (std::size_t i = 0; i <= kAutoClusterSurfaces; ++i)
-        big.AddPolygon({{double(i), 0, 0}, {i + 0.5, 0, 0}, {i + 0.5, 1, 0}, {double(i), 1, 0}},
-                       0, fmt::format("q{}", i), {});
+        big.AddPolygon({{double(i), 0, 0}, {i + 0.5, 0, 0}, {i + 0.5, 1, 0}, {double(i), 1, 0}}, 0,
+                       fmt::format("q{}", i), {});
     big.Finalize();
     SolveSettings c;
     CHECK(ResolveClustering(c, big) == ClusteringMode::Oriented);
@@ -170,4 +169,39 @@ TEST_CASE("pipeline: a memory budget caps the links, one below the resident set 
     CHECK(SolveReportJson(capped)["budget_reached"] == true);
     s.memory_budget = 1e-6;
     CHECK_THROWS_WITH(RunSolve(cornell, s, nullptr), Contains("more than --memory-budget"));
+}
+
+TEST_CASE("pipeline: what glossy elements hold leaves fewer links under a memory budget",
+          "[pipeline][glossy][slow]") {
+    // The glossy Cornell box's elements each keep directional rows (radiance/glossy_transport.h)
+    // that grow with the elements, not the links. Under a budget, each multigrid pass's link
+    // cap is what the plan allowed the links less what the nodes and modules grew by since the
+    // plan, so the caps fall below the plan's as the elements add rows, and no pass adds links
+    // past its cap (a pass keeps the links it starts with, so it ends with at most the larger
+    // of its cap and those).
+    const Scene glossy = LoadScene("builtin:cornell-glossy");
+    SolveSettings s;
+    const SolveRun free = RunSolve(glossy, s, nullptr);
+    REQUIRE(StructureBytes(*free.system) - free.memory.structure > 1e6);  // worth counting
+    // A budget with room for half the links the free solve made, above what is resident.
+    const double resident = double(CurrentRssBytes());
+    const double per_link = free.memory.per_link;
+    s.memory_budget =
+        (resident + free.memory.images + 0.5 * double(free.system->links().size()) * per_link) /
+        1e9;
+    const SolveRun capped = RunSolve(glossy, s, nullptr);
+    const std::vector<RefineStats>& passes = capped.result.refinements;
+    REQUIRE(passes.size() == 3);
+    INFO("free " << free.system->links().size() << " links; plan cap " << capped.memory.link_cap
+                 << "; passes: " << passes[0].links << " / " << passes[0].max_links << ", "
+                 << passes[1].links << " / " << passes[1].max_links << ", " << passes[2].links
+                 << " / " << passes[2].max_links);
+    CHECK(capped.result.budget_reached);
+    CHECK(passes[0].max_links == capped.memory.link_cap);  // nothing has grown yet
+    CHECK(passes[0].links <= passes[0].max_links);
+    for (std::size_t i = 1; i < passes.size(); ++i)
+        CHECK(passes[i].links <= std::max<std::uint64_t>(passes[i].max_links, passes[i - 1].links));
+    CHECK(passes[1].max_links < capped.memory.link_cap);
+    CHECK(passes[2].max_links < passes[1].max_links);
+    CHECK(capped.system->links().size() < free.system->links().size() / 2);
 }

@@ -158,7 +158,9 @@ std::vector<SettingSpec> MakeTable() {
         "stop subdividing when the solve would need more than this many GB (0: no limit); "
         "refinement holds the previous pass's links, the new ones and the candidates, so the "
         "link cap is (budget − memory held before linking) ÷ (3 × bytes per link, costed with "
-        "the largest link record); the solve completes with the links it has and the report's "
+        "the largest link record), lowered before each multigrid pass by what the nodes and "
+        "modules (glossy elements' directional rows) have grown by since (a pass keeps the "
+        "links it starts with); the solve completes with the links it has and the report's "
         "`budget_reached` says so; a budget below what the scene already holds is refused"));
     t.push_back(Choice<&S::clustering, ClusteringMode, 4>(
         "clustering", "--clustering", kSolve,

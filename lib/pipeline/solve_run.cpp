@@ -89,7 +89,14 @@ MemoryPlan PlanMemory(const SolveSettings& settings, const RadiositySystem& syst
                                           : ""));
     }
     m.link_cap = std::size_t(std::max(1.0, available / m.per_link));
+    m.structure = StructureBytes(system);
     return m;
+}
+
+double StructureBytes(const RadiositySystem& system) {
+    double bytes = double(system.hierarchy().MemoryBytes());
+    for (const auto& module : system.modules()) bytes += double(module->MemoryBytes());
+    return bytes;
 }
 
 FinalGatherSettings MakeFinalGatherSettings(const SolveSettings& settings) {
@@ -124,6 +131,13 @@ HierarchicalSettings MakeHierarchicalSettings(const SolveSettings& settings,
     hs.iteration.tolerance = settings.tolerance;
     hs.iteration.max_iterations = int(settings.max_iterations);
     hs.multigrid_levels = int(settings.multigrid);
+    if (memory.link_cap > 0) {
+        const double links = double(memory.link_cap) * memory.per_link;
+        hs.link_cap = [memory, links](const RadiositySystem& sys) {
+            const double grown = std::max(0.0, StructureBytes(sys) - memory.structure);
+            return std::size_t(std::max(1.0, (links - grown) / memory.per_link));
+        };
+    }
     return hs;
 }
 

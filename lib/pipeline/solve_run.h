@@ -43,6 +43,7 @@ struct MemoryPlan {
     double images = 0;         // bytes of the image buffers
     double initial_pairs = 0;  // bytes of the initial linking's candidates
     double per_link = 0;       // bytes per link
+    double structure = 0;      // bytes the nodes and modules held when planned
     std::size_t link_cap = 0;
     bool explicit_budget = false;
 };
@@ -50,8 +51,12 @@ struct MemoryPlan {
 // SettingsError when the fixed part alone does not fit, saying what would.
 MemoryPlan PlanMemory(const SolveSettings& settings, const RadiositySystem& system,
                       std::uint64_t pixels);
+// What the nodes and the modules of `system` hold (bytes): the memory that grows with the
+// elements, beside the links.
+double StructureBytes(const RadiositySystem& system);
 // The refiner and solver settings of a solve of `system` (its scene's area scales min_area;
-// `memory` caps the links; importance is left unset).
+// `memory` caps the links, before each pass less what the nodes and modules grew by since the
+// plan; importance is left unset).
 HierarchicalSettings MakeHierarchicalSettings(const SolveSettings& settings,
                                               const RadiositySystem& system,
                                               const MemoryPlan& memory);

@@ -45,6 +45,7 @@ struct RefineStats {
                   split_source = 0, split_self = 0, split_visibility = 0, split_unreliable = 0,
                   dropped_invisible = 0, kept_occluded = 0, dropped_facing = 0, rays = 0;
     int rounds = 0;
+    std::size_t max_links = 0;  // the pass's link budget (0: none)
     bool budget_reached = false;
     double seconds = 0;
 };

@@ -239,6 +239,10 @@ HierarchicalResult SolveHierarchical(RadiositySystem& system, const Visibility& 
     for (int level = 0; level < levels; ++level) {
         RefineSettings rs = settings.refine;
         rs.eps = settings.refine.eps * std::pow(4.0, levels - 1 - level);
+        if (settings.link_cap) {
+            const std::size_t cap = std::max<std::size_t>(1, settings.link_cap(system));
+            rs.max_links = rs.max_links ? std::min(rs.max_links, cap) : cap;
+        }
         if (level > 0 && settings.importance) {
             Timer t;
             weighted = std::make_unique<ImportanceOracle>(*oracle, settings.importance(system));
@@ -247,6 +251,7 @@ HierarchicalResult SolveHierarchical(RadiositySystem& system, const Visibility& 
         Refiner refiner(system, visibility, weighted ? *weighted : *oracle, rs);
         RefineStats st =
             level == 0 ? refiner.LinkSurfaces(interrupter) : refiner.Rerefine(interrupter);
+        st.max_links = rs.max_links;
         Log::Info("refine   eps {:.3g}: {} links ({} kept, {} new), {} nodes, {:.2f} s", rs.eps,
                   st.links, st.kept, st.new_links, system.hierarchy().size(), st.seconds);
         out.refine_seconds += st.seconds;

@@ -61,6 +61,11 @@ struct HierarchicalSettings {
     // receiver's importance in the next pass (and a directional module's representation
     // errors by its directions'). Needs multigrid_levels ≥ 2.
     std::function<ImportanceWeights(const RadiositySystem&)> importance;
+    // A memory budget: when set, called before each pass's refinement with the system as it
+    // is; its value caps that pass's links (with refine.max_links, the smaller), so that what
+    // the nodes and modules came to hold in the passes before (a glossy element's directional
+    // rows) leaves fewer bytes for links.
+    std::function<std::size_t(const RadiositySystem&)> link_cap;
 };
 
 struct HierarchicalResult {
