@@ -29,7 +29,7 @@ namespace wavelux {
 class Oracle;
 class RadiositySystem;
 class Visibility;
-class ImportanceField;
+struct ImportanceField;
 enum class ErrorNorm : std::uint8_t;
 
 // Irradiance (in radiosity units, before reflection) arriving from one direction.

@@ -3,10 +3,12 @@
 // format's extension (the loaders read files, includes and textures by path) and loaded. Bad
 // input may only ever raise the library's own errors (SceneError, IoError, SettingsError);
 // anything else — another exception, a crash, a sanitizer report, a leak, a timeout or an
-// allocation past libFuzzer's limit — is a failure.
+// allocation past libFuzzer's limit — is a failure, and so is a scene that loads but breaks
+// the contract of Scene (CheckLoadedScene()).
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -17,6 +19,7 @@
 #include "scene/loader.h"
 #include "util/error.h"
 #include "util/log.h"
+#include "util/utf8.h"
 
 namespace wavelux::fuzz {
 
@@ -31,6 +34,38 @@ inline const std::string& WorkDirectory() {
     return dir;
 }
 
+// Aborts, naming the broken rule, unless `scene` keeps what every loader promises (a scene
+// without surfaces is refused later, by the commands that solve or render): every surface with a
+// material index in range, a finite positive area, a finite unit normal and a twin that links back;
+// materials with diffuse reflectance in [0, 1), finite non-negative emission; names that are valid
+// UTF-8.
+inline void CheckLoadedScene(const Scene& scene) {
+    auto fail = [](const char* rule) {
+        std::fprintf(stderr, "loaded scene breaks its contract: %s\n", rule);
+        std::abort();
+    };
+    for (std::size_t i = 0; i < scene.surfaces.size(); ++i) {
+        const Surface& s = scene.surfaces[i];
+        if (s.material >= scene.materials.size()) fail("material index in range");
+        if (!(s.area > 0) || !std::isfinite(s.area)) fail("finite positive area");
+        const double n = Length(s.normal);
+        if (!std::isfinite(n) || std::abs(n - 1) > 1e-6) fail("unit normal");
+        if (s.twin >= 0 && (std::size_t(s.twin) >= scene.surfaces.size() ||
+                            scene.surfaces[std::size_t(s.twin)].twin != std::int32_t(i)))
+            fail("twins link back");
+        const std::string name = s.name.str();
+        if (ValidUtf8(name) != name) fail("names are UTF-8");
+    }
+    for (const Material& m : scene.materials) {
+        for (int c = 0; c < 3; ++c) {
+            if (!(m.diffuse[c] >= 0 && m.diffuse[c] < 1)) fail("diffuse reflectance in [0, 1)");
+            if (!(m.emission[c] >= 0) || !std::isfinite(m.emission[c]))
+                fail("finite non-negative emission");
+        }
+        if (ValidUtf8(m.name) != m.name) fail("material names are UTF-8");
+    }
+}
+
 inline int LoadInput(const std::uint8_t* data, std::size_t size, const char* extension) {
     static const bool quiet = [] {
         Log::SetLevel(LogLevel::Off);
@@ -43,8 +78,7 @@ inline int LoadInput(const std::uint8_t* data, std::size_t size, const char* ext
         out.write(reinterpret_cast<const char*>(data), std::streamsize(size));
     }
     try {
-        const Scene scene = LoadScene(path);
-        (void)scene;
+        CheckLoadedScene(LoadScene(path));
     } catch (const SceneError&) {
     } catch (const IoError&) {
     } catch (const SettingsError&) {
