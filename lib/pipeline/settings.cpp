@@ -218,7 +218,7 @@ std::vector<SettingSpec> MakeTable() {
         "(partially visible and occluded links always get fresh rays, so penumbrae do not "
         "show the mesh)"));
     t.push_back(Integer<&S::specular_depth>(
-        "specular_depth", "--specular-depth", kImage, 0, 16,
+        "specular_depth", "--specular-depth", kImage, 0, kMaxSpecularDepth,
         "reflections of sharp glossy lobes (narrower than the finest directional grid "
         "resolves) the final gather traces per path; beyond them a sharp lobe is integrated "
         "over the link sources like the others"));

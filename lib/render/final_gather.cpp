@@ -243,7 +243,7 @@ class PointGather {
         b += system_.Reflectance(s) * gathered;
         Rgb radiance = b * float(1.0 / std::numbers::pi);
         if (!glossy_.IsGlossy(s)) return radiance;
-        if (glossy_.IsSharp(s) && depth < settings_.specular_depth)
+        if (glossy_.IsSharp(s) && depth < std::min(settings_.specular_depth, kMaxSpecularDepth))
             return radiance + TraceSharpLobe(s, leaf, p, wo, depth, rng, counts);
         std::uint64_t cast = 0;
         radiance += glossy_.Radiance(s, leaf, p, wo, rng, &cast);
@@ -262,13 +262,14 @@ class PointGather {
         const Frame& frame = glossy_.frame(s);
         const Vec3 wo_local = frame.ToLocal(wo);
         if (!(wo_local.z > 0)) return {};
-        thread_local std::vector<std::uint32_t> emitters;
-        emitters.clear();
+        // One list per reflection depth (at most kMaxSpecularDepth): the Shade() calls below
+        // recurse into this function one level deeper.
+        thread_local std::vector<std::uint32_t> lists[kMaxSpecularDepth + 1];
+        std::vector<std::uint32_t>& integrated = lists[depth];
+        integrated.clear();
         std::uint64_t cast = 0;
-        const Rgb direct = glossy_.Radiance(s, leaf, p, wo, rng, &cast, &emitters);
+        const Rgb direct = glossy_.Radiance(s, leaf, p, wo, rng, &cast, &integrated);
         counts.rays += cast;
-        // Copied: the Shade() calls below reuse the thread's list.
-        const std::vector<std::uint32_t> integrated = emitters;
         const Scene& scene = system_.scene();
         auto integrated_surface = [&](std::uint32_t hit) {
             const int twin = scene.surfaces[hit].twin;

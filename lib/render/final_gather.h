@@ -39,6 +39,9 @@ struct Camera;
 enum class GatherSources : std::uint8_t { Emitters, All };
 const char* ToString(GatherSources sources);  // "emitters" | "all"
 
+// The deepest reflection of a sharp lobe the final gather traces.
+inline constexpr int kMaxSpecularDepth = 16;
+
 struct FinalGatherSettings {
     GatherSources sources = GatherSources::Emitters;
     int spp = 4;  // stratified samples per pixel (rounded up to a square)
@@ -51,7 +54,7 @@ struct FinalGatherSettings {
     double strong_fraction = 0.02;
     // Sharp lobes: reflections traced per path, and the finest directional grid (bins per
     // side) against which a lobe is sharp (the solve's GlossySettings::max_resolution).
-    int specular_depth = 4;
+    int specular_depth = 4;  // 0 … kMaxSpecularDepth
     int directional_resolution = kMaxDirectionalResolution;
     std::uint64_t seed = 1;
 };
