@@ -458,3 +458,18 @@ TEST_CASE("malformed MGF files give located errors", "[mgf]") {
     // Continued lines report the line where the entity starts.
     check("cont.mgf", "v a =\n p 0 \\\n 0 0 0\n", "cont.mgf:2", "argument");
 }
+
+TEST_CASE("the scene's surface cap stops an expanding file at the face that passes it", "[mgf]") {
+    // 1,000 copies of one quad: within a cap of 1,000, one too many under a cap of 999; the
+    // error names the face's line and the cap.
+    TempDir dir;
+    const std::string f = dir.Write("grid.mgf",
+                                    "v a =\n p 0 0 0\nv b =\n p 1 0 0\nv c =\n p 1 1 0\nv d =\n"
+                                    " p 0 1 0\nxf -a 1000 -t 2 0 0\nf a b c d\nxf\n");
+    const Scene fits = LoadScene(f, SceneLimits{1000});
+    CHECK(fits.surfaces.size() == 2000);  // fronts and back copies
+    const std::string msg = SceneErrorOf([&] { LoadScene(f, SceneLimits{999}); });
+    INFO(msg);
+    CHECK(msg.find("grid.mgf:10") != std::string::npos);
+    CHECK(msg.find("more than 999 surfaces") != std::string::npos);
+}

@@ -133,7 +133,7 @@ Scene BuiltinCornellBox(bool glossy) {
     return s;
 }
 
-Scene LoadScene(const std::string& spec) {
+Scene LoadScene(const std::string& spec, const SceneLimits& limits) {
     if (spec.empty() || spec == "builtin:cornell") return BuiltinCornellBox(false);
     if (spec == "builtin:cornell-glossy") return BuiltinCornellBox(true);
     if (spec.rfind("builtin:", 0) == 0) {
@@ -147,13 +147,14 @@ Scene LoadScene(const std::string& spec) {
     if (fs::is_directory(spec)) throw SceneError({spec, 0, {}}, "is a directory, not a scene file");
     std::string ext = fs::path(spec).extension().string();
     for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
-    if (ext == ".json") return LoadJsonScene(spec);
+    if (ext == ".json") return LoadJsonScene(spec, limits);
     // File formats loaded into a fresh scene, finalized, and given a camera if they lack one.
     using Loader = void (*)(const std::string&, Scene&);
     using CameraFor = Camera (*)(const Scene&);
     auto load_file = [&](Loader load, CameraFor camera) {
         Scene scene;
         scene.source = spec;
+        scene.max_surfaces = limits.max_surfaces;
         load(spec, scene);
         scene.Finalize();
         if (!scene.has_camera) scene.camera = camera(scene);

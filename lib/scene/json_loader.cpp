@@ -227,7 +227,7 @@ void ParseSegments(const JsonReader& r, const json& root, Scene& scene) {
 
 }  // namespace
 
-Scene LoadJsonScene(const std::string& path) {
+Scene LoadJsonScene(const std::string& path, const SceneLimits& limits) {
     const json root = ParseFile(path);
     const JsonReader r(path);
     r.CheckKeys(
@@ -235,6 +235,7 @@ Scene LoadJsonScene(const std::string& path) {
         {"include", "materials", "assign", "surfaces", "camera", "solver", "flatland", "segments"});
     Scene scene;
     scene.source = path;
+    scene.max_surfaces = limits.max_surfaces;
     const fs::path dir = fs::path(path).parent_path();
     const bool flatland = root.contains("flatland") && r.Bool(root["flatland"], "/flatland");
     if (!flatland && root.contains("segments"))

@@ -20,9 +20,14 @@ Camera FramingCamera(const Scene& scene);
 // box's depth inside the box (a cutaway through the front wall of a closed room).
 Camera FramingCameraZUp(const Scene& scene);
 
+// Limits a load keeps to (see Scene::max_surfaces).
+struct SceneLimits {
+    std::size_t max_surfaces = kMaxSceneSurfaces;
+};
+
 // Loads `spec`: an .obj, .mgf, .gltf, .glb or .json file, or "builtin:NAME"; an empty spec is the
 // built-in Cornell box. The returned scene is finalized.
-Scene LoadScene(const std::string& spec);
+Scene LoadScene(const std::string& spec, const SceneLimits& limits = {});
 
 // Adds the surfaces and materials of an OBJ (+MTL) file to `scene` (not finalized).
 void LoadObjInto(const std::string& path, Scene& scene);
@@ -40,7 +45,7 @@ void LoadMgfInto(const std::string& path, Scene& scene, const MgfOptions& option
 // (.gltf or .glb) to `scene` (not finalized); see gltf_loader.cpp for the material mapping.
 void LoadGltfInto(const std::string& path, Scene& scene);
 // Loads a JSON scene file (see README "Scene format"); finalized.
-Scene LoadJsonScene(const std::string& path);
+Scene LoadJsonScene(const std::string& path, const SceneLimits& limits = {});
 // The classic Cornell box (Cornell University measurements, 555-unit box), finalized.
 Scene BuiltinCornellBox();
 // The Cornell box with a modified-Phong floor and a Ward-glossy tall block when `glossy`.

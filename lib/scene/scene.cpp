@@ -120,6 +120,7 @@ void Scene::AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material
                                            origin.ToString(), piece_name));
             return;
         }
+        RequireRoom(origin);
         Surface s;
         s.name = text->Intern(ValidUtf8(piece_name));
         s.shape = shape;
@@ -146,8 +147,17 @@ void Scene::AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material
         add(Polygon::Triangle(vertices[t[0]], vertices[t[1]], vertices[t[2]]), name);
 }
 
+void Scene::RequireRoom(const SourceLocation& origin) const {
+    if (surfaces.size() < max_surfaces) return;
+    throw SceneError(origin, fmt::format("the scene would hold more than {} surfaces, the most a "
+                                         "scene may have",
+                                         max_surfaces));
+}
+
 void Scene::ReserveSurfaces(std::size_t more) {
     WAVELUX_CHECK(!finalized_);
+    // Never reserve past the cap (with room for the back copies).
+    more = std::min(more, 2 * max_surfaces);
     const std::size_t need = surfaces.size() + more;
     if (need <= surfaces.capacity()) return;
     try {
@@ -180,6 +190,7 @@ void Scene::AddSegment(const Vec2& a, const Vec2& b, std::uint32_t material,
     const double size = std::max({std::abs(a.x), std::abs(a.y), std::abs(b.x), std::abs(b.y)});
     if (!(length > 1e-12 * std::max(size, 1e-300)))
         throw SceneError(origin, fmt::format("segment '{}' has zero length", name));
+    RequireRoom(origin);
     flatland = true;
     Surface s;
     s.name = text->Intern(ValidUtf8(name));

@@ -112,6 +112,10 @@ struct SceneSetting {
     Kind kind = Kind::Other;
 };
 
+// The default of Scene::max_surfaces: beyond the memory of one machine (a surface and its
+// hierarchy take about 1 KB) and within the 32-bit node indices of the solver.
+inline constexpr std::size_t kMaxSceneSurfaces = 50'000'000;
+
 struct Scene {
     std::string source;  // file name or "builtin:cornell"
     std::vector<Material> materials;
@@ -125,6 +129,10 @@ struct Scene {
     bool flatland = false;
     // Surface names and origins live here (shared by copies of the scene).
     std::shared_ptr<TextPool> text = std::make_shared<TextPool>();
+    // The most surfaces the scene's files may add (before Finalize's back copies): AddPolygon
+    // and AddSegment throw SceneError at the next one, naming the limit, so a small file that
+    // expands to billions of polygons (nested MGF arrays, huge tessellations) stops early.
+    std::size_t max_surfaces = kMaxSceneSurfaces;
 
     // Adds a material and returns its index; a material of the same name is replaced.
     std::uint32_t AddMaterial(Material m);
@@ -157,6 +165,8 @@ struct Scene {
     Bounds3 Bounds() const;
 
   private:
+    // Throws SceneError at `origin` when the scene already holds max_surfaces surfaces.
+    void RequireRoom(const SourceLocation& origin) const;
     bool finalized_ = false;
 };
 

@@ -66,6 +66,11 @@ inline void CheckLoadedScene(const Scene& scene) {
     }
 }
 
+// The surface cap of fuzzed loads: well above the seed corpus's scenes, low enough that an input
+// expanding to millions of polygons (nested MGF arrays) ends in the loader's limit error within
+// the fuzzer's timeout instead of spending it on tessellation.
+inline constexpr std::size_t kFuzzMaxSurfaces = 100'000;
+
 inline int LoadInput(const std::uint8_t* data, std::size_t size, const char* extension) {
     static const bool quiet = [] {
         Log::SetLevel(LogLevel::Off);
@@ -78,7 +83,7 @@ inline int LoadInput(const std::uint8_t* data, std::size_t size, const char* ext
         out.write(reinterpret_cast<const char*>(data), std::streamsize(size));
     }
     try {
-        CheckLoadedScene(LoadScene(path));
+        CheckLoadedScene(LoadScene(path, SceneLimits{kFuzzMaxSurfaces}));
     } catch (const SceneError&) {
     } catch (const IoError&) {
     } catch (const SettingsError&) {
