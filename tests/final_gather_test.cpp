@@ -84,11 +84,18 @@ TEST_CASE("furnace: final gather of the solved system", "[gather][slow]") {
 
 TEST_CASE("two squares: gathered radiance matches ρ F_point L_e", "[gather]") {
     // An emitter (L_e = 1, ρ = 0) above a receiver (ρ = 0.5): the receiver's radiance at y is
-    // exactly ρ · F(y → emitter) · L_e with Lambert's point-to-polygon form factor.
+    // exactly ρ · F(y → emitter) · L_e with Lambert's point-to-polygon form factor. With vertex
+    // normals on the receiver (smooth shading) the gather takes the irradiance about the
+    // interpolated normal n_s(y): ρ · F(y, n_s(y) → emitter) · L_e; here the four normals differ,
+    // so n_s varies across the receiver as its bilinear interpolation.
+    const bool smooth = GENERATE(false, true);
     Scene scene;
     const auto rec = scene.AddMaterial(test::MakeMaterial("receiver", 0.5f));
     const auto em = scene.AddMaterial(test::MakeMaterial("emitter", 0.0f, 1.0f));
-    scene.AddPolygon({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, rec, "receiver", {});
+    const Vec3 normals[4] = {Normalize(Vec3{-0.3, -0.2, 1}), Normalize(Vec3{0.4, -0.1, 1}),
+                             Normalize(Vec3{0.2, 0.3, 1}), Normalize(Vec3{-0.1, 0.5, 1})};
+    scene.AddPolygon({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, rec, "receiver", {},
+                     smooth ? std::span<const Vec3>(normals) : std::span<const Vec3>{});
     scene.AddPolygon({{0, 0, 1}, {0, 1, 1}, {1, 1, 1}, {1, 0, 1}}, em, "emitter", {});
     // A camera below the emitter looking straight down at the receiver.
     scene.camera.eye = {0.5, 0.5, 0.9};
@@ -116,13 +123,20 @@ TEST_CASE("two squares: gathered radiance matches ρ F_point L_e", "[gather]") {
                 const double sx = (2 * px / 16 - 1) * t, sy = (1 - 2 * py / 16) * t;
                 // forward (0,0,−1), up (0,1,0), right = forward × up = (1,0,0)
                 const Vec3 hit{0.5 + 0.9 * sx, 0.5 + 0.9 * sy, 0};
-                f += PointToPolygonFormFactorOneSided(hit, {0, 0, 1}, emitter) / 16;
+                // The bilinear interpolation of the vertex normals at hit = (u, v, 0).
+                const double u = hit.x, v = hit.y;
+                const Vec3 ns =
+                    smooth
+                        ? Normalize(normals[0] * ((1 - u) * (1 - v)) + normals[1] * (u * (1 - v)) +
+                                    normals[2] * (u * v) + normals[3] * ((1 - u) * v))
+                        : Vec3{0, 0, 1};
+                f += PointToPolygonFormFactorOneSided(hit, ns, emitter) / 16;
             }
             const double expected = 0.5 * f * 1.0;
             worst = std::max(worst, std::abs(img.image.at(x, y).g / expected - 1));
         }
     }
-    INFO("largest relative deviation " << worst);
+    INFO("largest relative deviation " << worst << (smooth ? " (smooth shading)" : ""));
     // Jitter inside a stratum moves a sample by at most 1/8 pixel: well under 1% here.
     CHECK(worst < 0.01);
 }

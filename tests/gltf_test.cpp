@@ -194,3 +194,41 @@ TEST_CASE("glTF errors name the file", "[gltf]") {
 }
 
 // ---- base-colour textures -------------------------------------------------------------
+
+TEST_CASE("glTF NORMAL: shading normals under the node's inverse-transpose", "[gltf]") {
+    // One triangle in z = 0 with per-vertex normals (1, 0, 1)/√2, under a node scaling x by 2:
+    // normals transform by the inverse transpose, diag(1/2, 1, 1), to (1, 0, 2)/√5.
+    std::string b;
+    const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    for (float v : pos) Append(b, v);
+    const float h = float(std::sqrt(0.5));
+    for (int k = 0; k < 3; ++k)
+        for (float v : {h, 0.0f, h}) Append(b, v);
+    const json doc = {
+        {"asset", {{"version", "2.0"}}},
+        {"scene", 0},
+        {"scenes", json::array({{{"nodes", {0}}}})},
+        {"nodes", json::array({{{"mesh", 0}, {"scale", {2, 1, 1}}}})},
+        {"meshes",
+         json::array({{{"primitives",
+                        json::array({{{"attributes", {{"POSITION", 0}, {"NORMAL", 1}}}}})}}})},
+        {"buffers", json::array({{{"byteLength", 72},
+                                  {"uri", "data:application/octet-stream;base64," + Base64(b)}}})},
+        {"bufferViews", json::array({{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 36}},
+                                     {{"buffer", 0}, {"byteOffset", 36}, {"byteLength", 36}}})},
+        {"accessors",
+         json::array(
+             {{{"bufferView", 0},
+               {"componentType", 5126},
+               {"count", 3},
+               {"type", "VEC3"},
+               {"min", {0, 0, 0}},
+               {"max", {1, 1, 0}}},
+              {{"bufferView", 1}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}}})}};
+    TempDir dir;
+    const Scene scene = LoadScene(dir.Write("normals.gltf", doc.dump()));
+    REQUIRE(scene.surfaces.size() >= 1);
+    REQUIRE(scene.surfaces[0].shading_normals >= 0);
+    const Vec3 n = scene.ShadingNormal(0, {0.3, 0.3});
+    CHECK(Length(n - Normalize(Vec3{1, 0, 2})) < 1e-6);
+}

@@ -473,3 +473,48 @@ TEST_CASE("the scene's surface cap stops an expanding file at the face that pass
     CHECK(msg.find("grid.mgf:10") != std::string::npos);
     CHECK(msg.find("more than 999 surfaces") != std::string::npos);
 }
+
+TEST_CASE("MGF shading normals: exact ones on curved primitives, n on face vertices", "[mgf]") {
+    TempDir dir;
+    // A sphere of radius 2 about (1, 2, 3), mirrored and scaled by 0.5 by its xf; an outward
+    // cone; a face whose vertices carry n (one of them pointing away: turned with the others).
+    const std::string f = dir.Write("smooth.mgf",
+                                    "v c =\n p 1 2 3\nv a =\n p 0 0 0\nv b =\n p 0 0 1\n"
+                                    "xf -s 0.5 -mx\nsph c 2\nxf\ncone a 1 b 0.5\n"
+                                    "v p =\n p 5 0 0\n n 0.2 0 1\nv q =\n p 6 0 0\n n 0 0 1\n"
+                                    "v r =\n p 5 1 0\n n 0 0.2 1\nf p q r\n");
+    const Scene scene = LoadScene(f);
+    const Vec3 centre{-0.5, 1, 1.5};  // (1, 2, 3) mirrored in x and halved
+    std::size_t sphere = 0, cone = 0, face = 0;
+    for (std::uint32_t s = 0; s < scene.surfaces.size(); ++s) {
+        const Surface& surf = scene.surfaces[s];
+        if (surf.back_side) continue;
+        REQUIRE(surf.shading_normals >= 0);
+        const Polygon& shape = surf.shape;
+        for (int k = 0; k < shape.count; ++k) {
+            const Vec3 p = shape.v[k];
+            const Vec2 uv = shape.ParameterOf(p);
+            const Vec3 n = scene.ShadingNormal(s, uv);
+            if (std::abs(Length(p - centre) - 1) < 1e-9) {
+                // Sphere: the radial direction (outward: the mirror is undone by the winding).
+                CHECK(Length(n - (p - centre)) < 1e-9);
+                ++sphere;
+            } else if (p.x < 4) {
+                // Cone from radius 1 at z = 0 to 0.5 at z = 1: perpendicular to the slant line
+                // (1, 0, −0.5)/|·| in the radial plane, tilted up by atan(0.5).
+                const Vec3 radial = Normalize(Vec3{p.x, p.y, 0});
+                CHECK(Length(n - Normalize(radial + Vec3{0, 0, 0.5})) < 1e-9);
+                ++cone;
+            } else {
+                const Vec3 expect = p.x > 5.5   ? Vec3{0, 0, 1}
+                                    : p.y > 0.5 ? Normalize(Vec3{0, 0.2, 1})
+                                                : Normalize(Vec3{0.2, 0, 1});
+                CHECK(Length(n - expect) < 1e-9);
+                ++face;
+            }
+        }
+    }
+    CHECK(sphere > 100);
+    CHECK(cone == 24 * 4);
+    CHECK(face == 3);
+}

@@ -98,13 +98,15 @@ Scene FurnaceScene() {
 // A square emitter of side `side` (ρ = 0, L_e = 1) at height `height` facing down onto a large
 // receiver (ρ = 0.5) facing up. No other surfaces: light reflected by the receiver either
 // escapes or is absorbed by the black emitter, so there is no interreflection.
-Scene DirectLightScene(double side, double height) {
+// `shading`: the receiver's vertex normals (all equal), or zero for none.
+Scene DirectLightScene(double side, double height, const Vec3& shading = {}) {
     Scene s;
     const auto rec = s.AddMaterial(test::MakeMaterial("receiver", 0.5f));
     const auto light = s.AddMaterial(test::MakeMaterial("light", 0.0f, 1.0f));
     const double r = 4.0, h = 0.5 * side;
-    s.AddPolygon({{-r, -r, 0}, {r, -r, 0}, {r, r, 0}, {-r, r, 0}}, rec, "receiver",
-                 {"test", 0, {}});
+    const Vec3 normals[4] = {shading, shading, shading, shading};
+    s.AddPolygon({{-r, -r, 0}, {r, -r, 0}, {r, r, 0}, {-r, r, 0}}, rec, "receiver", {"test", 0, {}},
+                 Length(shading) > 0 ? std::span<const Vec3>(normals) : std::span<const Vec3>{});
     // Counter-clockwise seen from below: the front normal points down (−z).
     s.AddPolygon({{-h, -h, height}, {-h, h, height}, {h, h, height}, {h, -h, height}}, light,
                  "light", {"test", 0, {}});
@@ -262,10 +264,15 @@ TEST_CASE("Reference direct light matches rho L_e F_point", "[reference]") {
     // A small light (side 0.1 at height 1) tests NEE, where BSDF sampling almost never finds
     // the light; a large one (side 3 at height 0.25) is where BSDF sampling carries the
     // estimate near the edges. Both must agree with the closed form within the same bounds as
-    // the furnace.
+    // the furnace. With a tilted shading normal n_s on the receiver (smooth shading),
+    // L(y) = ρ L_e F(y, n_s): the same closed form about n_s (the light lies above the
+    // geometric plane, so no direction is lost below it).
     const double side = GENERATE(0.1, 3.0);
+    const bool tilted = GENERATE(false, true);
+    const Vec3 shading = tilted ? Normalize(Vec3{0.4, 0.3, 1}) : Vec3{};
     const double height = side < 1 ? 1.0 : 0.25;
-    const Scene scene = DirectLightScene(side, height);
+    const Scene scene = DirectLightScene(side, height, shading);
+    REQUIRE((scene.surfaces[0].shading_normals >= 0) == tilted);
     const Visibility vis(scene);
     // Looking down at the receiver: for the small light from beside it (out of view), for the
     // large one from outside its footprint, just under its plane, towards its edge, where the
@@ -294,15 +301,16 @@ TEST_CASE("Reference direct light matches rho L_e F_point", "[reference]") {
                 if (!ResolveVisibleSurface(scene, vis, rays.eye(), dir, &s, &p) || s != 0)
                     return -1.0;  // skip pixels that do not see only the receiver
                 p.z = 0;
-                sum += rho * le * PointToPolygonFormFactorOneSided(p, {0, 0, 1}, light);
+                sum += rho * le *
+                       PointToPolygonFormFactorOneSided(p, tilted ? shading : Vec3{0, 0, 1}, light);
             }
         }
         return sum / (kSub * kSub);
     };
     const Agreement a = Compare(image, error, expected);
-    INFO("light side " << side << ": mean " << a.mean << " expected " << a.expected << " ± "
-                       << a.mean_error << ", worst z " << a.worst_z << ", worst rel "
-                       << a.worst_rel);
+    INFO("light side " << side << (tilted ? ", tilted shading normal" : "") << ": mean " << a.mean
+                       << " expected " << a.expected << " ± " << a.mean_error << ", worst z "
+                       << a.worst_z << ", worst rel " << a.worst_rel);
     CHECK(a.checked >= 16 * 16 / 2);
     CHECK(std::abs(a.mean - a.expected) <= 4 * a.mean_error);
     CHECK(a.worst_z <= 5.0);

@@ -284,3 +284,58 @@ TEST_CASE("OBJ export round-trips a scene", "[scene]") {
         CHECK(back.surfaces[i].name == original.surfaces[i].name);
     }
 }
+
+TEST_CASE("shading normals: interpolation, orientation, back copies, flat faces", "[scene]") {
+    Scene scene;
+    Material two = test::MakeMaterial("two", 0.5f);
+    two.two_sided = true;
+    const auto m = scene.AddMaterial(two);
+    const Vec3 n0 = Normalize(Vec3{0.2, 0, 1}), n1 = Normalize(Vec3{0, 0.3, 1}),
+               n2 = Normalize(Vec3{-0.1, -0.2, 1});
+    const std::vector<Vec3> tri = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    const Vec3 given[3] = {n0, n1, n2};
+    scene.AddPolygon(tri, m, "smooth", {}, given);
+    // The same normals given pointing away from the face are turned to its front.
+    const Vec3 away[3] = {-n0, -n1, -n2};
+    scene.AddPolygon(tri, m, "turned", {}, away);
+    // Normals equal to the geometric one, or a zero one, store nothing: the face is flat.
+    const Vec3 up[4] = {{0, 0, 2}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
+    scene.AddPolygon({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, m, "flat", {}, up);
+    const Vec3 zero[3] = {n0, {0, 0, 0}, n2};
+    scene.AddPolygon(tri, m, "zero", {}, zero);
+    CHECK_THROWS_AS(scene.AddPolygon(tri, m, "nan", {}, std::vector<Vec3>{n0, n1, {NAN, 0, 1}}),
+                    SceneError);
+    scene.Finalize();
+    REQUIRE(scene.surfaces.size() == 8);
+    CHECK(scene.shading_normals.size() == 4);  // two faces and their back copies
+    CHECK(scene.surfaces[2].shading_normals < 0);
+    CHECK(scene.surfaces[3].shading_normals < 0);
+    for (int s = 0; s < 2; ++s) {
+        // Barycentric interpolation: the vertex normals at the corners (u, w) = (0,0), (1,0),
+        // (0,1), their normalized mean at the centroid.
+        auto near = [](const Vec3& a, const Vec3& b) { return Length(a - b) < 1e-12; };
+        CHECK(near(scene.ShadingNormal(std::uint32_t(s), {0, 0}), n0));
+        CHECK(near(scene.ShadingNormal(std::uint32_t(s), {1, 0}), n1));
+        CHECK(near(scene.ShadingNormal(std::uint32_t(s), {0, 1}), n2));
+        const Vec3 centre{1.0 / 3, 1.0 / 3, 0};
+        CHECK(near(scene.ShadingNormalAt(std::uint32_t(s), centre), Normalize(n0 + n1 + n2)));
+        // The back copy shades the same point with the opposite normal.
+        const std::uint32_t back = std::uint32_t(scene.surfaces[std::size_t(s)].twin);
+        CHECK(near(scene.ShadingNormalAt(back, centre), -Normalize(n0 + n1 + n2)));
+        CHECK(near(scene.ShadingNormalAt(back, {0, 1, 0}), -n2));
+    }
+    // Flat surfaces shade with their geometric normal.
+    CHECK(scene.ShadingNormalAt(2, {0.5, 0.5, 0}).z == 1.0);
+}
+
+TEST_CASE("OBJ vn normals become shading normals", "[scene]") {
+    TempDir dir;
+    const std::string path = dir.Write("smooth.obj",
+                                       "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 1 0 1\nvn 0 1 1\nvn 0 0 1\n"
+                                       "f 1//1 2//2 3//3\nf 1 2 3\n");
+    const Scene scene = LoadScene(path);
+    REQUIRE(scene.surfaces.size() == 2);
+    CHECK(scene.surfaces[1].shading_normals < 0);   // no vn on its vertices
+    const Vec3 n = scene.ShadingNormal(0, {1, 0});  // vertex 2
+    CHECK(Length(n - Normalize(Vec3{0, 1, 1})) < 1e-6);
+}

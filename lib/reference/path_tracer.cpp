@@ -130,8 +130,13 @@ class PathTracer {
             const Brdf& brdf = brdfs_[s];
             if (brdf.diffuse().IsBlack() && brdf.glossy().IsBlack()) break;
             const bool diffuse = brdf.IsDiffuse();
-            const Vec3& n = surf.normal;
-            const Frame& frame = frames_[s];
+            // Shading uses the interpolated normal (and its frame); which side a direction
+            // leaves on is decided by the geometric one, ng.
+            const Vec3& ng = surf.normal;
+            const bool smooth = surf.shading_normals >= 0;
+            const Vec3 n = smooth ? scene_.ShadingNormalAt(s, y) : ng;
+            const Frame frame =
+                smooth ? ShadingFrame(n, scene_.materials[surf.material]) : frames_[s];
             // Unit direction back towards the previous vertex, local frame (glossy BRDFs only).
             const Vec3 wo = diffuse ? Vec3{0, 0, 1} : frame.ToLocal(-ray_dir);
 
@@ -148,7 +153,7 @@ class PathTracer {
                         const Vec3 wi = w / std::sqrt(d2);
                         const double cos_y = Dot(n, wi);
                         const double cos_x = -Dot(light.normal, wi);
-                        if (cos_y > 0 && cos_x > 0) {
+                        if (cos_y > 0 && cos_x > 0 && Dot(ng, wi) > 0) {
                             // f = f_scale · c: ρ · 1/π for Lambert, Evaluate() · 1 otherwise.
                             Rgb c = brdf.diffuse();
                             double f_scale = kInvPi, p_bsdf = cos_y * kInvPi;
@@ -180,7 +185,7 @@ class PathTracer {
             if (diffuse) {
                 wi = SampleCosine(n, rng.Uniform(), rng.Uniform());
                 const double cos_y = Dot(n, wi);
-                if (!(cos_y > 0)) break;
+                if (!(cos_y > 0) || !(Dot(ng, wi) > 0)) break;
                 p_bsdf = cos_y * kInvPi;
                 beta = beta * brdf.diffuse();
             } else {
@@ -188,7 +193,7 @@ class PathTracer {
                 const BrdfSample bs = brdf.Sample(wo, u1, u2, u_lobe);
                 if (!bs.Valid()) break;
                 wi = Normalize(frame.FromLocal(bs.wi));
-                if (!(Dot(n, wi) > 0)) break;
+                if (!(Dot(ng, wi) > 0)) break;
                 p_bsdf = bs.pdf;
                 beta = beta * bs.f * float(bs.wi.z / bs.pdf);
             }

@@ -5,8 +5,10 @@
 // The light transport model:
 //   - Reflection by the BRDFs of lib/bsdf/brdf.h: the Lambertian term ρ/π (ρ = Material::diffuse)
 //     plus the material's glossy lobe (phong, ward, ggx or constant albedo), if any, evaluated in
-//     each surface's shading frame (ShadingFrame). The radiosity core sees only the Lambertian
-//     term, so the two agree on purely diffuse scenes.
+//     each surface's shading frame (ShadingFrame), about its interpolated shading normal where
+//     the surface has vertex normals (Scene::ShadingNormal; a direction must still leave on the
+//     front of the geometric normal). The radiosity core sees only the Lambertian term, so the
+//     two agree on purely diffuse, flat-shaded scenes.
 //   - Emitters emit radiance L_e = Material::emission from their front side only. A one-sided
 //     surface hit from behind is black and absorbs the path. Two-sided materials are handled
 //     through their back copies (Scene::Finalize), each of which reflects and emits on its own

@@ -215,6 +215,8 @@ class PointGather {
         const int m = system_.solution().basis_size, stride = system_.solution().stride();
         const Vec2 uv = surf.shape.ParameterOf(p);
         const NodeId leaf = h.Locate(s, uv.x, uv.y);
+        // Irradiance is gathered about the shading normal (smooth shading of curved surfaces).
+        const Vec3 n = system_.scene().ShadingNormal(s, uv);
         Rgb b = weak_.RadiosityAt(s, uv.x, uv.y);
         Rgb gathered;
         const std::uint32_t first = plan_.offsets[leaf], last = plan_.offsets[leaf + 1];
@@ -228,13 +230,12 @@ class PointGather {
             const SourceCoupling from(system_.basis(), src, ns,
                                       system_.basis().CouplingOrder(surf.shape, src));
             double t[3];
-            from.Transfer(p, surf.normal,
-                          system_.solution().B.data() + std::size_t(l.source) * stride, m, t);
+            from.Transfer(p, n, system_.solution().B.data() + std::size_t(l.source) * stride, m, t);
             if (t[0] <= 0 && t[1] <= 0 && t[2] <= 0) continue;
             double v = l.visibility;
             if (plan_.strength[k] > 0) {
                 const int n_rays = std::clamp(int(std::lround(share * plan_.strength[k])), 1, 64);
-                v = PointVisibility(visibility_, p, surf.normal, src, ns, n_rays, rng);
+                v = PointVisibility(visibility_, p, n, src, ns, n_rays, rng);
                 counts.rays += std::uint64_t(n_rays);
             }
             ++counts.links;
@@ -259,7 +260,7 @@ class PointGather {
     Rgb TraceSharpLobe(std::uint32_t s, NodeId leaf, const Vec3& p, const Vec3& wo, int depth,
                        Rng& rng, SampleCounts& counts) const {
         const Brdf& brdf = glossy_.brdf(s);
-        const Frame& frame = glossy_.frame(s);
+        const Frame frame = glossy_.FrameAt(s, p);
         const Vec3 wo_local = frame.ToLocal(wo);
         if (!(wo_local.z > 0)) return {};
         // One list per reflection depth (at most kMaxSpecularDepth): the Shade() calls below
@@ -286,6 +287,7 @@ class PointGather {
             const BrdfSample bs = brdf.SampleGlossyLobe(wo_local, u1, std::min(u2, 0.999999));
             if (!bs.Valid()) continue;
             const Vec3 dir = frame.FromLocal(bs.wi);
+            if (!(Dot(scene.surfaces[s].normal, dir) > 0)) continue;  // below the geometry
             std::uint32_t hit = 0;
             Vec3 point;
             double distance = 0;

@@ -56,16 +56,23 @@ GlossyGather::GlossyGather(const RadiositySystem& system, const Visibility& visi
 
 GlossyGather::~GlossyGather() = default;
 
+Frame GlossyGather::FrameAt(std::uint32_t surface, const Vec3& y) const {
+    const Scene& scene = system_.scene();
+    const Surface& s = scene.surfaces[surface];
+    if (s.shading_normals < 0) return frame_[surface];
+    return ShadingFrame(scene.ShadingNormalAt(surface, y), scene.materials[s.material]);
+}
+
 Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, const Vec3& wo,
                            Rng& rng, std::uint64_t* rays,
                            std::vector<std::uint32_t>* emitters_here) const {
     const Brdf& brdf = brdf_[surface];
-    const Frame& frame = frame_[surface];
+    const Frame frame = FrameAt(surface, y);
     const Vec3 wo_local = frame.ToLocal(wo);
     if (!(wo_local.z > 0)) return {};
     const Hierarchy& h = system_.hierarchy();
     const Scene& scene = system_.scene();
-    const Vec3 ny = frame.n;
+    const Vec3 ny = frame.n, ng = scene.surfaces[surface].normal;
     const Vec3 mirror = ny * (2 * Dot(wo, ny)) - wo;
     const double lobe = brdf.LobeWidth();
 
@@ -173,7 +180,7 @@ Rgb GlossyGather::Radiance(std::uint32_t surface, NodeId leaf, const Vec3& y, co
                 if (!(r2 > 0)) continue;
                 const Vec3 dir = d / std::sqrt(r2);
                 const double cy = Dot(ny, dir), cx = -Dot(nq, dir);
-                if (!(cy > 0) || !(cx > 0)) continue;
+                if (!(cy > 0) || !(cx > 0) || !(Dot(ng, dir) > 0)) continue;
                 const Rgb f = brdf.EvaluateGlossy(frame.ToLocal(dir), wo_local);
                 if (f.IsBlack()) continue;
                 const Vec2 uv = qsurf.shape.ParameterOf(x);

@@ -42,7 +42,9 @@ class GlossyGather {
     bool IsGlossy(std::uint32_t surface) const { return glossy_[surface] != 0; }
     bool IsSharp(std::uint32_t surface) const { return glossy_[surface] == 2; }
     const Brdf& brdf(std::uint32_t surface) const { return brdf_[surface]; }
-    const Frame& frame(std::uint32_t surface) const { return frame_[surface]; }
+    // The shading frame of `surface` at its point y: about the shading normal there
+    // (Scene::ShadingNormal), the surface's own frame when it is flat-shaded.
+    Frame FrameAt(std::uint32_t surface, const Vec3& y) const;
     // L_g at point y of `surface` (leaf element `leaf`) toward unit world direction `wo`;
     // adds the shadow rays it cast to `*rays`. With `emitters_here`, the part of a sharp lobe
     // (IsSharp()) that the final gather does not trace: the light of the emitting surfaces

@@ -79,6 +79,14 @@ Vec3 TransformVector(const Mat4& m, const Vec3& v) {
 }
 
 // Determinant of the upper-left 3×3 block (its sign tells whether winding flips).
+// A surface normal under m's linear part M: det(M)·M⁻ᵀ·n, with columns b × c, c × a, a × b of
+// M = [a b c], times the sign of det(M) so that it keeps pointing the same way (not normalized).
+Vec3 TransformNormal(const Mat4& m, const Vec3& n) {
+    const Vec3 a{m[0], m[1], m[2]}, b{m[4], m[5], m[6]}, c{m[8], m[9], m[10]};
+    const Vec3 t = Cross(b, c) * n.x + Cross(c, a) * n.y + Cross(a, b) * n.z;
+    return Dot(a, Cross(b, c)) < 0 ? -t : t;
+}
+
 double Det3(const Mat4& m) {
     return m[0] * (m[5] * m[10] - m[9] * m[6]) - m[4] * (m[1] * m[10] - m[9] * m[2]) +
            m[8] * (m[1] * m[6] - m[5] * m[2]);
@@ -503,6 +511,22 @@ class GltfReader {
                          fmt::format("non-finite position at element {}", i));
                 points[i] = TransformPoint(world, p);
             }
+            // NORMAL: shading normals (a VEC3 per position); non-finite ones are an error.
+            std::vector<Vec3> normals;
+            if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
+                const std::string at = fmt::format("/accessors/{}", it->second);
+                const View nrm = Access(it->second, jp + "/attributes/NORMAL");
+                if (nrm.components != 3) Fail(at, "NORMAL must be a VEC3");
+                if (nrm.count != pos.count)
+                    Fail(at,
+                         fmt::format("NORMAL has {} elements, POSITION {}", nrm.count, pos.count));
+                normals.resize(nrm.count);
+                for (std::size_t i = 0; i < nrm.count; ++i) {
+                    const Vec3 n{Component(nrm, i, 0), Component(nrm, i, 1), Component(nrm, i, 2)};
+                    if (!IsFinite(n)) Fail(at, fmt::format("non-finite normal at element {}", i));
+                    normals[i] = TransformNormal(world, n);
+                }
+            }
             std::vector<std::size_t> indices;
             if (prim.indices >= 0) {
                 const View idx = Access(prim.indices, jp + "/indices");
@@ -543,12 +567,17 @@ class GltfReader {
             scene_.ReserveSurfaces(triangles + two_sided_);
             const SourceLocation origin{path_, 0, jp};
             tri_.resize(3);
+            tri_normals_.resize(normals.empty() ? 0 : 3);
             bool bad_uv = false;
             for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
                 tri_[0] = points[indices[t]];
                 tri_[1] = points[indices[t + 1]];
                 tri_[2] = points[indices[t + 2]];
                 if (flip) std::swap(tri_[1], tri_[2]);
+                if (!normals.empty()) {
+                    for (std::size_t k = 0; k < 3; ++k) tri_normals_[k] = normals[indices[t + k]];
+                    if (flip) std::swap(tri_normals_[1], tri_normals_[2]);
+                }
                 std::uint32_t m = material;
                 if (texture) {
                     std::array<Vec2, 3> st;
@@ -566,7 +595,7 @@ class GltfReader {
                     else
                         bad_uv = true;
                 }
-                scene_.AddPolygon(tri_, m, name, origin);
+                scene_.AddPolygon(tri_, m, name, origin, tri_normals_);
             }
             Warn(!bad_uv, fmt::format("{}: non-finite or huge texture coordinates; those "
                                       "triangles use the base-colour factor",
@@ -609,7 +638,7 @@ class GltfReader {
     std::vector<std::uint32_t> material_index_;
     std::vector<MaterialInfo> infos_;
     std::unordered_set<std::string> material_names_;
-    std::vector<Vec3> tri_;
+    std::vector<Vec3> tri_, tri_normals_;
     std::size_t two_sided_ = 0;  // triangles with two-sided materials so far
     std::optional<std::uint32_t> default_material_;
     std::set<int> on_path_;

@@ -8,7 +8,8 @@
 // material contexts, hierarchical o objects, xf transforms (-t -rx -ry -rz -s -mx -my -mz -i -a),
 // i includes with an optional transform, and the primitives sph, cyl, cone, ring, torus and
 // prism, tessellated at MgfOptions::sphere_segments. Unsupported: ies (warned), transmission
-// (td/ts, warned once), vertex normals (faces are flat) and the index of refraction (ignored).
+// (td/ts, warned once) and the index of refraction (ignored). Vertex normals (`n`) on every
+// vertex of a face, and the exact normals of curved primitives, become shading normals.
 //
 // Colour and unit conversions: see mgf_entities.h.
 
@@ -29,6 +30,7 @@
 #include "scene/loader.h"
 #include "scene/mgf_entities.h"
 #include "scene/mgf_lexer.h"
+#include "scene/mgf_prescan.h"
 #include "scene/mgf_primitives.h"
 
 namespace wavelux::mgf {
@@ -54,94 +56,6 @@ T& Slot(NameMap<T>& map, std::string_view key) {
     auto it = map.find(key);
     if (it == map.end()) it = map.emplace(std::string(key), T{}).first;
     return it->second;
-}
-
-// Surfaces a file's entities will add, estimated from the first token of every line (a quick
-// pre-scan used to reserve memory): a face with k ≤ 4 vertices gives one, a larger one k − 2
-// triangles, a primitive its tessellation's count, an include (up to `depth` levels) its
-// file's estimate times the instances of its -a/-i arrays. Arrays in xf contexts are not
-// expanded, so this is a lower bound for most files.
-std::size_t EstimateSurfaces(const fs::path& path, int segments, int depth) {
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) return 0;
-    const auto n = std::size_t(segments), half = std::size_t(std::max(3, segments / 2));
-    auto primitive = [&](std::string_view e) -> std::size_t {
-        if (e == "sph" || e == "torus") return n * half;
-        if (e == "cyl" || e == "cone" || e == "ring") return n;
-        if (e == "prism") return 6;
-        return 0;
-    };
-    std::vector<char> buf(std::size_t(1) << 16);
-    enum { kStart, kToken, kRest } state = kStart;
-    enum { kOther, kFace, kInclude } kind = kOther;
-    char token[8];
-    std::size_t len = 0, total = 0, got = 0, words = 0;
-    bool in_word = false;
-    std::string include;  // the rest of an "i" line
-    auto end_line = [&]() {
-        if (state == kToken) total += primitive({token, len});
-        if (kind == kFace) total += words <= 4 ? 1 : words - 2;
-        if (kind == kInclude && depth > 0) {
-            std::vector<std::string_view> t;
-            Split(include, t);
-            double instances = 1;
-            for (std::size_t k = 1; k + 1 < t.size(); ++k)
-                if (t[k] == "-a" || t[k] == "-i")
-                    instances *= std::max(1.0, std::strtod(std::string(t[k + 1]).c_str(), nullptr));
-            const fs::path inc(t.empty() ? std::string_view() : t[0]);
-            if (!t.empty() && inc.is_relative() && instances <= 1e6)
-                total += std::size_t(instances) *
-                         EstimateSurfaces(path.parent_path() / inc, segments, depth - 1);
-        }
-        state = kStart;
-        kind = kOther;
-    };
-    while ((got = std::fread(buf.data(), 1, buf.size(), f)) > 0) {
-        for (std::size_t i = 0; i < got; ++i) {
-            if (state == kRest && kind == kOther) {  // nothing more to see on this line
-                const void* nl = std::memchr(buf.data() + i, '\n', got - i);
-                if (!nl) break;
-                i = std::size_t(static_cast<const char*>(nl) - buf.data());
-            }
-            const char c = buf[i];
-            if (c == '\n') {
-                end_line();
-                continue;
-            }
-            const bool space = c == ' ' || c == '\t' || c == '\r';
-            if (state == kStart) {
-                if (space) continue;
-                state = kToken;
-                len = 0;
-            }
-            if (state == kToken) {
-                if (!space) {
-                    if (len < sizeof token)
-                        token[len++] = c;
-                    else
-                        state = kRest;  // longer than any entity counted here
-                    continue;
-                }
-                kind = len == 1 && token[0] == 'f'   ? kFace
-                       : len == 1 && token[0] == 'i' ? kInclude
-                                                     : kOther;
-                if (kind == kOther) total += primitive({token, len});
-                state = kRest;
-                words = 0;
-                in_word = false;
-                include.clear();
-            }
-            if (kind == kFace) {  // count the vertex names
-                if (!space && !in_word) ++words;
-                in_word = !space;
-            } else if (kind == kInclude) {
-                include += c;
-            }
-        }
-    }
-    end_line();
-    std::fclose(f);
-    return total;
 }
 
 class Loader {
@@ -245,8 +159,16 @@ class Loader {
         } else if (e == "f") {
             CheckArgs(l, at, 3, std::size_t(-1));
             face_.clear();
-            for (std::size_t i = 1; i < t.size(); ++i) face_.push_back(Find(t[i], at).p);
-            EmitOne(face_, at, stem);
+            face_normals_.clear();
+            bool normals = true;  // every vertex has an `n`: the face is smooth-shaded
+            for (std::size_t i = 1; i < t.size(); ++i) {
+                const Vertex& v = Find(t[i], at);
+                face_.push_back(v.p);
+                face_normals_.push_back(v.n);
+                normals = normals && v.has_normal;
+            }
+            if (!normals) face_normals_.clear();
+            EmitOne(face_, face_normals_, at, stem);
         } else if (e == "p" || e == "n") {
             CheckArgs(l, at, 3, 3);
             const Vec3 v{num(1), num(2), num(3)};
@@ -615,37 +537,56 @@ class Loader {
         return surface_name_;
     }
 
-    // Adds polygons given in untransformed coordinates, once per instance transform.
-    void Emit(const std::vector<std::vector<Vec3>>& polys, const SourceLocation& at,
-              const std::string& stem) {
+    // Adds polygons given in untransformed coordinates (with their vertex normals, if any),
+    // once per instance transform.
+    void Emit(const Polygons& polys, const SourceLocation& at, const std::string& stem) {
         const std::uint32_t mat = CurrentMaterial(at);
         const std::string& name = SurfaceName(stem);
+        static const std::vector<Vec3> flat;
         for (const Xform& x : xforms_.back())
-            for (const auto& poly : polys) AddPlaced(poly, x, mat, name, at);
+            for (std::size_t i = 0; i < polys.polygons.size(); ++i)
+                AddPlaced(polys.polygons[i], polys.normals.empty() ? flat : polys.normals[i], x,
+                          mat, name, at);
     }
-    void EmitOne(const std::vector<Vec3>& poly, const SourceLocation& at, const std::string& stem) {
+    void EmitOne(const std::vector<Vec3>& poly, const std::vector<Vec3>& normals,
+                 const SourceLocation& at, const std::string& stem) {
         const std::uint32_t mat = CurrentMaterial(at);
         const std::string& name = SurfaceName(stem);
-        for (const Xform& x : xforms_.back()) AddPlaced(poly, x, mat, name, at);
+        for (const Xform& x : xforms_.back()) AddPlaced(poly, normals, x, mat, name, at);
     }
 
-    void AddPlaced(const std::vector<Vec3>& poly, const Xform& x, std::uint32_t mat,
-                   const std::string& name, const SourceLocation& at) {
+    // `normals`: none, or one per vertex (transformed as directions: MGF transforms are
+    // similarities, so they stay perpendicular to the surface).
+    void AddPlaced(const std::vector<Vec3>& poly, const std::vector<Vec3>& normals, const Xform& x,
+                   std::uint32_t mat, const std::string& name, const SourceLocation& at) {
         placed_.clear();
+        placed_normals_.clear();
         for (const Vec3& p : poly) placed_.push_back(x.Point(p));
+        for (const Vec3& n : normals) placed_normals_.push_back(x.Dir(n));
         // A mirroring transform reverses the winding; restore the orientation.
-        if (x.det < 0) std::reverse(placed_.begin(), placed_.end());
-        AddFace(placed_, mat, name, at);
+        if (x.det < 0) {
+            std::reverse(placed_.begin(), placed_.end());
+            std::reverse(placed_normals_.begin(), placed_normals_.end());
+        }
+        AddFace(placed_, placed_normals_, mat, name, at);
     }
 
-    void AddFace(const std::vector<Vec3>& v, std::uint32_t mat, const std::string& name,
-                 const SourceLocation& at) {
-        // Drop consecutive duplicates (including last == first).
+    void AddFace(const std::vector<Vec3>& v, const std::vector<Vec3>& normals, std::uint32_t mat,
+                 const std::string& name, const SourceLocation& at) {
+        // Drop consecutive duplicates (including last == first), with their normals.
         std::vector<Vec3>& u = unique_;
+        std::vector<Vec3>& un = unique_normals_;
         u.clear();
-        for (const Vec3& p : v)
-            if (u.empty() || !(u.back() == p)) u.push_back(p);
-        while (u.size() > 1 && u.front() == u.back()) u.pop_back();
+        un.clear();
+        for (std::size_t i = 0; i < v.size(); ++i)
+            if (u.empty() || !(u.back() == v[i])) {
+                u.push_back(v[i]);
+                if (!normals.empty()) un.push_back(normals[i]);
+            }
+        while (u.size() > 1 && u.front() == u.back()) {
+            u.pop_back();
+            if (!un.empty()) un.pop_back();
+        }
         if (u.size() < 3) {
             scene_.warnings.push_back(
                 fmt::format("{}: dropped degenerate face '{}'", at.ToString(), name));
@@ -665,11 +606,15 @@ class Loader {
                     break;
                 }
         if (u.size() <= 4 && !repeated) {
-            scene_.AddPolygon(u, mat, name, at);
+            scene_.AddPolygon(u, mat, name, at, un);
             return;
         }
-        for (const auto& tri : Triangulate(u))
-            scene_.AddPolygon({u[tri[0]], u[tri[1]], u[tri[2]]}, mat, name, at);
+        for (const auto& tri : Triangulate(u)) {
+            const Vec3 n[3] = {un.empty() ? Vec3{} : un[tri[0]], un.empty() ? Vec3{} : un[tri[1]],
+                               un.empty() ? Vec3{} : un[tri[2]]};
+            scene_.AddPolygon({u[tri[0]], u[tri[1]], u[tri[2]]}, mat, name, at,
+                              un.empty() ? std::span<const Vec3>{} : std::span<const Vec3>(n));
+        }
     }
 
     int Segments() const { return options_.sphere_segments; }
@@ -690,7 +635,8 @@ class Loader {
     MgfMaterial* material_ = nullptr;
     std::string material_name_;
     std::vector<Vec3> face_, placed_, unique_;  // scratch polygons (no allocation per face)
-    std::string surface_name_;                  // SurfaceName's cache
+    std::vector<Vec3> face_normals_, placed_normals_, unique_normals_;  // and their normals
+    std::string surface_name_;                                          // SurfaceName's cache
     std::uint64_t name_version_ = 1, name_cached_ = 0;
     std::unordered_map<std::string, std::vector<std::uint32_t>> made_;
     std::set<std::string> warned_;  // files and lines already warned about

@@ -13,7 +13,12 @@
 
 namespace wavelux::mgf {
 
-using Polygons = std::vector<std::vector<Vec3>>;
+// The polygons of a tessellation and, for curved primitives (sph, cyl, cone, torus), the exact
+// unit normal of the surface at each of their vertices (the same layout, on the side the
+// polygons face); `normals` is empty for flat ones.
+struct Polygons {
+    std::vector<std::vector<Vec3>> polygons, normals;
+};
 
 // sph: a sphere about `c` of radius |r| > 0, its poles on the z axis; r < 0 faces inward.
 Polygons TessellateSphere(const Vec3& c, double r, int segments, const SourceLocation& at);

@@ -200,7 +200,7 @@ void LoadObjInto(const std::string& path, Scene& scene) {
     };
 
     std::size_t face_counter = 0;
-    std::vector<Vec3> poly;
+    std::vector<Vec3> poly, normals;
     for (const tinyobj::shape_t& shape : shapes) {
         const auto& mesh = shape.mesh;
         std::size_t offset = 0;
@@ -209,6 +209,8 @@ void LoadObjInto(const std::string& path, Scene& scene) {
             const int line =
                 face_counter < pre.face_lines.size() ? pre.face_lines[face_counter] : 0;
             poly.clear();
+            normals.clear();
+            bool all_normals = true;  // `vn` shading normals on every vertex of the face
             for (int k = 0; k < nv; ++k) {
                 // The pre-scan checks the indices it reads; the parser's own reading of a
                 // malformed line may still differ, so every index is checked where it is used.
@@ -221,14 +223,22 @@ void LoadObjInto(const std::string& path, Scene& scene) {
                 poly.push_back({attrib.vertices[3 * std::size_t(vi)],
                                 attrib.vertices[3 * std::size_t(vi) + 1],
                                 attrib.vertices[3 * std::size_t(vi) + 2]});
+                const int ni = mesh.indices[at].normal_index;
+                if (ni >= 0 && 3 * std::size_t(ni) + 2 < attrib.normals.size())
+                    normals.push_back({attrib.normals[3 * std::size_t(ni)],
+                                       attrib.normals[3 * std::size_t(ni) + 1],
+                                       attrib.normals[3 * std::size_t(ni) + 2]});
+                else
+                    all_normals = false;
             }
+            if (!all_normals) normals.clear();
             offset += std::size_t(nv);
             const int mid = f < mesh.material_ids.size() ? mesh.material_ids[f] : -1;
             const std::uint32_t material = mid >= 0 && std::size_t(mid) < material_index.size()
                                                ? material_index[mid]
                                                : get_default();
             const std::string name = shape.name.empty() ? "default" : shape.name;
-            scene.AddPolygon(poly, material, name, {path, line, {}});
+            scene.AddPolygon(poly, material, name, {path, line, {}}, normals);
         }
     }
 }

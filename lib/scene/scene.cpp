@@ -91,7 +91,8 @@ void RequireSurfaces(const Scene& scene) {
 }
 
 void Scene::AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material,
-                       const std::string& name, const SourceLocation& origin) {
+                       const std::string& name, const SourceLocation& origin,
+                       std::span<const Vec3> normals) {
     WAVELUX_CHECK(!finalized_);
     for (const Vec3& v : vertices) {
         if (!IsFinite(v)) {
@@ -108,7 +109,50 @@ void Scene::AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material
             origin, fmt::format("surface '{}' has {} vertices; a polygon needs at least 3", name,
                                 vertices.size()));
     }
-    auto add = [&](const Polygon& shape, const std::string& piece_name) {
+    // Shading normals kept, normalized and turned to the front; empty when flat.
+    WAVELUX_CHECK(normals.empty() || normals.size() == vertices.size());
+    thread_local std::vector<Vec3> unit;
+    unit.clear();
+    if (!normals.empty()) {
+        Vec3 mean{};
+        for (const Vec3& n : normals) {
+            if (!IsFinite(n))
+                throw SceneError(origin, fmt::format("surface '{}' has a non-finite normal "
+                                                     "({}, {}, {})",
+                                                     name, n.x, n.y, n.z));
+            const double len = Length(n);
+            if (!(len > 0)) {
+                unit.clear();
+                break;
+            }
+            unit.push_back(n / len);
+            mean += unit.back();
+        }
+        if (!unit.empty()) {
+            Vec3 area{};  // Newell's area vector of the polygon
+            for (std::size_t i = 0; i < vertices.size(); ++i)
+                area += Cross(vertices[i], vertices[(i + 1) % vertices.size()]);
+            if (Dot(mean, area) < 0)
+                for (Vec3& n : unit) n = -n;
+        }
+    }
+    // Stores the normals of vertices `at` of the polygon for the piece just added, unless they
+    // all equal its geometric normal.
+    auto shade = [&](std::initializer_list<std::size_t> at, const Polygon& shape) {
+        if (unit.empty()) return;
+        const Vec3 ng = shape.Normal();
+        bool flat = true;
+        VertexNormals vn;
+        int k = 0;
+        for (std::size_t i : at) {
+            vn.n[k++] = unit[i];
+            flat = flat && Dot(unit[i], ng) > 1 - 1e-12;
+        }
+        if (flat) return;
+        surfaces.back().shading_normals = std::int32_t(shading_normals.size());
+        shading_normals.push_back(vn);
+    };
+    auto add = [&](const Polygon& shape, const std::string& piece_name) -> bool {
         const double area = shape.Area();
         const double size =
             shape.Bounds().Diagonal().x + shape.Bounds().Diagonal().y + shape.Bounds().Diagonal().z;
@@ -118,7 +162,7 @@ void Scene::AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material
         if (!(area > 1e-12 * size * size) || area <= 0) {
             warnings.push_back(fmt::format("{}: dropped degenerate (zero-area) surface '{}'",
                                            origin.ToString(), piece_name));
-            return;
+            return false;
         }
         RequireRoom(origin);
         Surface s;
@@ -127,15 +171,18 @@ void Scene::AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material
         s.material = material;
         s.origin = {text->Intern(origin.file), origin.line, text->Intern(origin.json_path)};
         surfaces.push_back(std::move(s));
+        return true;
     };
     if (vertices.size() == 3) {
-        add(Polygon::Triangle(vertices[0], vertices[1], vertices[2]), name);
+        const Polygon t = Polygon::Triangle(vertices[0], vertices[1], vertices[2]);
+        if (add(t, name)) shade({0, 1, 2}, t);
         return;
     }
     if (vertices.size() == 4) {
         const Polygon q = Polygon::Quad(vertices[0], vertices[1], vertices[2], vertices[3]);
         if (q.NonPlanarity() <= kPlanarityTolerance && IsConvexQuad(q)) {
-            add(q.NonPlanarity() > 0 ? ProjectToPlane(q) : q, name);
+            const Polygon planar = q.NonPlanarity() > 0 ? ProjectToPlane(q) : q;
+            if (add(planar, name)) shade({0, 1, 2, 3}, planar);
             return;
         }
     }
@@ -143,8 +190,31 @@ void Scene::AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material
     if (tris.empty())
         warnings.push_back(fmt::format("{}: dropped degenerate (zero-area) surface '{}'",
                                        origin.ToString(), name));
-    for (const auto& t : tris)
-        add(Polygon::Triangle(vertices[t[0]], vertices[t[1]], vertices[t[2]]), name);
+    for (const auto& t : tris) {
+        const Polygon piece = Polygon::Triangle(vertices[t[0]], vertices[t[1]], vertices[t[2]]);
+        if (add(piece, name))
+            shade({std::size_t(t[0]), std::size_t(t[1]), std::size_t(t[2])}, piece);
+    }
+}
+
+Vec3 Scene::ShadingNormal(std::uint32_t s, const Vec2& uv) const {
+    const Surface& surf = surfaces[s];
+    if (surf.shading_normals < 0) return surf.normal;
+    const Vec3* n = shading_normals[std::size_t(surf.shading_normals)].n;
+    const double u = uv.x, w = uv.y;
+    const Vec3 m = surf.shape.count == 3 ? n[0] * (1 - u - w) + n[1] * u + n[2] * w
+                                         : n[0] * ((1 - u) * (1 - w)) + n[1] * (u * (1 - w)) +
+                                               n[2] * (u * w) + n[3] * ((1 - u) * w);
+    const double len = Length(m);
+    // Grazing or back-facing interpolations would shade light from behind the surface.
+    if (!(len > 0) || Dot(m, surf.normal) < 1e-3 * len) return surf.normal;
+    return m / len;
+}
+
+Vec3 Scene::ShadingNormalAt(std::uint32_t s, const Vec3& p) const {
+    const Surface& surf = surfaces[s];
+    if (surf.shading_normals < 0) return surf.normal;
+    return ShadingNormal(s, surf.shape.ParameterOf(p));
 }
 
 void Scene::RequireRoom(const SourceLocation& origin) const {
@@ -221,6 +291,14 @@ void Scene::Finalize() {
         for (int k = 1; k <= (c - 1) / 2; ++k) std::swap(back.shape.v[k], back.shape.v[c - k]);
         if (c == 2) std::swap(back.shape.v[0], back.shape.v[1]);  // segments: b → a
         back.normal = back.shape.Normal();
+        if (back.shading_normals >= 0) {  // the same permutation, turned to the back side
+            const VertexNormals& front = shading_normals[std::size_t(back.shading_normals)];
+            VertexNormals flipped;
+            for (int k = 0; k < c; ++k) flipped.n[k] = -front.n[k];
+            for (int k = 1; k <= (c - 1) / 2; ++k) std::swap(flipped.n[k], flipped.n[c - k]);
+            back.shading_normals = std::int32_t(shading_normals.size());
+            shading_normals.push_back(flipped);
+        }
         back.back_side = true;
         back.twin = std::int32_t(i);
         back.name = surfaces[i].name;

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <iosfwd>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <unordered_set>
@@ -93,7 +94,17 @@ struct Surface {
     SurfaceOrigin origin;  // file and line it came from
     // Two-sided surfaces appear twice: the front and a mirrored back copy. `twin` links them.
     std::int32_t twin = -1;
+    // Index into Scene::shading_normals, or −1: shaded with the geometric normal (flat).
+    std::int32_t shading_normals = -1;
     bool back_side = false;
+};
+
+// Unit shading normals at a surface's vertices (in its shape's vertex order, on its front side),
+// interpolated across it like its parameterization (barycentric on triangles, bilinear on
+// quads). They bend the shading frame of the final gather and the path tracer; transport keeps
+// the geometric normal.
+struct VertexNormals {
+    Vec3 n[4];
 };
 
 struct SceneStats {
@@ -133,6 +144,8 @@ struct Scene {
     // and AddSegment throw SceneError at the next one, naming the limit, so a small file that
     // expands to billions of polygons (nested MGF arrays, huge tessellations) stops early.
     std::size_t max_surfaces = kMaxSceneSurfaces;
+    // Shading normals of the surfaces that have them (Surface::shading_normals).
+    std::vector<VertexNormals> shading_normals;
 
     // Adds a material and returns its index; a material of the same name is replaced.
     std::uint32_t AddMaterial(Material m);
@@ -142,8 +155,12 @@ struct Scene {
     // Adds a polygon of any vertex count as one or more surfaces: planar convex quads stay one
     // quad, non-planar or non-convex quads and larger polygons are triangulated, zero-area
     // pieces are dropped with a warning. Throws SceneError on non-finite coordinates.
+    // `normals`, empty or one per vertex, are its shading normals: normalized, turned to the
+    // polygon's front side when they point away from it on average; zero ones, or all equal
+    // to the geometric normal, leave it flat. Non-finite normals throw SceneError.
     void AddPolygon(const std::vector<Vec3>& vertices, std::uint32_t material,
-                    const std::string& name, const SourceLocation& origin);
+                    const std::string& name, const SourceLocation& origin,
+                    std::span<const Vec3> normals = {});
     // Makes room for `more` surfaces beyond the current ones (at least doubling the capacity),
     // so a loader that knows its face count allocates the list once; include the back copies
     // Finalize will add. On Linux the storage is advised for transparent huge pages.
@@ -159,6 +176,12 @@ struct Scene {
     // areas. Call once after loading; afterwards the surface list is fixed.
     void Finalize();
     bool finalized() const { return finalized_; }
+
+    // The unit shading normal of surface `s` at parameter `uv` (Polygon::ParameterOf), or at
+    // point p of it: the interpolated vertex normals, or the geometric normal where the surface
+    // has none or the interpolation leaves its front side.
+    Vec3 ShadingNormal(std::uint32_t s, const Vec2& uv) const;
+    Vec3 ShadingNormalAt(std::uint32_t s, const Vec3& p) const;
 
     SceneStats Stats() const;
     double TotalArea() const;
