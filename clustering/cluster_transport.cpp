@@ -373,16 +373,21 @@ bool ClusterTransport::Unreliable(const RadiositySystem& system, NodeId receiver
     // hand's width apart). Left in, a receiver whose couplings sum above 1/ρ makes the
     // iteration diverge, however little light the oracle saw on the link (a first pass links
     // dark sources its solve lights).
-    return FormFactor(system, receiver, source, record) > 0.5;
+    // The bound takes the source as facing the receiver: a source whose surfaces show no area
+    // along the record's direction still sends its glossy light there, and a near-field record
+    // (sample pairs almost touching) would multiply that light without limit.
+    return FormFactor(system, receiver, source, record, true) > 0.5;
 }
 
 double ClusterTransport::FormFactor(const RadiositySystem& system, NodeId receiver, NodeId source,
-                                    std::span<const float> rec) const {
+                                    std::span<const float> rec, bool facing) const {
     const Hierarchy& h = system.hierarchy();
     const Vec3f d{rec[0], rec[1], rec[2]};
     // Intensity toward d per unit radiosity of every surface of the source.
     double intensity = 0;
-    if (h.IsElement(source)) {
+    if (facing) {
+        intensity = h.node(source).area;
+    } else if (h.IsElement(source)) {
         intensity = h.node(source).area * std::max(0.0f, Dot(h.shape(source).normal, d));
     } else if (settings_.transfer == ClusterTransfer::Isotropic) {
         intensity = 0.25 * h.node(source).area;

@@ -90,9 +90,12 @@ class ClusterTransport final : public Module, public NodeModule, public LinkTran
     // Input surfaces below a node (an element: its own surface), as depth-first positions.
     std::uint32_t SurfacesBelow(const RadiositySystem& system, NodeId n) const;
     // The form factor of record `record` of link receiver ← source: the irradiance its receiver
-    // gets for a uniform unit radiosity at the source, averaged over the receiver's area.
+    // gets for a uniform unit radiosity at the source, averaged over the receiver's area. With
+    // `facing`, as if the source's whole area faced along the record's direction: a bound on
+    // what any directional light the source sends that way (glossy bins reach directions its
+    // surfaces' projected area does not) can couple.
     double FormFactor(const RadiositySystem& system, NodeId receiver, NodeId source,
-                      std::span<const float> record) const;
+                      std::span<const float> record, bool facing = false) const;
 
     // Module
     std::string_view name() const override { return "clustering"; }
@@ -129,7 +132,8 @@ class ClusterTransport final : public Module, public NodeModule, public LinkTran
                              LinkSampling& sampling) const override;
     void Couple(const RadiositySystem& system, NodeId receiver, NodeId source, float visibility,
                 const LinkSampling& sampling, std::span<float> record) const override;
-    // A record whose form factor (FormFactor) exceeds ½: its samples met the near field.
+    // A record whose form factor with the source facing it (FormFactor) exceeds ½: its samples
+    // met the near field.
     bool Unreliable(const RadiositySystem& system, NodeId receiver, NodeId source,
                     std::span<const float> record) const override;
     // Occluded cluster links are kept with a zero record and re-tested with 4× the rays on the

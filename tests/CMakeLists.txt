@@ -1,7 +1,11 @@
 find_package(Catch2 2 CONFIG REQUIRED)
 include(Catch)
-file(GLOB WAVELUX_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-add_executable(wavelux_tests ${WAVELUX_TEST_SOURCES})
+file(GLOB WAVELUX_TEST_SOURCES CONFIGURE_DEPENDS ${
+    CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+# The generated scenes of `wavelux generate` (tools/) serve the tests too.
+add_executable(wavelux_tests ${WAVELUX_TEST_SOURCES}
+               ${PROJECT_SOURCE_DIR}/tools/large_scene_generator.cpp)
+target_include_directories(wavelux_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools)
 target_link_libraries(wavelux_tests PRIVATE wavelux_warnings wavelux::core wavelux::clustering
                       wavelux::radiance wavelux::pipeline Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
 target_compile_definitions(wavelux_tests PRIVATE

@@ -13,6 +13,7 @@
 #include "bsdf/hemisphere_map.h"
 #include "clustering/cluster_oracle.h"
 #include "clustering/cluster_transport.h"
+#include "large_scene_generator.h"
 #include "oracle/link_kind_oracle.h"
 #include "pipeline/solve_run.h"
 #include "scene/scene.h"
@@ -469,4 +470,38 @@ TEST_CASE("clusters: the α cosine bound is conservative", "[clustering]") {
             if (LengthSquared(d) > 0) REQUIRE(Dot(n, Normalize(d)) <= bound + 1e-9);
         }
     }
+}
+
+TEST_CASE("clusters: a glossy city stays bounded (Ω-links in the near field)",
+          "[clustering][glossy][slow]") {
+    // A generated city of 6,000 polygons with glossy facades and ground (`wavelux generate
+    // --kind city --glossy`: ρ_d + K_s ≤ 0.8), solved by the radiance transport under oriented
+    // clusters in one pass at ε 3.2e-4. A cluster's glossy bins reach directions its surfaces
+    // show no area toward (a bin holds grazing directions), so a near-field record judged by
+    // its projected area alone looks harmless while its sampled kernel is far past a
+    // hemisphere; such links made this solve diverge, with walls at 10⁷ times the sky's
+    // radiosity. Judged as if the source faced the receiver, they refine. Then the radiance
+    // obeys the maximum principle of the open scene, L ≤ L_sky / (1 − a), a ≤ 0.8 the largest
+    // directional albedo, so every wall's diffuse radiosity ρ_d·E ≤ ρ_d π L_sky / (1 − a) ≤
+    // 0.8 · B_sky / 0.2 (B_sky = π L_sky, the largest ρ_d below 0.8).
+    const Scene scene = tools::GenerateLargeScene(tools::LargeSceneKind::City, 6000, 1, true);
+    SolveSettings settings;  // the defaults (oriented clusters, radiance transport) but one pass
+    settings.eps = 3.2e-4;
+    settings.multigrid = 1;
+    const SolveRun s = RunSolve(scene, settings, nullptr);
+    REQUIRE(s.glossy != nullptr);
+    REQUIRE(s.system->links().CountKind(LinkKind::Cluster) > 0);
+    double sky = 0, largest = 0;
+    for (std::uint32_t i = 0; i < scene.surfaces.size(); ++i) {
+        const Material& m = scene.materials[scene.surfaces[i].material];
+        const double b = s.system->solution().Average(i).Max();
+        if (m.IsEmitter())
+            sky = std::max(sky, b);
+        else
+            largest = std::max(largest, b);
+    }
+    const double bound = 0.8 * sky / (1 - 0.8);
+    INFO("largest wall radiosity " << largest << ", sky " << sky << " (bound " << bound << ")");
+    CHECK(s.result.converged);
+    CHECK(largest <= bound);
 }

@@ -141,6 +141,35 @@ HierarchicalSettings MakeHierarchicalSettings(const SolveSettings& settings,
     return hs;
 }
 
+namespace {
+// Where a diverged solution is brightest: "; the brightest is surface 'NAME' (FILE:LINE), at
+// N× the brightest emitter's radiosity", from the leaf elements of non-emitting surfaces.
+std::string BrightestSurface(const SolveRun& run) {
+    const Hierarchy& h = run.system->hierarchy();
+    const Solution& sol = run.system->solution();
+    double emitter = 0, best = 0;
+    std::uint32_t brightest = 0;
+    for (NodeId n = 0; n < h.size(); ++n) {
+        if (!h.IsElement(n) || !h.Children(n).empty()) continue;
+        const std::uint32_t s = h.Surface(n);
+        const double b = sol.Average(n).Max();
+        if (!std::isfinite(b)) continue;
+        if (run.scene.materials[run.scene.surfaces[s].material].IsEmitter())
+            emitter = std::max(emitter, b);
+        else if (b > best)
+            best = b, brightest = s;
+    }
+    if (!(best > 0)) return "";
+    const Surface& surf = run.scene.surfaces[brightest];
+    std::string where = surf.origin.ToLocation().ToString();
+    return fmt::format(
+        "; the brightest is surface '{}'{}{}", surf.name.str(),
+        where.empty() ? "" : " (" + where + ")",
+        emitter > 0 ? fmt::format(", at {:.3g}× the brightest emitter's radiosity", best / emitter)
+                    : "");
+}
+}  // namespace
+
 SolveRun RunSolve(Scene scene, const SolveSettings& settings, Interrupter* interrupter,
                   std::uint64_t pixels) {
     CheckCombinations(settings);
@@ -190,9 +219,9 @@ SolveRun RunSolve(Scene scene, const SolveSettings& settings, Interrupter* inter
         throw DivergenceError(fmt::format(
             "{}: the solve diverged: its largest change grew for {} sweeps in a row (pass {}, "
             "{} iterations, residual {:.3g}); a surface may reflect more light than it "
-            "receives",
+            "receives{}",
             run.scene.source, kDivergingSweeps, run.result.refinements.size(),
-            run.result.last.iterations, run.result.last.residual));
+            run.result.last.iterations, run.result.last.residual, BrightestSurface(run)));
     const auto& refs = run.result.refinements;
     run.times["linking"] = refs.empty() ? 0 : refs.front().seconds;
     run.times["refinement"] = run.result.refine_seconds - run.times["linking"];

@@ -6,6 +6,8 @@
 // Two more solve it on the full directional grid and with importance for the scene camera.
 // The RenderPark scenes cube.mgf (sharp lobes on every surface) and floor_gloss.mgf compare the
 // default solve (radiance transport) with --transport radiosity: time and peak RSS of each.
+// cube.mgf and the glossy box at 128² compare the default solve's final gather with 4096-spp
+// path-traced references.
 
 #include <cstdint>
 #include <cstdlib>
@@ -116,7 +118,9 @@ nlohmann::json VariantJson(const VariantSolve& v) {
 
 // The default solve of RenderPark scene `file` (under WAVELUX_SHARED_DIR or ../shared) against
 // the same solve with diffuse transport: solve time, links and peak RSS of each, and ratios.
-nlohmann::json TransportComparison(const char* file) {
+// The path of RenderPark scene `file` under WAVELUX_SHARED_DIR (or ../shared); throws when it
+// is missing.
+std::string SharedScene(const char* file) {
     const char* env = std::getenv("WAVELUX_SHARED_DIR");
     const std::filesystem::path shared = env && *env
                                              ? std::filesystem::path(env)
@@ -124,6 +128,11 @@ nlohmann::json TransportComparison(const char* file) {
     const std::string path = (shared / "scenes" / "mgf" / file).string();
     if (!std::filesystem::exists(path))
         throw std::runtime_error(path + " does not exist (set WAVELUX_SHARED_DIR)");
+    return path;
+}
+
+nlohmann::json TransportComparison(const char* file) {
+    const std::string path = SharedScene(file);
     nlohmann::json j{{"scene", path}};
     for (const TransportMode mode : {TransportMode::Radiosity, TransportMode::Auto}) {
         SolveSettings settings;
@@ -146,6 +155,45 @@ nlohmann::json TransportComparison(const char* file) {
         j["default"]["solve_seconds"].get<double>() / j["radiosity"]["solve_seconds"].get<double>();
     j["peak_rss_ratio"] = double(j["default"]["peak_rss_bytes"].get<std::size_t>()) /
                           double(j["radiosity"]["peak_rss_bytes"].get<std::size_t>());
+    return j;
+}
+
+// The final gather of the default solve of `spec` (a RenderPark file name or a built-in scene)
+// from its scene camera at `size`², at the default spp and at 16, against a `reference_spp`
+// path-traced reference (lights and silhouettes masked, its noise removed from the error and
+// stated as the mean relative standard error over the pixels compared).
+nlohmann::json GatherAgainstReference(const std::string& spec, int size, int reference_spp) {
+    const std::string path = spec.rfind("builtin:", 0) == 0 ? spec : SharedScene(spec.c_str());
+    Timer t;
+    const SolveRun run = RunSolve(LoadScene(path), SolveSettings{}, nullptr);
+    const double solve_seconds = t.Seconds();
+    Camera camera = run.scene.camera;
+    camera.width = camera.height = size;
+    const ReferenceView view = MakeReferenceView(run, camera, reference_spp, 4242);
+    double noise = 0, count = 0;
+    for (std::size_t i = 0; i < view.interior.size(); ++i) {
+        if (!view.interior[i]) continue;
+        const double mean = view.reference.pixels[i].Average();
+        if (mean > 0) noise += view.reference_stderr.pixels[i].Average() / mean, ++count;
+    }
+    nlohmann::json j{{"scene", path},
+                     {"transport", ToString(run.transport)},
+                     {"links", run.system->links().size()},
+                     {"solve_seconds", solve_seconds},
+                     {"width", size},
+                     {"height", size},
+                     {"reference_spp", reference_spp},
+                     {"reference_seconds", view.reference_seconds},
+                     {"reference_mean_relative_stderr", count > 0 ? noise / count : 0.0},
+                     {"pixels_compared", count}};
+    nlohmann::json gathers = nlohmann::json::array();
+    for (const int spp : {int(SolveSettings{}.spp), 16}) {
+        double seconds = 0;
+        const Image image = TimedGather(run, camera, spp, SolveSettings{}.gather_sources, seconds);
+        gathers.push_back(
+            {{"spp", spp}, {"gather_seconds", seconds}, {"relative_rmse", view.Error(image)}});
+    }
+    j["gathers"] = gathers;
     return j;
 }
 
@@ -231,6 +279,10 @@ std::vector<BenchCase> GlossyCases() {
     cases.push_back({"cube-mgf-transports", []() { return TransportComparison("cube.mgf"); }});
     cases.push_back(
         {"floor-gloss-mgf-transports", []() { return TransportComparison("floor_gloss.mgf"); }});
+    cases.push_back({"cube-mgf-gather-vs-4096spp",
+                     []() { return GatherAgainstReference("cube.mgf", 128, 4096); }});
+    cases.push_back({"cornell-glossy-gather-vs-4096spp",
+                     []() { return GatherAgainstReference("builtin:cornell-glossy", 128, 4096); }});
     return cases;
 }
 

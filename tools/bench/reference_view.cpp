@@ -27,7 +27,7 @@ ReferenceView MakeReferenceView(const SolveRun& run, const Camera& camera, int s
 
 Image TimedGather(const SolveRun& run, const Camera& camera, int spp, GatherSources sources,
                   double& seconds) {
-    FinalGatherSettings gs;
+    FinalGatherSettings gs = MakeFinalGatherSettings(run.settings);
     gs.spp = spp;
     gs.sources = sources;
     Timer t;
