@@ -423,10 +423,20 @@ double GlossyTransport::Pull(RadiositySystem& system) {
                 restricted.resize(count * 3);
                 RestrictToCells(table, fine, cells_.starts(slot), restricted.data());
                 float* L = cells_.radiance(slot);
-                // Every node's cells count: an inner node (a link source) may hold finer
-                // cells than its leaves.
-                for (std::size_t k = 0; k < count * 3; ++k)
-                    change[i] = std::max(change[i], double(std::abs(restricted[k] - L[k])));
+                // The change of the node's glossy exitance, Σ_cells |ΔL| ∫cosθ dω over the
+                // cell (the largest channel): a radiosity, like the core's B changes. Every
+                // node counts: an inner node (a link source) may hold finer cells than its
+                // leaves.
+                double exitance_change = 0;
+                for (std::size_t k = 0; k < count; ++k) {
+                    float d = 0;
+                    for (int c = 0; c < 3; ++c)
+                        d = std::max(d, std::abs(restricted[3 * k + std::size_t(c)] -
+                                                 L[3 * k + std::size_t(c)]));
+                    const auto [begin, end] = cells_.Range(slot, k);
+                    exitance_change += double(d) * table.ProjectedOver(begin, end);
+                }
+                change[i] = std::max(change[i], exitance_change);
                 if (leaf) {
                     // A bound for the oracle: the largest value of the full-grid radiance below.
                     max_[slot] = *std::max_element(fine, fine + table.bins() * 3);
@@ -440,8 +450,7 @@ double GlossyTransport::Pull(RadiositySystem& system) {
             });
     });
     clusters_.Update(h, surfaces_, cells_);
-    // As a radiosity, like the core's B changes.
-    return kPi * *std::max_element(change.begin(), change.end());
+    return *std::max_element(change.begin(), change.end());
 }
 
 void GlossyTransport::ResetToEmission(RadiositySystem& system) {

@@ -1,7 +1,6 @@
 find_package(Catch2 2 CONFIG REQUIRED)
 include(Catch)
-file(GLOB WAVELUX_TEST_SOURCES CONFIGURE_DEPENDS ${
-    CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+file(GLOB WAVELUX_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 # The generated scenes of `wavelux generate` (tools/) serve the tests too.
 add_executable(wavelux_tests ${WAVELUX_TEST_SOURCES}
                ${PROJECT_SOURCE_DIR}/tools/large_scene_generator.cpp)
