@@ -3,5 +3,10 @@
 #include "fuzz_scene.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-    return wavelux::fuzz::LoadInput(data, size, ".json");
+    return wavelux::fuzz::LoadInput(data, size, ".json", [](const wavelux::Scene& scene) {
+        // A JSON scene is polygons or, with "flatland", segments only (CheckLoadedScene); its
+        // polygons are triangles and quads.
+        wavelux::fuzz::Require(scene.flatland || wavelux::fuzz::AllPolygons(scene),
+                               "JSON polygons are triangles and quads");
+    });
 }

@@ -3,5 +3,9 @@
 #include "fuzz_scene.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-    return wavelux::fuzz::LoadInput(data, size, ".obj");
+    return wavelux::fuzz::LoadInput(data, size, ".obj", [](const wavelux::Scene& scene) {
+        // OBJ faces become triangles and quads, and the file has no camera of its own.
+        wavelux::fuzz::Require(wavelux::fuzz::AllPolygons(scene), "OBJ gives triangles and quads");
+        wavelux::fuzz::Require(!scene.has_camera, "OBJ has no camera");
+    });
 }

@@ -39,11 +39,15 @@ inline const std::string& WorkDirectory() {
 // material index in range, a finite positive area, a finite unit normal and a twin that links back;
 // materials with diffuse reflectance in [0, 1), finite non-negative emission; names that are valid
 // UTF-8.
+// Aborts, naming `rule`, unless it holds: the harnesses' assertion.
+inline void Require(bool holds, const char* rule) {
+    if (holds) return;
+    std::fprintf(stderr, "loaded scene breaks its contract: %s\n", rule);
+    std::abort();
+}
+
 inline void CheckLoadedScene(const Scene& scene) {
-    auto fail = [](const char* rule) {
-        std::fprintf(stderr, "loaded scene breaks its contract: %s\n", rule);
-        std::abort();
-    };
+    auto fail = [](const char* rule) { Require(false, rule); };
     for (std::size_t i = 0; i < scene.surfaces.size(); ++i) {
         const Surface& s = scene.surfaces[i];
         if (s.material >= scene.materials.size()) fail("material index in range");
@@ -55,6 +59,7 @@ inline void CheckLoadedScene(const Scene& scene) {
             fail("twins link back");
         const std::string name = s.name.str();
         if (ValidUtf8(name) != name) fail("names are UTF-8");
+        if ((s.shape.count == 2) != scene.flatland) fail("segments exactly in flatland scenes");
     }
     for (const Material& m : scene.materials) {
         for (int c = 0; c < 3; ++c) {
@@ -71,7 +76,11 @@ inline void CheckLoadedScene(const Scene& scene) {
 // the fuzzer's timeout instead of spending it on tessellation.
 inline constexpr std::size_t kFuzzMaxSurfaces = 100'000;
 
-inline int LoadInput(const std::uint8_t* data, std::size_t size, const char* extension) {
+// Loads the input as a file with `extension` under the fuzzing cap; a scene that loads must
+// keep CheckLoadedScene(), stay within the cap (with back copies) and pass `check`, the
+// format's own contract.
+template <typename Check>
+int LoadInput(const std::uint8_t* data, std::size_t size, const char* extension, Check&& check) {
     static const bool quiet = [] {
         Log::SetLevel(LogLevel::Off);
         return true;
@@ -83,7 +92,10 @@ inline int LoadInput(const std::uint8_t* data, std::size_t size, const char* ext
         out.write(reinterpret_cast<const char*>(data), std::streamsize(size));
     }
     try {
-        CheckLoadedScene(LoadScene(path, SceneLimits{kFuzzMaxSurfaces}));
+        const Scene scene = LoadScene(path, SceneLimits{kFuzzMaxSurfaces});
+        CheckLoadedScene(scene);
+        Require(scene.surfaces.size() <= 2 * kFuzzMaxSurfaces, "the surface cap holds");
+        check(scene);
     } catch (const SceneError&) {
     } catch (const IoError&) {
     } catch (const SettingsError&) {
@@ -92,6 +104,14 @@ inline int LoadInput(const std::uint8_t* data, std::size_t size, const char* ext
         std::abort();
     }
     return 0;
+}
+
+// True when every surface is a polygon of 3 or 4 vertices (no flatland segment) and, with
+// `triangles_only`, a triangle.
+inline bool AllPolygons(const Scene& scene, bool triangles_only = false) {
+    for (const Surface& s : scene.surfaces)
+        if (s.shape.count != 3 && (triangles_only || s.shape.count != 4)) return false;
+    return !scene.flatland;
 }
 
 }  // namespace wavelux::fuzz
