@@ -159,6 +159,8 @@ expect_in "$T/err" "memory-budget" "negative memory budget message"
 expect_exit 2 "memory budget below the scene" "$W" solve --quiet --memory-budget 0.001 --out "$T/scb.exr"
 expect_in "$T/err" "the solve needs .* before its links" "memory budget below the scene message"
 expect_exit 2 "bench negative warmup" "$W" bench --suite clustering --warmup -1
+expect_exit 2 "bench without its RenderPark scene" env WAVELUX_SHARED_DIR="$T/nowhere" "$W" bench --suite glossy --case cube-mgf-transports --warmup 0 --repeats 1
+expect_in "$T/err" "nowhere/scenes/mgf/cube.mgf: file does not exist (set WAVELUX_SHARED_DIR" "bench without its RenderPark scene message"
 [ -e "$T/scf.exr" ] || [ -e "$T/scm.exr" ] || [ -e "$T/scb.exr" ] && bad "rejected solve wrote an image" || ok
 expect_exit 2 "southwell with clusters" "$W" solve "$T/sc.json" --quiet --clustering oriented --solver southwell --out "$T/scs.exr"
 

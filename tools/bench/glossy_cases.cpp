@@ -23,6 +23,7 @@
 #include "pipeline/solve_run.h"
 #include "radiance/glossy_transport.h"
 #include "scene/loader.h"
+#include "util/error.h"
 #include "util/timer.h"
 
 namespace wavelux::tools {
@@ -118,8 +119,8 @@ nlohmann::json VariantJson(const VariantSolve& v) {
 
 // The default solve of RenderPark scene `file` (under WAVELUX_SHARED_DIR or ../shared) against
 // the same solve with diffuse transport: solve time, links and peak RSS of each, and ratios.
-// The path of RenderPark scene `file` under WAVELUX_SHARED_DIR (or ../shared); throws when it
-// is missing.
+// The path of RenderPark scene `file` under WAVELUX_SHARED_DIR (or ../shared); a missing one is
+// a SceneError naming the path (bad input, exit 2).
 std::string SharedScene(const char* file) {
     const char* env = std::getenv("WAVELUX_SHARED_DIR");
     const std::filesystem::path shared = env && *env
@@ -127,7 +128,9 @@ std::string SharedScene(const char* file) {
                                              : std::filesystem::current_path() / ".." / "shared";
     const std::string path = (shared / "scenes" / "mgf" / file).string();
     if (!std::filesystem::exists(path))
-        throw std::runtime_error(path + " does not exist (set WAVELUX_SHARED_DIR)");
+        throw SceneError({path, 0, {}},
+                         "file does not exist (set WAVELUX_SHARED_DIR to the "
+                         "folder holding scenes/mgf)");
     return path;
 }
 
