@@ -195,16 +195,17 @@ TEST_CASE("glTF errors name the file", "[gltf]") {
 
 // ---- base-colour textures -------------------------------------------------------------
 
-TEST_CASE("glTF NORMAL: shading normals under the node's inverse-transpose", "[gltf]") {
-    // One triangle in z = 0 with per-vertex normals (1, 0, 1)/√2, under a node scaling x by 2:
-    // normals transform by the inverse transpose, diag(1/2, 1, 1), to (1, 0, 2)/√5.
+namespace {
+// One triangle in z = 0 with per-vertex normals (1, 0, 1)/√2 (a NaN in the first when `nan`),
+// under a node scaling x by 2; the NORMAL accessor claims `normal_count` elements of `type`.
+json NormalsDocument(int normal_count = 3, const char* type = "VEC3", bool nan = false) {
     std::string b;
     const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
     for (float v : pos) Append(b, v);
     const float h = float(std::sqrt(0.5));
     for (int k = 0; k < 3; ++k)
-        for (float v : {h, 0.0f, h}) Append(b, v);
-    const json doc = {
+        for (float v : {nan && k == 0 ? std::nanf("") : h, 0.0f, h}) Append(b, v);
+    return {
         {"asset", {{"version", "2.0"}}},
         {"scene", 0},
         {"scenes", json::array({{{"nodes", {0}}}})},
@@ -216,19 +217,39 @@ TEST_CASE("glTF NORMAL: shading normals under the node's inverse-transpose", "[g
                                   {"uri", "data:application/octet-stream;base64," + Base64(b)}}})},
         {"bufferViews", json::array({{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 36}},
                                      {{"buffer", 0}, {"byteOffset", 36}, {"byteLength", 36}}})},
-        {"accessors",
-         json::array(
-             {{{"bufferView", 0},
-               {"componentType", 5126},
-               {"count", 3},
-               {"type", "VEC3"},
-               {"min", {0, 0, 0}},
-               {"max", {1, 1, 0}}},
-              {{"bufferView", 1}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}}})}};
+        {"accessors", json::array({{{"bufferView", 0},
+                                    {"componentType", 5126},
+                                    {"count", 3},
+                                    {"type", "VEC3"},
+                                    {"min", {0, 0, 0}},
+                                    {"max", {1, 1, 0}}},
+                                   {{"bufferView", 1},
+                                    {"componentType", 5126},
+                                    {"count", normal_count},
+                                    {"type", type}}})}};
+}
+}  // namespace
+
+TEST_CASE("glTF NORMAL: shading normals under the node's inverse-transpose", "[gltf]") {
+    // The node scales x by 2: normals transform by the inverse transpose, diag(1/2, 1, 1), so
+    // (1, 0, 1)/√2 becomes (1, 0, 2)/√5.
     TempDir dir;
-    const Scene scene = LoadScene(dir.Write("normals.gltf", doc.dump()));
+    const Scene scene = LoadScene(dir.Write("normals.gltf", NormalsDocument().dump()));
     REQUIRE(scene.surfaces.size() >= 1);
     REQUIRE(scene.surfaces[0].shading_normals >= 0);
     const Vec3 n = scene.ShadingNormal(0, {0.3, 0.3});
     CHECK(Length(n - Normalize(Vec3{1, 0, 2})) < 1e-6);
+}
+
+TEST_CASE("glTF NORMAL errors name the accessor", "[gltf][errors]") {
+    TempDir dir;
+    auto error = [&](const json& doc) {
+        return SceneErrorOf([&] { LoadScene(dir.Write("bad_normals.gltf", doc.dump())); });
+    };
+    const std::string count = error(NormalsDocument(2));
+    CHECK(count.find("/accessors/1: NORMAL has 2 elements, POSITION 3") != std::string::npos);
+    const std::string type = error(NormalsDocument(3, "VEC2"));
+    CHECK(type.find("/accessors/1: NORMAL must be a VEC3") != std::string::npos);
+    const std::string nan = error(NormalsDocument(3, "VEC3", true));
+    CHECK(nan.find("/accessors/1: non-finite normal at element 0") != std::string::npos);
 }

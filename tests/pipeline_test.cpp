@@ -205,3 +205,23 @@ TEST_CASE("pipeline: what glossy elements hold leaves fewer links under a memory
     CHECK(passes[2].max_links < passes[1].max_links);
     CHECK(capped.system->links().size() < free.system->links().size() / 2);
 }
+
+TEST_CASE("pipeline: the divergence error names the brightest surface", "[pipeline]") {
+    // An emitter (L_e = 1, B = π) above a receiver of ρ = 0.5: the receiver's radiosity is
+    // ρ π F at its elements (F < 1, Lambert's form factor), so it is the brightest non-emitter,
+    // named with its origin, at most ρ = 0.5 times the emitter's radiosity.
+    Scene scene;
+    const auto rec = scene.AddMaterial(test::MakeMaterial("receiver", 0.5f));
+    const auto em = scene.AddMaterial(test::MakeMaterial("emitter", 0.0f, 1.0f));
+    scene.AddPolygon({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, rec, "floor",
+                     {"room.obj", 7, {}});
+    scene.AddPolygon({{0, 0, 1}, {0, 1, 1}, {1, 1, 1}, {1, 0, 1}}, em, "lamp", {"room.obj", 9, {}});
+    scene.Finalize();
+    SolveSettings settings;
+    settings.eps = 1e-3;
+    const SolveRun run = RunSolve(std::move(scene), settings, nullptr);
+    const std::string text = BrightestSurface(run);
+    INFO(text);
+    CHECK(text.rfind("; the brightest is surface 'floor' (room.obj:7), at 0.", 0) == 0);
+    CHECK(text.find("× the brightest emitter's radiosity") != std::string::npos);
+}

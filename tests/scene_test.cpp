@@ -338,4 +338,12 @@ TEST_CASE("OBJ vn normals become shading normals", "[scene]") {
     CHECK(scene.surfaces[1].shading_normals < 0);   // no vn on its vertices
     const Vec3 n = scene.ShadingNormal(0, {1, 0});  // vertex 2
     CHECK(Length(n - Normalize(Vec3{0, 1, 1})) < 1e-6);
+    // A normal past the range of a float is an error at the face that uses it.
+    const std::string bad = dir.Write("badvn.obj",
+                                      "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 1e999 0 1\n"
+                                      "vn 0 0 1\nf 1//1 2//2 3//2\n");
+    const std::string msg = test::SceneErrorOf([&] { LoadScene(bad); });
+    INFO(msg);
+    CHECK(msg.find("badvn.obj:6") != std::string::npos);
+    CHECK(msg.find("non-finite normal") != std::string::npos);
 }

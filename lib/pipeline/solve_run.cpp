@@ -141,9 +141,6 @@ HierarchicalSettings MakeHierarchicalSettings(const SolveSettings& settings,
     return hs;
 }
 
-namespace {
-// Where a diverged solution is brightest: "; the brightest is surface 'NAME' (FILE:LINE), at
-// N× the brightest emitter's radiosity", from the leaf elements of non-emitting surfaces.
 std::string BrightestSurface(const SolveRun& run) {
     const Hierarchy& h = run.system->hierarchy();
     const Solution& sol = run.system->solution();
@@ -168,7 +165,6 @@ std::string BrightestSurface(const SolveRun& run) {
         emitter > 0 ? fmt::format(", at {:.3g}× the brightest emitter's radiosity", best / emitter)
                     : "");
 }
-}  // namespace
 
 SolveRun RunSolve(Scene scene, const SolveSettings& settings, Interrupter* interrupter,
                   std::uint64_t pixels) {

@@ -93,6 +93,11 @@ struct SolveRun {
 SolveRun RunSolve(Scene scene, const SolveSettings& settings, Interrupter* interrupter,
                   std::uint64_t pixels = 0);
 
+// Where a solution is brightest, for the divergence error: "; the brightest is surface 'NAME'
+// (FILE:LINE), at N× the brightest emitter's radiosity", from the leaf elements of
+// non-emitting surfaces (empty when none is lit).
+std::string BrightestSurface(const SolveRun& run);
+
 // Loads a scene file (or builtin:NAME) and logs its warnings.
 Scene LoadSceneLogged(const std::string& spec);
 
