@@ -138,6 +138,24 @@ void Hierarchy::FromChildParameter(int count, int c, double& u, double& v) {
     }
 }
 
+void Hierarchy::CornerParameters(NodeId element, double u[4], double v[4]) const {
+    const int count = shapes_[element].count;
+    // A triangle's corners are (0,0), (1,0), (0,1); a quad's (0,0), (1,0), (1,1), (0,1).
+    for (int k = 0; k < count; ++k) {
+        u[k] = (k == 1 || (count == 4 && k == 2)) ? 1.0 : 0.0;
+        v[k] = count == 3 ? (k == 2 ? 1.0 : 0.0) : (k >= 2 ? 1.0 : 0.0);
+    }
+    NodeId n = element;
+    while (nodes_[n].parent != kNoNode && IsElement(nodes_[n].parent)) {
+        const NodeId p = nodes_[n].parent;
+        const auto kids = Children(p);
+        int c = 0;
+        while (kids[std::size_t(c)] != n) ++c;
+        for (int k = 0; k < count; ++k) FromChildParameter(count, c, u[k], v[k]);
+        n = p;
+    }
+}
+
 NodeId Hierarchy::Locate(std::uint32_t surface, double u, double v, double* local_u,
                          double* local_v, int max_level) const {
     NodeId id = surface;

@@ -68,6 +68,10 @@ class Hierarchy {
     // Segments (count 2): child c covers u in [c/2, (c+1)/2]; v is left unchanged.
     static bool ToChildParameter(int count, int c, double& u, double& v);
     static void FromChildParameter(int count, int c, double& u, double& v);
+    // The parameters, on its input surface, of element `element`'s corners (in its shape's
+    // vertex order; shape(element).count of them). Exact dyadic numbers: a corner of a level-l
+    // element is a multiple of 2^-l.
+    void CornerParameters(NodeId element, double u[4], double v[4]) const;
 
   private:
     const Scene* scene_;

@@ -20,27 +20,6 @@ struct PlyVertex {
     std::uint8_t cr, cg, cb;
 };
 
-// Parameter of each vertex of a leaf in its surface's parameter space.
-void LeafCorners(const Hierarchy& h, NodeId leaf, double u[4], double v[4]) {
-    const int count = h.shape(leaf).count;
-    const double base_u[4] = {0, 1, count == 4 ? 1.0 : 0.0, 0};
-    const double base_v[4] = {0, 0, 1, 1};
-    for (int k = 0; k < count; ++k) {
-        u[k] = base_u[k];
-        v[k] = count == 3 && k == 2 ? 1.0 : base_v[k];
-        if (count == 3 && k == 1) v[k] = 0;
-    }
-    // Walk up to the surface, mapping child parameters to the parent's.
-    NodeId n = leaf;
-    while (h.node(n).parent != kNoNode && h.IsElement(h.node(n).parent)) {
-        const NodeId p = h.node(n).parent;
-        const auto kids = h.Children(p);
-        int c = 0;
-        while (kids[std::size_t(c)] != n) ++c;
-        for (int k = 0; k < count; ++k) Hierarchy::FromChildParameter(count, c, u[k], v[k]);
-        n = p;
-    }
-}
 }  // namespace
 
 std::size_t ExportRadianceMesh(const RadiositySystem& system, const std::string& path,
@@ -62,7 +41,7 @@ std::size_t ExportRadianceMesh(const RadiositySystem& system, const std::string&
             }
             const ElementShape& shape = h.shape(n);
             double u[4], v[4];
-            LeafCorners(h, n, u, v);
+            h.CornerParameters(n, u, v);
             faces.push_back(shape.count);
             for (int k = 0; k < shape.count; ++k) {
                 const Rgb radiance =
