@@ -16,6 +16,7 @@
 #include "pipeline/solve_run.h"
 #include "render/display.h"
 #include "render/final_gather.h"
+#include "render/gltf_export.h"
 #include "render/mesh_export.h"
 #include "setting_flags.h"
 #include "terminal.h"
@@ -33,6 +34,7 @@ struct SolveOptions {
     std::string export_density;  // .vdb path for the cluster density grid
     std::string out = "wavelux.exr";
     std::string report, mesh;
+    std::string gltf;  // .glb path for the lit conforming mesh
     bool quiet = false, verbose = false, stats = false;
 };
 
@@ -52,6 +54,8 @@ int RunSolveCommand(const SolveOptions& opt) {
                         "--export-density must name a .vdb file: " + opt.export_density);
     if (!opt.mesh.empty())
         CheckOutputFile(opt.mesh, ".ply", "--export-mesh must name a .ply file: " + opt.mesh);
+    if (!opt.gltf.empty())
+        CheckOutputFile(opt.gltf, ".glb", "--export-gltf must name a .glb file: " + opt.gltf);
     CheckOutputDirectory(opt.report);
 
     Timer load;
@@ -100,6 +104,13 @@ int RunSolveCommand(const SolveOptions& opt) {
         const std::size_t faces = ExportRadianceMesh(*run.system, opt.mesh, settings.exposure);
         Log::Info("mesh     {} faces", faces);
     }
+    if (!opt.gltf.empty()) {
+        GltfExportSettings gs;
+        gs.exposure = settings.exposure;
+        const GltfExportSummary g = ExportGltf(*run.system, camera, gs, opt.gltf, &progress);
+        Log::Info("gltf     {} elements, {} vertices, {} triangles, {} meshes, {:.1f} MB", g.cells,
+                  g.vertices, g.triangles, g.meshes, double(g.bytes) / 1e6);
+    }
     if (!opt.export_density.empty()) {
         const DensityGrid& grid = run.clusters->density(&progress);
         grid.WriteVdb(opt.export_density);
@@ -109,7 +120,7 @@ int RunSolveCommand(const SolveOptions& opt) {
     run.times["total"] = total.Seconds();
     if (!opt.report.empty()) WriteJsonFile(opt.report, SolveReportJson(run));
     for (const std::string& p : {opt.out, opt.out.empty() ? std::string() : PreviewPath(opt.out),
-                                 opt.mesh, opt.export_density, opt.report})
+                                 opt.mesh, opt.gltf, opt.export_density, opt.report})
         if (!p.empty()) Log::Info("wrote {}", p);
     if (!opt.quiet) {
         std::fprintf(
@@ -138,6 +149,9 @@ void RegisterSolve(CLI::App& app, CommandRegistry& registry) {
     sub->add_option("--report", opt->report, "Write a JSON report");
     sub->add_option("--export-mesh", opt->mesh,
                     "Write the leaf elements as a PLY mesh with radiance colours");
+    sub->add_option("--export-gltf", opt->gltf,
+                    "Write the lit scene as binary glTF (FILE.glb): the conforming leaf mesh with "
+                    "radiance in COLOR_0 (unlit) and _RADIANCE, and the camera");
     sub->add_flag("--quiet,-q", opt->quiet, "No progress or informational output");
     sub->add_flag("--verbose,-v", opt->verbose, "Debug output");
     sub->add_flag("--stats", opt->stats, "Print named counters at the end");

@@ -1,0 +1,353 @@
+#include "render/gltf_export.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <unordered_map>
+
+#include "io/atomic_file.h"
+#include "render/camera_rays.h"
+#include "render/conforming_mesh.h"
+#include "scene/scene.h"
+#include "system/radiosity_system.h"
+#include "util/error.h"
+
+namespace wavelux {
+namespace {
+
+using json = nlohmann::json;
+
+constexpr std::uint32_t kArrayBuffer = 34962, kElementArrayBuffer = 34963;
+constexpr std::uint32_t kFloat = 5126, kUnsignedShort = 5123, kUnsignedInt = 5125;
+
+// Surfaces drawn together: one glTF primitive (a slice of one mesh's surfaces of one material,
+// at most max_primitive_vertices vertices).
+struct Primitive {
+    std::uint32_t material = 0;
+    std::vector<std::uint32_t> parts;  // indices into ConformingMesh::parts
+    std::uint64_t vertices = 0, indices = 0;
+};
+
+struct MeshGroup {
+    std::string name;
+    std::vector<Primitive> primitives;
+};
+
+std::vector<MeshGroup> GroupParts(const Scene& scene, const ConformingMesh& mesh,
+                                  std::uint64_t max_vertices) {
+    std::vector<MeshGroup> groups;
+    std::unordered_map<std::string, std::size_t> by_name;
+    // Per group, the open primitive of each material.
+    std::vector<std::unordered_map<std::uint32_t, std::size_t>> open;
+    for (std::uint32_t p = 0; p < mesh.parts.size(); ++p) {
+        const Surface& surface = scene.surfaces[mesh.parts[p].surface];
+        const std::string name = surface.name.empty() ? "surfaces" : surface.name.str();
+        const auto [it, fresh] = by_name.try_emplace(name, groups.size());
+        if (fresh) {
+            groups.push_back({name, {}});
+            open.emplace_back();
+        }
+        MeshGroup& g = groups[it->second];
+        auto& open_of = open[it->second];
+        const std::uint64_t v = mesh.parts[p].vertex_count;
+        auto slot = open_of.find(surface.material);
+        if (slot == open_of.end() || g.primitives[slot->second].vertices + v > max_vertices) {
+            g.primitives.push_back({surface.material, {}, 0, 0});
+            slot = open_of.insert_or_assign(surface.material, g.primitives.size() - 1).first;
+        }
+        Primitive& prim = g.primitives[slot->second];
+        prim.parts.push_back(p);
+        prim.vertices += v;
+        prim.indices += mesh.parts[p].index_count;
+    }
+    return groups;
+}
+
+// Rotation quaternion (x, y, z, w) of the orthonormal right-handed frame with columns
+// c0, c1, c2.
+std::array<double, 4> Quaternion(const Vec3& c0, const Vec3& c1, const Vec3& c2) {
+    const double m00 = c0.x, m11 = c1.y, m22 = c2.z;
+    const double trace = m00 + m11 + m22;
+    std::array<double, 4> q;
+    if (trace > 0) {
+        const double s = 2 * std::sqrt(trace + 1);
+        q = {(c1.z - c2.y) / s, (c2.x - c0.z) / s, (c0.y - c1.x) / s, 0.25 * s};
+    } else if (m00 > m11 && m00 > m22) {
+        const double s = 2 * std::sqrt(1 + m00 - m11 - m22);
+        q = {0.25 * s, (c1.x + c0.y) / s, (c2.x + c0.z) / s, (c1.z - c2.y) / s};
+    } else if (m11 > m22) {
+        const double s = 2 * std::sqrt(1 + m11 - m00 - m22);
+        q = {(c1.x + c0.y) / s, 0.25 * s, (c2.y + c1.z) / s, (c2.x - c0.z) / s};
+    } else {
+        const double s = 2 * std::sqrt(1 + m22 - m00 - m11);
+        q = {(c2.x + c0.z) / s, (c2.y + c1.z) / s, 0.25 * s, (c0.y - c1.x) / s};
+    }
+    const double len = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    for (double& x : q) x /= len;
+    return q;
+}
+
+json CameraNode(const Camera& camera, const Bounds3& bounds, json& cameras) {
+    const Vec3 forward = Normalize(camera.target - camera.eye);
+    const Vec3 right = Normalize(Cross(forward, camera.up));
+    const Vec3 up = Cross(right, forward);
+    const double diagonal = bounds.Empty() ? 1.0 : Length(bounds.Diagonal());
+    const double reach = Length(camera.eye - bounds.Center()) + diagonal;
+    const double znear = camera.near_clip > 0 ? camera.near_clip : 1e-3 * reach;
+    cameras.push_back({{"name", "camera"},
+                       {"type", "perspective"},
+                       {"perspective",
+                        {{"yfov", camera.fov_deg * std::numbers::pi / 180.0},
+                         {"aspectRatio", double(camera.width) / double(camera.height)},
+                         {"znear", znear},
+                         {"zfar", 2 * reach}}}});
+    const auto q = Quaternion(right, up, -forward);
+    return {{"name", "camera"},
+            {"camera", cameras.size() - 1},
+            {"rotation", {q[0], q[1], q[2], q[3]}},
+            {"translation", {camera.eye.x, camera.eye.y, camera.eye.z}},
+            {"extras", {{"width", camera.width}, {"height", camera.height}}}};
+}
+
+// Boxes of the cluster nodes of levels below `levels`, as [min x, y, z, max x, y, z, level].
+json ClusterBoxes(const Hierarchy& h, int levels) {
+    json boxes = json::array();
+    std::vector<Bounds3> bounds(h.size());
+    for (NodeId id = 0; id < h.size(); ++id) {
+        if (h.IsElement(id)) {
+            if (h.node(id).level == 0) bounds[id] = h.shape(id).ToPolygon().Bounds();
+            continue;
+        }
+        // Clusters are added after their children, so their bounds are known here.
+        for (NodeId c : h.Children(id)) bounds[id].Extend(bounds[c]);
+        if (h.node(id).level < levels && !bounds[id].Empty()) {
+            const Bounds3& b = bounds[id];
+            boxes.push_back(
+                {b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z, int(h.node(id).level)});
+        }
+    }
+    return boxes;
+}
+
+template <typename T>
+void Append(std::string& buffer, const std::vector<T>& values) {
+    buffer.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
+}
+
+void PadTo4(std::string& s, char pad) {
+    while (s.size() % 4) s.push_back(pad);
+}
+
+std::uint16_t Unorm16(float x) {
+    if (!(x > 0)) return 0;
+    if (x >= 1) return 65535;
+    return std::uint16_t(std::lround(x * 65535.0f));
+}
+
+}  // namespace
+
+std::string BuildGlb(const RadiositySystem& system, const Camera& camera,
+                     const GltfExportSettings& settings, Interrupter* interrupter,
+                     GltfExportSummary* summary) {
+    const Scene& scene = system.scene();
+    const int extra =
+        settings.extra_levels >= 0 ? settings.extra_levels : DisplayExtraLevels(system);
+    const ConformingMesh mesh = BuildConformingMesh(system, extra, interrupter);
+    const std::vector<MeshGroup> groups =
+        GroupParts(scene, mesh, std::max<std::uint64_t>(1, settings.max_primitive_vertices));
+
+    // Sizes first: refuse before building what GLB cannot hold (32-bit lengths).
+    const std::uint64_t vertices = mesh.positions.size(), indices = mesh.indices.size();
+    const std::uint64_t bin_bytes = vertices * (12 + 8 + 12) + indices * 4;
+    if (bin_bytes > std::numeric_limits<std::uint32_t>::max() - (std::uint64_t(1) << 26))
+        throw SettingsError(
+            "the glTF export would hold " + std::to_string(bin_bytes >> 20) + " MiB for " +
+            std::to_string(mesh.cells) +
+            " elements, past the 4 GiB a GLB file can hold; export a coarser solution (a "
+            "larger --eps or --min-area)");
+
+    json doc;
+    doc["asset"] = {{"version", "2.0"}, {"generator", "wavelux"}};
+    doc["extensionsUsed"] = {"KHR_materials_unlit"};
+    // The materials the mesh uses, in scene order.
+    std::vector<std::int64_t> material_index(scene.materials.size(), -1);
+    for (const MeshGroup& g : groups)
+        for (const Primitive& p : g.primitives) material_index[p.material] = 0;
+    json materials = json::array();
+    for (std::size_t k = 0; k < scene.materials.size(); ++k) {
+        if (material_index[k] < 0) continue;
+        material_index[k] = std::int64_t(materials.size());
+        const Material& m = scene.materials[k];
+        materials.push_back({{"name", m.name},
+                             {"pbrMetallicRoughness",
+                              {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}},
+                               {"metallicFactor", 0.0},
+                               {"roughnessFactor", 1.0}}},
+                             {"extensions", {{"KHR_materials_unlit", json::object()}}}});
+    }
+    if (!materials.empty()) doc["materials"] = materials;
+
+    // One buffer view per attribute; primitives' accessors are slices of them.
+    std::vector<Vec3f> positions;
+    std::vector<std::uint16_t> colors;
+    std::vector<Rgb> radiance;
+    std::vector<std::uint32_t> index_data;
+    positions.reserve(vertices);
+    colors.reserve(4 * vertices);
+    radiance.reserve(vertices);
+    index_data.reserve(indices);
+    const float scale = float(std::pow(2.0, settings.exposure));
+    json accessors = json::array(), meshes = json::array(), nodes = json::array();
+    std::uint64_t primitive_count = 0;
+    for (const MeshGroup& g : groups) {
+        json prims = json::array();
+        for (const Primitive& prim : g.primitives) {
+            const std::uint64_t first_vertex = positions.size(), first_index = index_data.size();
+            Vec3f lo(std::numeric_limits<float>::max(), std::numeric_limits<float>::max(),
+                     std::numeric_limits<float>::max());
+            Vec3f hi = -lo;
+            for (std::uint32_t p : prim.parts) {
+                const ConformingMesh::Part& part = mesh.parts[p];
+                const std::uint32_t base = std::uint32_t(positions.size() - first_vertex);
+                for (std::uint64_t v = part.first_vertex; v < part.first_vertex + part.vertex_count;
+                     ++v) {
+                    const Vec3f& x = mesh.positions[v];
+                    lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
+                    hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
+                    positions.push_back(x);
+                    const Rgb& l = mesh.radiance[v];
+                    radiance.push_back(l);
+                    colors.insert(colors.end(), {Unorm16(l.r * scale), Unorm16(l.g * scale),
+                                                 Unorm16(l.b * scale), 65535});
+                }
+                for (std::uint64_t i = part.first_index; i < part.first_index + part.index_count;
+                     ++i)
+                    index_data.push_back(base + mesh.indices[i]);
+            }
+            const std::uint64_t count = positions.size() - first_vertex;
+            const std::size_t a = accessors.size();
+            accessors.push_back({{"bufferView", 0},
+                                 {"byteOffset", first_vertex * 12},
+                                 {"componentType", kFloat},
+                                 {"count", count},
+                                 {"type", "VEC3"},
+                                 {"min", {lo.x, lo.y, lo.z}},
+                                 {"max", {hi.x, hi.y, hi.z}}});
+            accessors.push_back({{"bufferView", 1},
+                                 {"byteOffset", first_vertex * 8},
+                                 {"componentType", kUnsignedShort},
+                                 {"normalized", true},
+                                 {"count", count},
+                                 {"type", "VEC4"}});
+            accessors.push_back({{"bufferView", 2},
+                                 {"byteOffset", first_vertex * 12},
+                                 {"componentType", kFloat},
+                                 {"count", count},
+                                 {"type", "VEC3"}});
+            accessors.push_back({{"bufferView", 3},
+                                 {"byteOffset", first_index * 4},
+                                 {"componentType", kUnsignedInt},
+                                 {"count", index_data.size() - first_index},
+                                 {"type", "SCALAR"}});
+            prims.push_back(
+                {{"attributes", {{"POSITION", a}, {"COLOR_0", a + 1}, {"_RADIANCE", a + 2}}},
+                 {"indices", a + 3},
+                 {"material", material_index[prim.material]},
+                 {"mode", 4}});
+            ++primitive_count;
+        }
+        meshes.push_back({{"name", g.name}, {"primitives", prims}});
+        nodes.push_back({{"name", g.name}, {"mesh", meshes.size() - 1}});
+    }
+    json cameras = json::array();
+    nodes.push_back(CameraNode(camera, scene.Bounds(), cameras));
+    json scene_nodes = json::array();
+    for (std::size_t n = 0; n < nodes.size(); ++n) scene_nodes.push_back(n);
+
+    std::string bin;
+    bin.reserve(bin_bytes);
+    const std::uint64_t views[4] = {positions.size() * 12, colors.size() * 2, radiance.size() * 12,
+                                    index_data.size() * 4};
+    Append(bin, positions);
+    Append(bin, colors);
+    Append(bin, radiance);
+    Append(bin, index_data);
+    json buffer_views = json::array();
+    std::uint64_t offset = 0;
+    // Vertex views are shared by many accessors, which glTF allows only with a byte stride.
+    const int strides[3] = {12, 8, 12};
+    for (int v = 0; v < 4; ++v) {
+        json view = {{"buffer", 0},
+                     {"byteOffset", offset},
+                     {"byteLength", views[v]},
+                     {"target", v == 3 ? kElementArrayBuffer : kArrayBuffer}};
+        if (v < 3) view["byteStride"] = strides[v];
+        buffer_views.push_back(view);
+        offset += views[v];
+    }
+    if (!accessors.empty()) {
+        doc["accessors"] = accessors;
+        doc["bufferViews"] = buffer_views;
+        doc["buffers"] = {{{"byteLength", bin.size()}}};
+        doc["meshes"] = meshes;
+    }
+    doc["cameras"] = cameras;
+    doc["nodes"] = nodes;
+    json extras = {{"generator", "wavelux"},
+                   {"source", scene.source},
+                   {"exposure", settings.exposure},
+                   {"radiance", "_RADIANCE: linear radiance, W/(m^2 sr)"},
+                   {"color",
+                    "COLOR_0: clamp(radiance * 2^exposure, 0, 1), linear; sRGB encoding is "
+                    "left to the viewer"},
+                   {"elements", mesh.cells}};
+    const json boxes = ClusterBoxes(system.hierarchy(), settings.cluster_levels);
+    if (!boxes.empty()) extras["clusters"] = boxes;
+    doc["scenes"] = {
+        {{"name", scene.source}, {"nodes", scene_nodes}, {"extras", {{"wavelux", extras}}}}};
+    doc["scene"] = 0;
+
+    std::string text = doc.dump(-1, ' ', false, json::error_handler_t::replace);
+    PadTo4(text, ' ');
+    PadTo4(bin, '\0');
+    const std::uint64_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size());
+    if (total > std::numeric_limits<std::uint32_t>::max())
+        throw SettingsError("the glTF export would be " + std::to_string(total >> 20) +
+                            " MiB, past the 4 GiB a GLB file can hold");
+    std::string glb;
+    glb.reserve(total);
+    auto u32 = [&glb](std::uint32_t x) { glb.append(reinterpret_cast<const char*>(&x), 4); };
+    u32(0x46546C67);  // "glTF"
+    u32(2);
+    u32(std::uint32_t(total));
+    u32(std::uint32_t(text.size()));
+    u32(0x4E4F534A);  // "JSON"
+    glb += text;
+    if (!bin.empty()) {
+        u32(std::uint32_t(bin.size()));
+        u32(0x004E4942);  // "BIN\0"
+        glb += bin;
+    }
+    if (summary) {
+        summary->cells = mesh.cells;
+        summary->vertices = vertices;
+        summary->triangles = indices / 3;
+        summary->meshes = groups.size();
+        summary->primitives = primitive_count;
+        summary->bytes = glb.size();
+    }
+    return glb;
+}
+
+GltfExportSummary ExportGltf(const RadiositySystem& system, const Camera& camera,
+                             const GltfExportSettings& settings, const std::string& path,
+                             Interrupter* interrupter) {
+    GltfExportSummary summary;
+    const std::string glb = BuildGlb(system, camera, settings, interrupter, &summary);
+    WriteFileAtomic(path, glb);
+    return summary;
+}
+
+}  // namespace wavelux
