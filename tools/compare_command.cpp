@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -62,11 +63,35 @@ std::vector<std::uint8_t> ReadMask(const std::string& path, int width, int heigh
     return mask;
 }
 
+bool IsPng(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return ext == ".png";
+}
+
+// An OpenEXR image (linear radiance), or a PNG's display values (its 8-bit codes / 255, after
+// the tone curve and sRGB encoding): PNGs compare pictures as shown, e.g. a browser's
+// screenshot against the program's preview.
+Image ReadComparable(const std::string& path, const std::string& layer) {
+    if (!IsPng(path)) return ReadExr(path, layer);
+    if (!layer.empty()) throw SettingsError("--layer applies to OpenEXR files, not " + path);
+    int w = 0, h = 0;
+    const std::vector<std::uint8_t> rgb = ReadPng8(path, w, h);
+    Image image(w, h);
+    for (std::size_t i = 0; i < image.pixels.size(); ++i)
+        image.pixels[i] =
+            Rgb(rgb[3 * i] / 255.0f, rgb[3 * i + 1] / 255.0f, rgb[3 * i + 2] / 255.0f);
+    return image;
+}
+
 int CompareImageFiles(const CompareOptions& opt) {
     const std::string& test_path = opt.files[0];
     const std::string& ref_path = opt.files[1];
-    const Image test = ReadExr(test_path, opt.layer);
-    const Image reference = ReadExr(ref_path, opt.layer);
+    if (IsPng(test_path) != IsPng(ref_path))
+        throw SettingsError("compare two OpenEXR images or two PNG images, not one of each: " +
+                            test_path + ", " + ref_path);
+    const Image test = ReadComparable(test_path, opt.layer);
+    const Image reference = ReadComparable(ref_path, opt.layer);
     if (test.width != reference.width || test.height != reference.height)
         throw SettingsError(fmt::format("image sizes differ: {} is {}x{}, {} is {}x{}", test_path,
                                         test.width, test.height, ref_path, reference.width,
@@ -80,7 +105,7 @@ int CompareImageFiles(const CompareOptions& opt) {
     // A path-traced reference carries its own noise; its RMS standard error is the level below
     // which differences cannot be resolved.
     double noise_rms = -1;
-    if (opt.layer.empty()) {
+    if (opt.layer.empty() && !IsPng(ref_path)) {
         const auto layers = ListExrLayers(ref_path);
         if (std::find(layers.begin(), layers.end(), "stderr") != layers.end()) {
             const Image se = ReadExr(ref_path, "stderr");
