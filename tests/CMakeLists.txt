@@ -21,3 +21,7 @@ catch_discover_tests(wavelux_tests TEST_SPEC "~[slow]" EXTRA_ARGS -w NoAssertion
 catch_discover_tests(wavelux_tests TEST_SPEC "[slow]" TEST_PREFIX "slow: " EXTRA_ARGS -w NoAssertions
                      PROPERTIES LABELS slow FAIL_REGULAR_EXPRESSION "${WAVELUX_NO_MATCH}")
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:wavelux>)
+# The glTF export in the Khronos validator and the viewer in headless Chromium (label
+# "browser"; needs what scripts/install-deps.sh installs: node, chromium, viewer/node_modules).
+add_test(NAME viewer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/viewer_test.sh $<TARGET_FILE:wavelux>)
+set_tests_properties(viewer PROPERTIES LABELS browser)

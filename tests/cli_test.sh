@@ -284,5 +284,29 @@ python3 -c "import json, sys; json.load(open(sys.argv[1], encoding='utf-8'))" "$
 printf 'not an image' >"$T/junk.exr"
 refused 2 "compare unreadable input" "junk.exr: cannot read EXR" "$W" compare "$T/junk.exr" "$T/latin.exr" --json "$T/bad.json"
 
+# The glTF export and the viewer folder: bad outputs and bad inputs leave nothing behind.
+refused 3 "unwritable glTF" "/proc/l.glb" "$W" solve --quiet --width 16 --out "$T/bad.exr" --export-gltf /proc/l.glb
+refused 2 "glTF extension" "--export-gltf must name a .glb file" "$W" solve --quiet --width 16 --out "$T/bad.exr" --export-gltf "$T/lit.gltf"
+expect_exit 0 "solve --export-gltf" "$W" solve --quiet --width 16 --out "$T/lit.exr" --export-gltf "$T/lit.glb"
+[ -s "$T/lit.glb" ] && ok || bad "solve --export-gltf wrote no glb"
+expect_exit 0 "view" "$W" view "$T/lit.glb" --quiet
+for f in index.html viewer.js scene.glb three/three.module.js three/addons/loaders/GLTFLoader.js; do
+    [ -s "$T/lit-viewer/$f" ] && ok || bad "view: no $f in the folder"
+done
+cmp -s "$T/lit.glb" "$T/lit-viewer/scene.glb" && ok || bad "view: scene.glb is not the input"
+expect_exit 0 "view replaces its own folder" "$W" view "$T/lit.glb" --quiet --out "$T/lit-viewer"
+mkdir -p "$T/mine" && touch "$T/mine/notes.txt"
+refused 2 "view over a foreign folder" "is not a viewer folder" "$W" view "$T/lit.glb" --out "$T/mine"
+[ -e "$T/mine/notes.txt" ] && [ ! -e "$T/mine/index.html" ] && ok || bad "view touched a foreign folder"
+printf 'not a glb' >"$T/junk.glb"
+refused 2 "view a non-glb" "junk.glb: not a binary glTF" "$W" view "$T/junk.glb"
+[ ! -e "$T/junk-viewer" ] && ok || bad "view of a non-glb wrote a folder"
+head -c 200 "$T/lit.glb" >"$T/cut.glb"
+refused 2 "view a truncated glb" "cut.glb: the GLB header says" "$W" view "$T/cut.glb"
+refused 2 "view a missing file" "nothere.glb: cannot open" "$W" view "$T/nothere.glb"
+WAVELUX_VIEWER_DIR="$T/none" refused 2 "view without three.js" "run scripts/install-deps.sh" "$W" view "$T/lit.glb" --out "$T/v2"
+[ ! -e "$T/v2" ] && ok || bad "view without three.js wrote a folder"
+refused 2 "compare PNG with EXR" "not one of each" "$W" compare "$T/lit.png" "$T/lit.exr"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -35,5 +35,6 @@ void RegisterGenerate(CLI::App& app, CommandRegistry& registry);
 void RegisterFlatland(CLI::App& app, CommandRegistry& registry);
 void RegisterStudy(CLI::App& app, CommandRegistry& registry);
 void RegisterSettings(CLI::App& app, CommandRegistry& registry);
+void RegisterView(CLI::App& app, CommandRegistry& registry);
 
 }  // namespace wavelux::tools

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
     tools::RegisterFlatland(app, registry);
     tools::RegisterStudy(app, registry);
     tools::RegisterSettings(app, registry);
+    tools::RegisterView(app, registry);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

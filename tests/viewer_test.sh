@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# The glTF export in real tools: the Khronos glTF validator (npm gltf-validator) finds no
+# errors in exports of several kinds of solve, and headless Chromium (Debian's chromium,
+# software WebGL) shows the exported Cornell box from its camera like the program's own
+# display, without console errors. Needs node, viewer/node_modules (npm ci) and
+# /usr/bin/chromium, which scripts/install-deps.sh installs; fails without them.
+# Usage: viewer_test.sh WAVELUX
+set -u
+W="$1"
+V="$(cd "$(dirname "$0")/../viewer" && pwd)"
+S="$(cd "$(dirname "$0")/../scenes" && pwd)"
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAILED: $*"; }
+run() {  # description command...
+    local what="$1"
+    shift
+    if "$@" >"$T/out" 2>&1; then ok; else bad "$what"; cat "$T/out"; fi
+}
+
+command -v node >/dev/null || { echo "FAILED: node is not installed (scripts/install-deps.sh)"; exit 1; }
+[ -d "$V/node_modules/gltf-validator" ] || { echo "FAILED: $V/node_modules is missing (npm ci in viewer/)"; exit 1; }
+
+# Exports of a diffuse solve, a glossy one (directional average), a polynomial basis (display
+# sub-cells), a clustered scene (cluster boxes in the extras) and an MGF scene pass the validator.
+run "solve cornell" "$W" solve --quiet --width 256 --height 256 --render display --spp 64 \
+    --out "$T/cb.exr" --export-gltf "$T/cb.glb"
+run "solve glossy" "$W" solve "$S/cornell_glossy.json" --quiet --width 32 --out "$T/g.exr" --export-gltf "$T/g.glb"
+run "solve m2" "$W" solve --quiet --basis m2 --eps 1e-3 --width 32 --out "$T/m2.exr" --export-gltf "$T/m2.glb"
+run "generate city" "$W" generate --kind city --polygons 2000 --seed 1 --out "$T/city.obj"
+run "solve city" "$W" solve "$T/city.obj" --quiet --clustering oriented --width 32 --out "$T/city.exr" --export-gltf "$T/city.glb"
+run "solve mgf" "$W" solve "$(dirname "$0")/data/mgf/cube.mgf" --quiet --width 32 --out "$T/mgf.exr" --export-gltf "$T/mgf.glb"
+for f in cb g m2 city mgf; do
+    run "validator: $f.glb" node "$V/tests/validate.mjs" "$T/$f.glb"
+done
+node -e "const b=require('fs').readFileSync(process.argv[1]); const j=JSON.parse(b.subarray(20, 20 + b.readUInt32LE(12)).toString()); process.exit(j.scenes[0].extras.wavelux.clusters?.length > 0 ? 0 : 1)" "$T/city.glb" 2>/dev/null \
+    && ok || bad "city.glb: no cluster boxes in the scene extras"
+
+# The browser: the page loads, reports ready, logs no error; its picture of the Cornell box
+# matches the display image (64 samples per pixel) after tone mapping. The display's own
+# sampling noise is about 1% (16 against 256 samples per pixel); silhouettes are resolved with
+# 16 samples per pixel in the browser, interiors are interpolated from the same vertex values.
+run "chromium renders the viewer" node "$V/tests/browser_test.mjs" "$W" "$T/cb.glb" "$T/viewer" "$T/shot.png"
+if [ -s "$T/shot.png" ]; then
+    run "compare" "$W" compare "$T/shot.png" "$T/cb.png" --json "$T/cmp.json" --quiet
+    rel=$(node -e "console.log(JSON.parse(require('fs').readFileSync(process.argv[1])).overall.relative_rmse)" "$T/cmp.json")
+    echo "browser vs display: relative RMSE $rel (after tone mapping)"
+    node -e "process.exit(Number(process.argv[1]) < 0.03 ? 0 : 1)" "$rel" && ok || bad "browser vs display: relative RMSE $rel ≥ 0.03"
+else
+    bad "no screenshot"
+fi
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]

@@ -1,0 +1,70 @@
+// Loads a viewer folder in headless Chromium (Debian's /usr/bin/chromium, software WebGL) from
+// `wavelux view --serve`, waits for the page to report it rendered, and saves a screenshot of
+// the canvas. Fails (exit 1) when the page logs any console error or uncaught exception, or
+// does not become ready within the timeout.
+//
+// Usage: node browser_test.mjs WAVELUX LIT.glb VIEWER_DIR SCREENSHOT.png [FRAMES_JSON]
+//   FRAMES_JSON: also time 20 redraws and write {"frame_ms_median": …} there.
+import { spawn } from 'node:child_process';
+import { writeFile } from 'node:fs/promises';
+import { chromium } from 'playwright-core';
+
+const [wavelux, glb, folder, screenshot, framesJson] = process.argv.slice(2);
+if (!screenshot) {
+  console.error('usage: node browser_test.mjs WAVELUX LIT.glb VIEWER_DIR SCREENSHOT.png [FRAMES_JSON]');
+  process.exit(2);
+}
+const executablePath = process.env.CHROMIUM ?? '/usr/bin/chromium';
+
+const server = spawn(wavelux, ['view', glb, '--out', folder, '--serve', '0', '--quiet'],
+                     { stdio: ['ignore', 'pipe', 'inherit'] });
+const url = await new Promise((resolve, reject) => {
+  let text = '';
+  server.stdout.on('data', (d) => {
+    text += d;
+    const m = text.match(/serving (http:\/\/127\.0\.0\.1:\d+\/)/);
+    if (m) resolve(m[1]);
+  });
+  server.on('exit', (code) => reject(new Error(`wavelux view exited with ${code}`)));
+});
+
+const problems = [];
+let browser;
+try {
+  browser = await chromium.launch({
+    executablePath,
+    args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist'],
+  });
+  const page = await browser.newPage({ viewport: { width: 1024, height: 1024 }, deviceScaleFactor: 1 });
+  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console error: ${m.text()}`); });
+  page.on('pageerror', (e) => problems.push(`uncaught exception: ${e.message}`));
+  page.on('requestfailed', (r) => problems.push(`request failed: ${r.url()}`));
+  page.on('response', (r) => { if (r.status() >= 400) problems.push(`HTTP ${r.status()}: ${r.url()}`); });
+  await page.goto(url + '?capture');
+  await page.waitForFunction(() => window.wavelux && (window.wavelux.ready || window.wavelux.error),
+                             null, { timeout: 120000 });
+  const state = await page.evaluate(() => window.wavelux);
+  if (state.error) problems.push(`viewer error: ${state.error}`);
+  await page.locator('#view').screenshot({ path: screenshot });
+  console.log(`rendered ${url} → ${screenshot}`);
+  if (framesJson) {
+    const times = await page.evaluate(async () => {
+      const out = [];
+      for (let i = 0; i < 20; ++i) {
+        const t0 = performance.now();
+        window.waveluxRender();
+        await new Promise((r) => requestAnimationFrame(r));
+        out.push(performance.now() - t0);
+      }
+      return out.sort((a, b) => a - b);
+    });
+    await writeFile(framesJson, JSON.stringify({ frame_ms_median: times[10], frame_ms: times }) + '\n');
+  }
+} catch (e) {
+  problems.push(String(e));
+} finally {
+  if (browser) await browser.close();
+  server.kill('SIGTERM');
+}
+for (const p of problems) console.error(p);
+process.exit(problems.length ? 1 : 0);
