@@ -45,4 +45,9 @@ std::vector<BenchCase> GlossyCases();
 // glTF files: load time, faces per second and peak memory.
 std::vector<BenchCase> IoCases();
 
+// `export`: glTF export of the solved Cornell box, a solved 10^4-polygon city and a synthetic
+// 10^6-element solution: time and size per million elements, and the viewer's frame time for
+// the 10^6-element file in headless Chromium when it is installed.
+std::vector<BenchCase> ExportCases();
+
 }  // namespace wavelux::tools

@@ -53,7 +53,11 @@ std::vector<Suite> Suites() {
         {"io",
          "scene loading: example MGF scenes (../shared or WAVELUX_SHARED_DIR), generated "
          "10^6-face MGF and glTF (plain and textured .glb) files",
-         IoCases}};
+         IoCases},
+        {"export",
+         "glTF export (Cornell box, 10^4-polygon city, 10^6 elements): time and MB per million "
+         "elements, viewer frame time in headless Chromium",
+         ExportCases}};
 }
 
 double Median(std::vector<double> v) {

@@ -197,6 +197,13 @@ async function main() {
   state.ready = true;
 }
 
-window.waveluxRender = () => render();
+// One frame drawn and finished (a one-pixel read waits for the GPU), in milliseconds.
+window.waveluxTimeFrame = () => {
+  const gl = renderer.getContext();
+  const start = performance.now();
+  render();
+  gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
+  return performance.now() - start;
+};
 main().catch(fail);
 window.addEventListener('error', (e) => fail(e.message));

@@ -4,7 +4,7 @@
 // does not become ready within the timeout.
 //
 // Usage: node browser_test.mjs WAVELUX LIT.glb VIEWER_DIR SCREENSHOT.png [FRAMES_JSON]
-//   FRAMES_JSON: also time 20 redraws and write {"frame_ms_median": …} there.
+//   FRAMES_JSON: also time 21 finished redraws and write {"frame_ms_median": …} there.
 import { spawn } from 'node:child_process';
 import { writeFile } from 'node:fs/promises';
 import { chromium } from 'playwright-core';
@@ -48,17 +48,16 @@ try {
   await page.locator('#view').screenshot({ path: screenshot });
   console.log(`rendered ${url} → ${screenshot}`);
   if (framesJson) {
-    const times = await page.evaluate(async () => {
+    const times = await page.evaluate(() => {
       const out = [];
-      for (let i = 0; i < 20; ++i) {
-        const t0 = performance.now();
-        window.waveluxRender();
-        await new Promise((r) => requestAnimationFrame(r));
-        out.push(performance.now() - t0);
-      }
+      for (let i = 0; i < 21; ++i) out.push(window.waveluxTimeFrame());
       return out.sort((a, b) => a - b);
     });
-    await writeFile(framesJson, JSON.stringify({ frame_ms_median: times[10], frame_ms: times }) + '\n');
+    // The canvas's pixels, and the scene pass's samples: 2 × 2 supersampling of 4× MSAA.
+    const pixels = await page.evaluate(() => [document.getElementById('view').width,
+                                               document.getElementById('view').height]);
+    await writeFile(framesJson, JSON.stringify({ frame_ms_median: times[10], frame_ms: times, pixels,
+                                                 samples_per_pixel: 16 }) + '\n');
   }
 } catch (e) {
   problems.push(String(e));

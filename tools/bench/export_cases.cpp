@@ -1,0 +1,146 @@
+// `wavelux bench --suite export`: the glTF export of solved scenes (the Cornell box, a
+// generated 10^4-polygon city) and of a synthetic 10^6-element solution (a 10^4-polygon city
+// refined uniformly, radiosity set by hand: the export's cost does not depend on the values),
+// with the viewer's frame time for that file in headless Chromium when node, Chromium and the
+// viewer's npm packages are installed (software WebGL, so a lower bound on what a GPU does).
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "basis/basis.h"
+#include "bench/bench_case.h"
+#include "large_scene_generator.h"
+#include "peak_rss.h"
+#include "pipeline/solve_run.h"
+#include "render/gltf_export.h"
+#include "scene/loader.h"
+#include "system/radiosity_system.h"
+#include "util/timer.h"
+
+#ifndef WAVELUX_VIEWER_DIR
+#define WAVELUX_VIEWER_DIR ""
+#endif
+
+namespace wavelux::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+nlohmann::json ExportMetrics(const RadiositySystem& system, const Camera& camera,
+                             const std::string& keep_path = {}) {
+    Timer t;
+    GltfExportSummary s;
+    const std::string glb = BuildGlb(system, camera, {}, nullptr, &s);
+    const double seconds = t.Seconds();
+    if (!keep_path.empty()) std::ofstream(keep_path, std::ios::binary) << glb;
+    const double millions = double(s.cells) / 1e6;
+    return {{"elements", s.cells},
+            {"vertices", s.vertices},
+            {"triangles", s.triangles},
+            {"meshes", s.meshes},
+            {"primitives", s.primitives},
+            {"bytes", s.bytes},
+            {"export_seconds", seconds},
+            {"seconds_per_million_elements", seconds / millions},
+            {"mb_per_million_elements", double(s.bytes) / 1e6 / millions},
+            {"bytes_per_element", double(s.bytes) / double(s.cells)}};
+}
+
+nlohmann::json SolvedExport(Scene scene, double eps) {
+    SolveSettings settings;
+    if (eps > 0) settings.eps = eps;
+    const Camera camera = ImageCamera(settings, scene);
+    SolveRun run = RunSolve(std::move(scene), settings, nullptr);
+    nlohmann::json j = ExportMetrics(*run.system, camera);
+    double solve = 0;
+    for (const auto& [phase, seconds] : run.times) solve += seconds;
+    j["solve_seconds"] = solve;
+    return j;
+}
+
+// The viewer's median frame time for `glb` in headless Chromium, or a note why not measured.
+nlohmann::json ViewerFrameTime(const std::string& glb) {
+    const fs::path viewer = std::getenv("WAVELUX_VIEWER_DIR") && *std::getenv("WAVELUX_VIEWER_DIR")
+                                ? fs::path(std::getenv("WAVELUX_VIEWER_DIR"))
+                                : fs::path(WAVELUX_VIEWER_DIR);
+    const fs::path script = viewer / "tests" / "browser_test.mjs";
+    if (!fs::exists(viewer / "node_modules" / "playwright-core") ||
+        !fs::exists("/usr/bin/chromium") || std::system("command -v node >/dev/null 2>&1") != 0)
+        return {{"viewer", "not measured: node, /usr/bin/chromium or viewer/node_modules missing"}};
+    char self[4096] = {};
+    const ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
+    if (n <= 0) return {{"viewer", "not measured: cannot find the wavelux binary"}};
+    const fs::path dir =
+        fs::temp_directory_path() / ("wavelux_bench_viewer_" + std::to_string(::getpid()));
+    const std::string frames = (dir.string() + "-frames.json");
+    const std::string command = "node '" + script.string() + "' '" + std::string(self) + "' '" +
+                                glb + "' '" + dir.string() + "' '" + dir.string() + "-shot.png' '" +
+                                frames + "' >/dev/null 2>&1";
+    Timer t;
+    const int rc = std::system(command.c_str());
+    const double seconds = t.Seconds();
+    nlohmann::json j;
+    std::ifstream in(frames);
+    if (rc == 0 && in) {
+        const nlohmann::json f = nlohmann::json::parse(in, nullptr, false);
+        j["viewer_frame_ms_median"] = f.value("frame_ms_median", -1.0);
+        j["viewer_pixels"] = f.value("pixels", nlohmann::json());
+        j["viewer_load_and_measure_seconds"] = seconds;
+        j["viewer_gl"] = "headless Chromium, SwiftShader (software WebGL), 2 cores";
+    } else {
+        j["viewer"] = "not measured: the browser run failed (exit " + std::to_string(rc) + ")";
+    }
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+    fs::remove(frames, ec);
+    fs::remove(dir.string() + "-shot.png", ec);
+    return j;
+}
+
+}  // namespace
+
+std::vector<BenchCase> ExportCases() {
+    std::vector<BenchCase> cases;
+    cases.push_back({"cornell", [] { return SolvedExport(LoadScene("builtin:cornell"), 0); }});
+    cases.push_back(
+        {"city-10k",
+         [] { return SolvedExport(GenerateLargeScene(LargeSceneKind::City, 10000, 1), 1e-3); }});
+    cases.push_back({"uniform-1M", [] {
+                         Scene scene = GenerateLargeScene(LargeSceneKind::City, 10000, 1);
+                         const Camera camera = scene.camera;
+                         RadiositySystem system(scene, MakeBasis("haar"));
+                         Hierarchy& h = system.hierarchy();
+                         // Split every leaf until there are 10^6 of them (area order).
+                         std::size_t leaves = h.surface_count();
+                         for (int level = 0; leaves < 1000000 && level < 8; ++level) {
+                             const std::size_t n = h.size();
+                             for (NodeId id = 0; id < n && leaves < 1000000; ++id)
+                                 if (h.IsElement(id) && h.node(id).IsLeaf() &&
+                                     h.node(id).level == level) {
+                                     h.Subdivide(id);
+                                     leaves += 3;
+                                 }
+                         }
+                         system.SyncSolutionSize();
+                         for (NodeId id = 0; id < h.size(); ++id)
+                             for (int c = 0; c < 3; ++c)
+                                 system.solution().Bc(id, c)[0] = float(1 + 0.1 * c);
+                         const std::string glb =
+                             (fs::temp_directory_path() / "wavelux_bench_export_1M.glb").string();
+                         nlohmann::json j = ExportMetrics(system, camera, glb);
+                         j.update(ViewerFrameTime(glb));
+                         std::error_code ec;
+                         fs::remove(glb, ec);
+                         return j;
+                     }});
+    return cases;
+}
+
+}  // namespace wavelux::tools
