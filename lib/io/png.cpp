@@ -179,17 +179,22 @@ void WritePngPreview(const std::string& path, const Image& image, double exposur
     WritePng8(path, image.width, image.height, EncodePreviewRgb8(image, exposure_stops));
 }
 
-void WritePng8(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb) {
-    if (width <= 0 || height <= 0) throw IoError(path, "cannot write an empty PNG");
+std::string EncodePng8(const std::string& name, int width, int height,
+                       const std::vector<uint8_t>& rgb) {
+    if (width <= 0 || height <= 0) throw IoError(name, "cannot write an empty PNG");
     if (rgb.size() != static_cast<size_t>(width) * static_cast<size_t>(height) * 3) {
-        throw IoError(path, "PNG pixel data does not match its size");
+        throw IoError(name, "PNG pixel data does not match its size");
     }
     PngSession session;
     if (!EncodePng(&session, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),
                    rgb.data())) {
-        throw IoError(path, std::string("cannot encode PNG: ") + session.error);
+        throw IoError(name, std::string("cannot encode PNG: ") + session.error);
     }
-    WriteFileAtomic(path, session.encoded);
+    return std::move(session.encoded);
+}
+
+void WritePng8(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb) {
+    WriteFileAtomic(path, EncodePng8(path, width, height, rgb));
 }
 
 std::vector<uint8_t> ReadPng8(const std::string& path, int& width, int& height) {

@@ -20,6 +20,11 @@ void WritePngPreview(const std::string& path, const Image& image, double exposur
 // atomically. Throws IoError.
 void WritePng8(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb);
 
+// The PNG file's bytes for already-encoded 8-bit RGB pixels; `name` names it in errors
+// (IoError).
+std::string EncodePng8(const std::string& name, int width, int height,
+                       const std::vector<uint8_t>& rgb);
+
 // Reads any PNG and converts it to 8-bit RGB (palette and grey expanded, 16-bit reduced,
 // alpha dropped). Sets width and height. Throws SceneError (an unreadable input) naming the
 // file.

@@ -8,6 +8,7 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "render/baked_radiance.h"
 #include "render/solution_field.h"
 #include "scene/scene.h"
 #include "system/directional_radiance.h"
@@ -258,29 +259,11 @@ class CornerIndex {
     std::vector<std::uint64_t> rows_, cols_, diagonals_;
 };
 
-// Cosine-weighted mean of a leaf's directional radiance over its front hemisphere, from 16
-// stratified directions: the radiance of a diffuse surface with the same exitance.
-Rgb MeanDirectionalRadiance(const RadiositySystem& system, const DirectionalRadiance& d,
-                            NodeId leaf, const Vec3& normal) {
-    Vec3 t, b;
-    OrthonormalBasis(normal, t, b);
-    Rgb sum;
-    constexpr int kSide = 4;
-    for (int a = 0; a < kSide; ++a)
-        for (int c = 0; c < kSide; ++c) {
-            const double r2 = (a + 0.5) / kSide, phi = kTwoPi * (c + 0.5) / kSide;
-            const double r = std::sqrt(r2);
-            const Vec3 dir =
-                t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + normal * std::sqrt(1 - r2);
-            sum += d.OutgoingRadiance(system, leaf, dir);
-        }
-    return sum / float(kSide * kSide);
-}
-
 // The triangles of one surface, with vertex indices local to it.
 struct SurfaceMesh {
     std::vector<Vec3f> positions;
     std::vector<Rgb> radiance;
+    std::vector<SurfaceParameter> parameters;
     std::vector<std::uint32_t> indices;
 };
 
@@ -398,7 +381,9 @@ SurfaceMesh MeshSurface(const RadiositySystem& system, const SolutionField& fiel
     }
 
     m.radiance.resize(m.positions.size());
+    m.parameters.resize(m.positions.size());
     for (std::size_t v = 0; v < m.positions.size(); ++v) {
+        m.parameters[v] = {float(params[v].x), float(params[v].y)};
         m.radiance[v] = field.RadiosityAt(s, params[v].x, params[v].y) * float(kInvPi);
         if (directional && v < directional_count.size() && directional_count[v] > 0)
             m.radiance[v] += directional_sum[v] / float(directional_count[v]);
@@ -479,6 +464,7 @@ ConformingMesh BuildConformingMesh(const RadiositySystem& system, int extra_leve
     for (const SurfaceMesh& m : meshes) vertices += m.positions.size(), indices += m.indices.size();
     out.positions.reserve(vertices);
     out.radiance.reserve(vertices);
+    out.parameters.reserve(vertices);
     out.indices.reserve(indices);
     for (std::size_t s = 0; s < surfaces; ++s) {
         SurfaceMesh& m = meshes[s];
@@ -492,6 +478,7 @@ ConformingMesh BuildConformingMesh(const RadiositySystem& system, int extra_leve
         part.index_count = m.indices.size();
         out.positions.insert(out.positions.end(), m.positions.begin(), m.positions.end());
         out.radiance.insert(out.radiance.end(), m.radiance.begin(), m.radiance.end());
+        out.parameters.insert(out.parameters.end(), m.parameters.begin(), m.parameters.end());
         out.indices.insert(out.indices.end(), m.indices.begin(), m.indices.end());
         out.parts.push_back(part);
         m = SurfaceMesh();

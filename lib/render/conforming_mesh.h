@@ -22,6 +22,11 @@ namespace wavelux {
 class RadiositySystem;
 class Interrupter;
 
+// A point's parameter (u, v) on its input surface (Polygon's parameterization).
+struct SurfaceParameter {
+    float u = 0, v = 0;
+};
+
 struct ConformingMesh {
     // One input surface's triangles; `indices` of `part` index its own vertices.
     struct Part {
@@ -31,10 +36,11 @@ struct ConformingMesh {
         std::uint64_t first_index = 0, index_count = 0;
     };
     std::vector<Vec3f> positions;
-    std::vector<Rgb> radiance;           // W/(m² sr), linear
-    std::vector<std::uint32_t> indices;  // three per triangle, local to their part
-    std::vector<Part> parts;             // one per input surface, in surface order
-    std::uint64_t cells = 0;             // leaf elements (or their display sub-cells) covered
+    std::vector<Rgb> radiance;                 // W/(m² sr), linear
+    std::vector<SurfaceParameter> parameters;  // on the vertex's input surface
+    std::vector<std::uint32_t> indices;        // three per triangle, local to their part
+    std::vector<Part> parts;                   // one per input surface, in surface order
+    std::uint64_t cells = 0;                   // leaf elements (or their display sub-cells) covered
 };
 
 // `extra_levels` splits every leaf that many times more (2 for polynomial bases, like the
