@@ -11,13 +11,16 @@
 #include "clustering/cluster_transport.h"
 #include "clustering/density_grid.h"
 #include "commands.h"
+#include "io/exr.h"
 #include "output_files.h"
 #include "pipeline/report.h"
 #include "pipeline/solve_run.h"
 #include "render/display.h"
 #include "render/final_gather.h"
 #include "render/gltf_export.h"
+#include "render/lightmap_bake.h"
 #include "render/mesh_export.h"
+#include "render/point_gather.h"
 #include "setting_flags.h"
 #include "terminal.h"
 #include "util/log.h"
@@ -35,6 +38,7 @@ struct SolveOptions {
     std::string out = "wavelux.exr";
     std::string report, mesh;
     std::string gltf;  // .glb path for the lit conforming mesh
+    bool lightmaps = false;
     bool quiet = false, verbose = false, stats = false;
 };
 
@@ -56,6 +60,8 @@ int RunSolveCommand(const SolveOptions& opt) {
         CheckOutputFile(opt.mesh, ".ply", "--export-mesh must name a .ply file: " + opt.mesh);
     if (!opt.gltf.empty())
         CheckOutputFile(opt.gltf, ".glb", "--export-gltf must name a .glb file: " + opt.gltf);
+    if (opt.lightmaps && opt.gltf.empty())
+        throw SettingsError("--export-gltf-lightmaps needs --export-gltf FILE.glb");
     CheckOutputDirectory(opt.report);
 
     Timer load;
@@ -70,6 +76,8 @@ int RunSolveCommand(const SolveOptions& opt) {
     if (!opt.export_density.empty() && ResolveClustering(settings, scene) == ClusteringMode::None)
         throw SettingsError(
             "--export-density needs clustering (this solve would run with --clustering none)");
+    // A lightmap budget the charts cannot fit fails now, not after the solve.
+    if (opt.lightmaps) LayOutLightmaps(scene, MakeLightmapSettings(settings));
     const Camera camera = ImageCamera(settings, scene);
     const SceneStats st = scene.Stats();
     Log::Info("scene    {}: {} surfaces, {} emitters, loaded in {:.3f} s", scene.source,
@@ -104,9 +112,37 @@ int RunSolveCommand(const SolveOptions& opt) {
         const std::size_t faces = ExportRadianceMesh(*run.system, opt.mesh, settings.exposure);
         Log::Info("mesh     {} faces", faces);
     }
+    std::vector<std::string> lightmap_files;
     if (!opt.gltf.empty()) {
         GltfExportSettings gs;
         gs.exposure = settings.exposure;
+        BakedLightmaps baked;
+        if (opt.lightmaps) {
+            Timer bake;
+            const LightmapSettings ls = MakeLightmapSettings(settings);
+            if (gather) {
+                const PointGather point_gather(*run.system, *run.visibility,
+                                               MakeFinalGatherSettings(settings));
+                baked = BakeLightmaps(*run.system, ls, &point_gather, settings.seed, &progress);
+            } else {
+                baked = BakeLightmaps(*run.system, ls, nullptr, settings.seed, &progress);
+            }
+            // The linear pages beside the glb: NAME.lightmapN.exr (+ .png previews).
+            for (std::size_t p = 0; p < baked.pages.size(); ++p) {
+                std::filesystem::path exr = opt.gltf;
+                exr.replace_extension(".lightmap" + std::to_string(p) + ".exr");
+                WriteImageAndPreview(exr.string(), baked.pages[p], {}, settings.exposure);
+                gs.lightmap_files.push_back(exr.filename().string());
+                lightmap_files.push_back(exr.string());
+            }
+            gs.lightmaps = &baked;
+            run.times["lightmaps"] = bake.Seconds();
+            Log::Info(
+                "lightmap {} pages, {} texels, {:.3g} texels per scene unit, baked ({}) in {:.2f} "
+                "s",
+                baked.pages.size(), baked.atlas.Texels(), baked.atlas.texels_per_metre,
+                gather ? "final gather" : "elements", bake.Seconds());
+        }
         const GltfExportSummary g = ExportGltf(*run.system, camera, gs, opt.gltf, &progress);
         Log::Info("gltf     {} elements, {} vertices, {} triangles, {} meshes, {:.1f} MB", g.cells,
                   g.vertices, g.triangles, g.meshes, double(g.bytes) / 1e6);
@@ -122,6 +158,7 @@ int RunSolveCommand(const SolveOptions& opt) {
     for (const std::string& p : {opt.out, opt.out.empty() ? std::string() : PreviewPath(opt.out),
                                  opt.mesh, opt.gltf, opt.export_density, opt.report})
         if (!p.empty()) Log::Info("wrote {}", p);
+    for (const std::string& p : lightmap_files) Log::Info("wrote {} (+ .png)", p);
     if (!opt.quiet) {
         std::fprintf(
             stderr, "%s: %zu elements, %zu links, %d iterations, residual %.3g (%s), %.2f s\n",
@@ -152,6 +189,10 @@ void RegisterSolve(CLI::App& app, CommandRegistry& registry) {
     sub->add_option("--export-gltf", opt->gltf,
                     "Write the lit scene as binary glTF (FILE.glb): the conforming leaf mesh with "
                     "radiance in COLOR_0 (unlit) and _RADIANCE, and the camera");
+    sub->add_flag("--export-gltf-lightmaps", opt->lightmaps,
+                  "With --export-gltf: bake lightmap atlases (TEXCOORD_1; FILE.lightmapN.exr "
+                  "beside the glb, PNG textures in it), by the final gather with --render "
+                  "gather; --lightmap-texels sets their size");
     sub->add_flag("--quiet,-q", opt->quiet, "No progress or informational output");
     sub->add_flag("--verbose,-v", opt->verbose, "Debug output");
     sub->add_flag("--stats", opt->stats, "Print named counters at the end");

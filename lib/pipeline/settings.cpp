@@ -224,6 +224,11 @@ std::vector<SettingSpec> MakeTable() {
         "over the link sources like the others"));
     t.push_back(Real<&S::exposure>("exposure", "--exposure", kImage, -64, false, 64, false,
                                    "exposure of the PNG preview in stops"));
+    t.push_back(Integer<&S::lightmap_texels>(
+        "lightmap_texels", "--lightmap-texels", kImage, 0, std::uint64_t(1) << 28,
+        "texels of all lightmap pages written by --export-gltf-lightmaps, gutters included "
+        "(0: 2^20, or 100 a surface in larger scenes; baked with --spp samples each, by the "
+        "final gather when --render gather)"));
     constexpr SettingScope kReference = SettingScope::Reference;
     t.push_back(Integer<&S::max_depth>("max_depth", "--max-depth", kReference, 1, 4096,
                                        "maximum number of bounces per path"));

@@ -68,6 +68,7 @@ struct SolveSettings {
     double gather_threshold = 0.02;
     std::uint64_t specular_depth = 4;  // reflections of sharp lobes traced per gather path
     double exposure = 0;
+    std::uint64_t lightmap_texels = 0;  // --export-gltf-lightmaps; 0: automatic
     // --- the reference path tracer ---------------------------------------------------------
     std::uint64_t max_depth = 64;  // bounces per path
     std::uint64_t rr_depth = 3;    // bounces before Russian roulette

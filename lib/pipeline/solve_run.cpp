@@ -111,6 +111,13 @@ FinalGatherSettings MakeFinalGatherSettings(const SolveSettings& settings) {
     return gs;
 }
 
+LightmapSettings MakeLightmapSettings(const SolveSettings& settings) {
+    LightmapSettings ls;
+    ls.texels = settings.lightmap_texels;
+    ls.spp = int(settings.spp);
+    return ls;
+}
+
 HierarchicalSettings MakeHierarchicalSettings(const SolveSettings& settings,
                                               const RadiositySystem& system,
                                               const MemoryPlan& memory) {

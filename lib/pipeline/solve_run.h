@@ -9,6 +9,7 @@
 #include <string>
 
 #include "pipeline/settings.h"
+#include "render/lightmap_atlas.h"
 #include "scene/scene.h"
 #include "solver/solver.h"
 #include "system/radiosity_system.h"
@@ -63,6 +64,8 @@ HierarchicalSettings MakeHierarchicalSettings(const SolveSettings& settings,
 // The final gather's settings from the image settings (the solve's finest directional grid
 // decides which lobes are sharp).
 FinalGatherSettings MakeFinalGatherSettings(const SolveSettings& settings);
+// The lightmap atlas and baking settings of --export-gltf-lightmaps.
+LightmapSettings MakeLightmapSettings(const SolveSettings& settings);
 
 // One solve and everything it refers to. The scene lives on the heap so the visibility and the
 // system, which point at it, stay valid when a SolveRun is moved.

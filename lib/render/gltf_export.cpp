@@ -8,8 +8,10 @@
 #include <unordered_map>
 
 #include "io/atomic_file.h"
+#include "io/png.h"
 #include "render/camera_rays.h"
 #include "render/conforming_mesh.h"
+#include "render/lightmap_bake.h"
 #include "scene/scene.h"
 #include "system/radiosity_system.h"
 #include "util/error.h"
@@ -25,7 +27,7 @@ constexpr std::uint32_t kFloat = 5126, kUnsignedShort = 5123, kUnsignedInt = 512
 // Surfaces drawn together: one glTF primitive (a slice of one mesh's surfaces of one material,
 // at most max_primitive_vertices vertices).
 struct Primitive {
-    std::uint32_t material = 0;
+    std::uint32_t slot = 0;            // material · pages + page
     std::vector<std::uint32_t> parts;  // indices into ConformingMesh::parts
     std::uint64_t vertices = 0, indices = 0;
 };
@@ -35,8 +37,10 @@ struct MeshGroup {
     std::vector<Primitive> primitives;
 };
 
+// Primitives draw one "slot": a scene material, and with lightmaps one atlas page.
 std::vector<MeshGroup> GroupParts(const Scene& scene, const ConformingMesh& mesh,
-                                  std::uint64_t max_vertices) {
+                                  std::uint64_t max_vertices, const LightmapAtlas* atlas) {
+    const std::uint32_t pages = atlas ? std::uint32_t(atlas->pages.size()) : 1;
     std::vector<MeshGroup> groups;
     std::unordered_map<std::string, std::size_t> by_name;
     // Per group, the open primitive of each material.
@@ -52,10 +56,12 @@ std::vector<MeshGroup> GroupParts(const Scene& scene, const ConformingMesh& mesh
         MeshGroup& g = groups[it->second];
         auto& open_of = open[it->second];
         const std::uint64_t v = mesh.parts[p].vertex_count;
-        auto slot = open_of.find(surface.material);
+        const std::uint32_t key =
+            surface.material * pages + (atlas ? atlas->charts[mesh.parts[p].surface].page : 0);
+        auto slot = open_of.find(key);
         if (slot == open_of.end() || g.primitives[slot->second].vertices + v > max_vertices) {
-            g.primitives.push_back({surface.material, {}, 0, 0});
-            slot = open_of.insert_or_assign(surface.material, g.primitives.size() - 1).first;
+            g.primitives.push_back({key, {}, 0, 0});
+            slot = open_of.insert_or_assign(key, g.primitives.size() - 1).first;
         }
         Primitive& prim = g.primitives[slot->second];
         prim.parts.push_back(p);
@@ -155,12 +161,15 @@ std::string BuildGlb(const RadiositySystem& system, const Camera& camera,
     const int extra =
         settings.extra_levels >= 0 ? settings.extra_levels : DisplayExtraLevels(system);
     const ConformingMesh mesh = BuildConformingMesh(system, extra, interrupter);
+    const BakedLightmaps* lightmaps = settings.lightmaps;
+    const LightmapAtlas* atlas = lightmaps ? &lightmaps->atlas : nullptr;
+    const std::uint32_t pages = atlas ? std::uint32_t(atlas->pages.size()) : 1;
     const std::vector<MeshGroup> groups =
-        GroupParts(scene, mesh, std::max<std::uint64_t>(1, settings.max_primitive_vertices));
+        GroupParts(scene, mesh, std::max<std::uint64_t>(1, settings.max_primitive_vertices), atlas);
 
     // Sizes first: refuse before building what GLB cannot hold (32-bit lengths).
     const std::uint64_t vertices = mesh.positions.size(), indices = mesh.indices.size();
-    const std::uint64_t bin_bytes = vertices * (12 + 8 + 12) + indices * 4;
+    const std::uint64_t bin_bytes = vertices * (12 + 8 + 12 + (atlas ? 8 : 0)) + indices * 4;
     if (bin_bytes > std::numeric_limits<std::uint32_t>::max() - (std::uint64_t(1) << 26))
         throw SettingsError(
             "the glTF export would hold " + std::to_string(bin_bytes >> 20) + " MiB for " +
@@ -171,31 +180,42 @@ std::string BuildGlb(const RadiositySystem& system, const Camera& camera,
     json doc;
     doc["asset"] = {{"version", "2.0"}, {"generator", "wavelux"}};
     doc["extensionsUsed"] = {"KHR_materials_unlit"};
-    // The materials the mesh uses, in scene order.
-    std::vector<std::int64_t> material_index(scene.materials.size(), -1);
+    // The materials the mesh uses, in scene order (with lightmaps, one per material and page,
+    // showing the page as an unlit base colour through TEXCOORD_1).
+    std::vector<std::int64_t> material_index(scene.materials.size() * pages, -1);
     for (const MeshGroup& g : groups)
-        for (const Primitive& p : g.primitives) material_index[p.material] = 0;
+        for (const Primitive& p : g.primitives) material_index[p.slot] = 0;
     json materials = json::array();
-    for (std::size_t k = 0; k < scene.materials.size(); ++k) {
+    for (std::size_t k = 0; k < material_index.size(); ++k) {
         if (material_index[k] < 0) continue;
         material_index[k] = std::int64_t(materials.size());
-        const Material& m = scene.materials[k];
-        materials.push_back({{"name", m.name},
-                             {"pbrMetallicRoughness",
-                              {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}},
-                               {"metallicFactor", 0.0},
-                               {"roughnessFactor", 1.0}}},
-                             {"extensions", {{"KHR_materials_unlit", json::object()}}}});
+        const Material& m = scene.materials[k / pages];
+        json pbr = {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}},
+                    {"metallicFactor", 0.0},
+                    {"roughnessFactor", 1.0}};
+        if (atlas) pbr["baseColorTexture"] = {{"index", k % pages}, {"texCoord", 1}};
+        materials.push_back(
+            {{"name",
+              pages > 1 ? m.name + " (lightmap " + std::to_string(k % pages) + ")" : m.name},
+             {"pbrMetallicRoughness", pbr},
+             {"extensions", {{"KHR_materials_unlit", json::object()}}}});
     }
     if (!materials.empty()) doc["materials"] = materials;
 
-    // One buffer view per attribute; primitives' accessors are slices of them.
+    // One buffer view per attribute; primitives' accessors are slices of them. The second
+    // holds COLOR_0, or with lightmaps TEXCOORD_1 (a base colour texture would be multiplied
+    // by COLOR_0: the texture carries the light alone); both take 8 bytes a vertex.
     std::vector<Vec3f> positions;
     std::vector<std::uint16_t> colors;
     std::vector<Rgb> radiance;
+    std::vector<float> texcoords;
+    std::vector<float> parameters;  // TEXCOORD_0 with lightmaps: the surface parameter
     std::vector<std::uint32_t> index_data;
     positions.reserve(vertices);
-    colors.reserve(4 * vertices);
+    if (atlas)
+        texcoords.reserve(2 * vertices), parameters.reserve(2 * vertices);
+    else
+        colors.reserve(4 * vertices);
     radiance.reserve(vertices);
     index_data.reserve(indices);
     const float scale = float(std::pow(2.0, settings.exposure));
@@ -219,8 +239,15 @@ std::string BuildGlb(const RadiositySystem& system, const Camera& camera,
                     positions.push_back(x);
                     const Rgb& l = mesh.radiance[v];
                     radiance.push_back(l);
-                    colors.insert(colors.end(), {Unorm16(l.r * scale), Unorm16(l.g * scale),
-                                                 Unorm16(l.b * scale), 65535});
+                    if (atlas) {
+                        const SurfaceParameter& uv = mesh.parameters[v];
+                        const Vec2 t = atlas->TexCoord(part.surface, uv.u, uv.v);
+                        texcoords.insert(texcoords.end(), {float(t.x), float(t.y)});
+                        parameters.insert(parameters.end(), {uv.u, uv.v});
+                    } else {
+                        colors.insert(colors.end(), {Unorm16(l.r * scale), Unorm16(l.g * scale),
+                                                     Unorm16(l.b * scale), 65535});
+                    }
                 }
                 for (std::uint64_t i = part.first_index; i < part.first_index + part.index_count;
                      ++i)
@@ -235,12 +262,19 @@ std::string BuildGlb(const RadiositySystem& system, const Camera& camera,
                                  {"type", "VEC3"},
                                  {"min", {lo.x, lo.y, lo.z}},
                                  {"max", {hi.x, hi.y, hi.z}}});
-            accessors.push_back({{"bufferView", 1},
-                                 {"byteOffset", first_vertex * 8},
-                                 {"componentType", kUnsignedShort},
-                                 {"normalized", true},
-                                 {"count", count},
-                                 {"type", "VEC4"}});
+            if (atlas)
+                accessors.push_back({{"bufferView", 1},
+                                     {"byteOffset", first_vertex * 8},
+                                     {"componentType", kFloat},
+                                     {"count", count},
+                                     {"type", "VEC2"}});
+            else
+                accessors.push_back({{"bufferView", 1},
+                                     {"byteOffset", first_vertex * 8},
+                                     {"componentType", kUnsignedShort},
+                                     {"normalized", true},
+                                     {"count", count},
+                                     {"type", "VEC4"}});
             accessors.push_back({{"bufferView", 2},
                                  {"byteOffset", first_vertex * 12},
                                  {"componentType", kFloat},
@@ -251,11 +285,22 @@ std::string BuildGlb(const RadiositySystem& system, const Camera& camera,
                                  {"componentType", kUnsignedInt},
                                  {"count", index_data.size() - first_index},
                                  {"type", "SCALAR"}});
-            prims.push_back(
-                {{"attributes", {{"POSITION", a}, {"COLOR_0", a + 1}, {"_RADIANCE", a + 2}}},
-                 {"indices", a + 3},
-                 {"material", material_index[prim.material]},
-                 {"mode", 4}});
+            json attributes = {{"POSITION", a}, {"_RADIANCE", a + 2}};
+            attributes[atlas ? "TEXCOORD_1" : "COLOR_0"] = a + 1;
+            if (atlas) {
+                // glTF numbers texture coordinates from 0: the lightmap's TEXCOORD_1 comes
+                // with the surface parameter (u, v), for material textures.
+                accessors.push_back({{"bufferView", 4},
+                                     {"byteOffset", first_vertex * 8},
+                                     {"componentType", kFloat},
+                                     {"count", count},
+                                     {"type", "VEC2"}});
+                attributes["TEXCOORD_0"] = a + 4;
+            }
+            prims.push_back({{"attributes", attributes},
+                             {"indices", a + 3},
+                             {"material", material_index[prim.slot]},
+                             {"mode", 4}});
             ++primitive_count;
         }
         meshes.push_back({{"name", g.name}, {"primitives", prims}});
@@ -268,24 +313,50 @@ std::string BuildGlb(const RadiositySystem& system, const Camera& camera,
 
     std::string bin;
     bin.reserve(bin_bytes);
-    const std::uint64_t views[4] = {positions.size() * 12, colors.size() * 2, radiance.size() * 12,
-                                    index_data.size() * 4};
+    const std::uint64_t views[5] = {positions.size() * 12, colors.size() * 2 + texcoords.size() * 4,
+                                    radiance.size() * 12, index_data.size() * 4,
+                                    parameters.size() * 4};
     Append(bin, positions);
     Append(bin, colors);
+    Append(bin, texcoords);
     Append(bin, radiance);
     Append(bin, index_data);
+    Append(bin, parameters);
     json buffer_views = json::array();
     std::uint64_t offset = 0;
     // Vertex views are shared by many accessors, which glTF allows only with a byte stride.
-    const int strides[3] = {12, 8, 12};
-    for (int v = 0; v < 4; ++v) {
+    const int strides[5] = {12, 8, 12, 0, 8};
+    for (int v = 0; v < (atlas ? 5 : 4); ++v) {
         json view = {{"buffer", 0},
                      {"byteOffset", offset},
                      {"byteLength", views[v]},
                      {"target", v == 3 ? kElementArrayBuffer : kArrayBuffer}};
-        if (v < 3) view["byteStride"] = strides[v];
+        if (strides[v]) view["byteStride"] = strides[v];
         buffer_views.push_back(view);
         offset += views[v];
+    }
+    if (atlas && !accessors.empty()) {
+        // The pages as PNG (the display's tone curve at `exposure`), embedded; sampled
+        // linearly without mipmaps, so a chart's gutter is all a texel lookup reaches.
+        json images = json::array(), textures = json::array();
+        for (std::uint32_t p = 0; p < pages; ++p) {
+            const Image& page = lightmaps->pages[p];
+            const std::string png =
+                EncodePng8("lightmap " + std::to_string(p), page.width, page.height,
+                           EncodePreviewRgb8(page, settings.exposure));
+            buffer_views.push_back(
+                {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", png.size()}});
+            bin += png;
+            PadTo4(bin, '\0');
+            images.push_back({{"bufferView", buffer_views.size() - 1},
+                              {"mimeType", "image/png"},
+                              {"name", "lightmap " + std::to_string(p)}});
+            textures.push_back({{"source", p}, {"sampler", 0}});
+        }
+        doc["images"] = images;
+        doc["textures"] = textures;
+        doc["samplers"] = {
+            {{"magFilter", 9729}, {"minFilter", 9729}, {"wrapS", 33071}, {"wrapT", 33071}}};
     }
     if (!accessors.empty()) {
         doc["accessors"] = accessors;
@@ -303,6 +374,21 @@ std::string BuildGlb(const RadiositySystem& system, const Camera& camera,
                     "COLOR_0: clamp(radiance * 2^exposure, 0, 1), linear; sRGB encoding is "
                     "left to the viewer"},
                    {"elements", mesh.cells}};
+    if (atlas) {
+        json pages_json = json::array();
+        for (std::uint32_t p = 0; p < pages; ++p)
+            pages_json.push_back(
+                {{"width", atlas->pages[p].width},
+                 {"height", atlas->pages[p].height},
+                 {"file", p < settings.lightmap_files.size() ? settings.lightmap_files[p] : ""}});
+        extras["lightmaps"] = {{"texcoord", "TEXCOORD_1"},
+                               {"texels_per_metre", atlas->texels_per_metre},
+                               {"gutter", atlas->gutter},
+                               {"pages", pages_json},
+                               {"images",
+                                "embedded PNG: the display's tone curve at the export's exposure; "
+                                "the linear radiance is in the files"}};
+    }
     const json boxes = ClusterBoxes(system.hierarchy(), settings.cluster_levels);
     if (!boxes.empty()) extras["clusters"] = boxes;
     doc["scenes"] = {

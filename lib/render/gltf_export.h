@@ -8,16 +8,19 @@
 // every material KHR_materials_unlit with a white base colour, single-sided (a two-sided
 // surface's back copy is its own, oppositely wound geometry), one mesh per input surface
 // name with one primitive per material, the scene camera as a perspective camera, and the
-// bounds of the top cluster levels (when the solve clustered) in the scene's extras.
+// bounds of the top cluster levels (when the solve clustered) in the scene's extras; with
+// lightmaps (GltfExportSettings::lightmaps), their atlas pages as textures.
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace wavelux {
 
 class RadiositySystem;
 class Interrupter;
 struct Camera;
+struct BakedLightmaps;
 
 struct GltfExportSettings {
     double exposure = 0;  // stops, applied to COLOR_0
@@ -26,6 +29,12 @@ struct GltfExportSettings {
     std::uint64_t max_primitive_vertices = 0xFFFFFFFFull;
     int extra_levels = -1;   // display sub-cells per leaf side (log 2); −1: as the display
     int cluster_levels = 4;  // cluster boxes of levels 0..cluster_levels − 1 go to the extras
+    // With lightmaps: TEXCOORD_1 into their pages, the pages embedded as PNG base-colour
+    // textures of the unlit materials (one material per scene material and page) and no
+    // COLOR_0 (glTF would multiply it with the texture); the names of the pages' files (the
+    // linear radiance, e.g. OpenEXR) are listed in the scene's extras.
+    const BakedLightmaps* lightmaps = nullptr;
+    std::vector<std::string> lightmap_files;
 };
 
 struct GltfExportSummary {
