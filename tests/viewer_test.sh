@@ -33,7 +33,12 @@ run "solve m2" "$W" solve --quiet --basis m2 --eps 1e-3 --width 32 --out "$T/m2.
 run "generate city" "$W" generate --kind city --polygons 2000 --seed 1 --out "$T/city.obj"
 run "solve city" "$W" solve "$T/city.obj" --quiet --clustering oriented --width 32 --out "$T/city.exr" --export-gltf "$T/city.glb"
 run "solve mgf" "$W" solve "$(dirname "$0")/data/mgf/cube.mgf" --quiet --width 32 --out "$T/mgf.exr" --export-gltf "$T/mgf.glb"
-for f in cb g m2 city mgf; do
+run "solve cornell, lightmaps from the elements" "$W" solve --quiet --width 256 --height 256 --render display --spp 64 \
+    --out "$T/lm.exr" --export-gltf "$T/lm.glb" --export-gltf-lightmaps
+run "solve glossy, lightmaps from the final gather" "$W" solve "$S/cornell_glossy.json" --quiet --width 32 \
+    --lightmap-texels 65536 --out "$T/glm.exr" --export-gltf "$T/glm.glb" --export-gltf-lightmaps
+[ -s "$T/lm.lightmap0.exr" ] && [ -s "$T/lm.lightmap0.png" ] && ok || bad "no lightmap page files beside lm.glb"
+for f in cb g m2 city mgf lm glm; do
     run "validator: $f.glb" node "$V/tests/validate.mjs" "$T/$f.glb"
 done
 node -e "const b=require('fs').readFileSync(process.argv[1]); const j=JSON.parse(b.subarray(20, 20 + b.readUInt32LE(12)).toString()); process.exit(j.scenes[0].extras.wavelux.clusters?.length > 0 ? 0 : 1)" "$T/city.glb" 2>/dev/null \
@@ -43,15 +48,23 @@ node -e "const b=require('fs').readFileSync(process.argv[1]); const j=JSON.parse
 # matches the display image (64 samples per pixel) after tone mapping. The display's own
 # sampling noise is about 1% (16 against 256 samples per pixel); silhouettes are resolved with
 # 16 samples per pixel in the browser, interiors are interpolated from the same vertex values.
-run "chromium renders the viewer" node "$V/tests/browser_test.mjs" "$W" "$T/cb.glb" "$T/viewer" "$T/shot.png"
-if [ -s "$T/shot.png" ]; then
-    run "compare" "$W" compare "$T/shot.png" "$T/cb.png" --json "$T/cmp.json" --quiet
-    rel=$(node -e "console.log(JSON.parse(require('fs').readFileSync(process.argv[1])).overall.relative_rmse)" "$T/cmp.json")
-    echo "browser vs display: relative RMSE $rel (after tone mapping)"
-    node -e "process.exit(Number(process.argv[1]) < 0.03 ? 0 : 1)" "$rel" && ok || bad "browser vs display: relative RMSE $rel ≥ 0.03"
-else
-    bad "no screenshot"
-fi
+# The same with the lightmapped export: the viewer samples the linear OpenEXR pages `wavelux
+# view` copied (centroid-sampled, so silhouettes do not reach past a chart's gutter).
+browser_matches() {  # glb display.png name
+    run "chromium renders $3" node "$V/tests/browser_test.mjs" "$W" "$1" "$T/viewer-$3" "$T/shot-$3.png"
+    cp "$T/out" "$T/browser-$3.log"
+    if [ -s "$T/shot-$3.png" ]; then
+        run "compare $3" "$W" compare "$T/shot-$3.png" "$2" --json "$T/cmp-$3.json" --quiet
+        rel=$(node -e "console.log(JSON.parse(require('fs').readFileSync(process.argv[1])).overall.relative_rmse)" "$T/cmp-$3.json")
+        echo "browser vs display ($3): relative RMSE $rel (after tone mapping)"
+        node -e "process.exit(Number(process.argv[1]) < 0.03 ? 0 : 1)" "$rel" && ok || bad "browser vs display ($3): relative RMSE $rel >= 0.03"
+    else
+        bad "no screenshot of $3"
+    fi
+}
+browser_matches "$T/cb.glb" "$T/cb.png" vertices
+browser_matches "$T/lm.glb" "$T/lm.png" lightmaps
+grep -q '"hdrPages":1' "$T/browser-lightmaps.log" && ok || bad "the viewer did not load the OpenEXR lightmap"
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
+#include <vector>
 
 #include "util/error.h"
 
@@ -75,14 +77,21 @@ StaticServer::~StaticServer() {
 }
 
 void StaticServer::Run(const std::function<bool()>& keep_going) {
+    // A thread per connection: a browser's idle preconnected socket must not hold up the
+    // requests on its other connections.
+    std::vector<std::thread> connections;
     while (keep_going()) {
         pollfd p{socket_, POLLIN, 0};
         if (::poll(&p, 1, 200) <= 0) continue;
         const int client = ::accept(socket_, nullptr, nullptr);
         if (client < 0) continue;
-        Serve(client);
-        ::close(client);
+        connections.emplace_back([this, client] {
+            Serve(client);
+            ::shutdown(client, SHUT_WR);
+            ::close(client);
+        });
     }
+    for (std::thread& t : connections) t.join();
 }
 
 void StaticServer::Serve(int client) {

@@ -1,7 +1,7 @@
 #pragma once
 // A small HTTP/1.1 server for one folder on the loopback interface, for the viewer: GET and
 // HEAD of files under the folder, with the content types browsers need for ES modules and
-// glTF; anything else is 404 or 405. One connection at a time, each closed after its response.
+// glTF; anything else is 404 or 405. A thread per connection, each closed after its response.
 
 #include <functional>
 #include <string>

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "commands.h"
 #include "static_server.h"
@@ -47,6 +48,8 @@ const std::pair<const char*, const char*> kAssets[] = {
      "three/addons/utils/SkeletonUtils.js"},
     {"node_modules/three/examples/jsm/controls/OrbitControls.js",
      "three/addons/controls/OrbitControls.js"},
+    {"node_modules/three/examples/jsm/loaders/EXRLoader.js", "three/addons/loaders/EXRLoader.js"},
+    {"node_modules/three/examples/jsm/libs/fflate.module.js", "three/addons/libs/fflate.module.js"},
 };
 constexpr const char* kMarker = ".wavelux-viewer";
 
@@ -55,8 +58,8 @@ fs::path AssetDir() {
     return WAVELUX_VIEWER_DIR;
 }
 
-// Checks that `path` is a binary glTF 2.0 file with a readable JSON chunk.
-void CheckGlb(const std::string& path) {
+// Checks that `path` is a binary glTF 2.0 file with a readable JSON chunk; returns the JSON.
+nlohmann::json ReadGlbJson(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in)
         throw SceneError(SourceLocation{path, 0, ""},
@@ -86,9 +89,34 @@ void CheckGlb(const std::string& path) {
         throw SceneError(SourceLocation{path, 0, ""}, "the GLB's JSON chunk does not parse");
     if (!doc.contains("meshes"))
         throw SceneError(SourceLocation{path, 0, ""}, "the glTF has no meshes: nothing to show");
+    return doc;
 }
 
-void WriteFolder(const std::string& glb, const fs::path& out) {
+// The lightmap pages' linear files (OpenEXR) a lightmapped export lists, beside the glb.
+std::vector<fs::path> LightmapFiles(const std::string& glb, const nlohmann::json& doc) {
+    std::vector<fs::path> files;
+    const nlohmann::json* pages = nullptr;
+    try {
+        pages = &doc.at("scenes").at(0).at("extras").at("wavelux").at("lightmaps").at("pages");
+    } catch (const nlohmann::json::exception&) {
+        return files;
+    }
+    for (const nlohmann::json& p : *pages) {
+        const std::string name = p.value("file", "");
+        // Plain names only: the viewer folder gets them under the same name.
+        if (name.empty() || fs::path(name).filename() != fs::path(name)) continue;
+        const fs::path file = fs::path(glb).parent_path() / name;
+        std::error_code ec;
+        if (fs::is_regular_file(file, ec))
+            files.push_back(file);
+        else
+            Log::Warning("{}: lightmap {} is missing; the viewer shows the glb's 8-bit pages", glb,
+                         file.string());
+    }
+    return files;
+}
+
+void WriteFolder(const std::string& glb, const std::vector<fs::path>& extra, const fs::path& out) {
     const fs::path assets = AssetDir();
     for (const auto& [from, to] : kAssets)
         if (!fs::is_regular_file(assets / from))
@@ -113,6 +141,12 @@ void WriteFolder(const std::string& glb, const fs::path& out) {
             fs::copy_file(assets / from, tmp / to);
         }
         fs::copy_file(glb, tmp / "scene.glb");
+        nlohmann::json manifest = {{"lightmaps", nlohmann::json::array()}};
+        for (const fs::path& f : extra) {
+            fs::copy_file(f, tmp / f.filename());
+            manifest["lightmaps"].push_back(f.filename().string());
+        }
+        std::ofstream(tmp / "viewer.json") << manifest.dump(2) << "\n";
         std::ofstream(tmp / kMarker) << "written by wavelux view\n";
         if (fs::exists(out)) fs::remove_all(out);
         fs::rename(tmp, out);
@@ -124,7 +158,7 @@ void WriteFolder(const std::string& glb, const fs::path& out) {
 
 int RunViewCommand(const ViewOptions& opt) {
     InstallStderrLog(opt.quiet, false);
-    CheckGlb(opt.glb);
+    const nlohmann::json doc = ReadGlbJson(opt.glb);
     fs::path out = opt.out;
     if (out.empty()) {
         out = fs::path(opt.glb);
@@ -132,7 +166,7 @@ int RunViewCommand(const ViewOptions& opt) {
         out += "-viewer";
     }
     if (opt.serve > 65535) throw SettingsError("--serve takes a port number up to 65535");
-    WriteFolder(opt.glb, out);
+    WriteFolder(opt.glb, LightmapFiles(opt.glb, doc), out);
     Log::Info("wrote {}", out.string());
     if (opt.serve < 0) {
         if (!opt.quiet)

@@ -8,8 +8,9 @@
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { EXRLoader } from 'three/addons/loaders/EXRLoader.js';
 
-const state = (window.wavelux = { ready: false, error: null, frameMs: null });
+const state = (window.wavelux = { ready: false, error: null, frameMs: null, lightmapPages: 0, hdrPages: 0 });
 const params = new URLSearchParams(location.search);
 const capture = params.has('capture');
 if (capture) document.body.classList.add('capture');
@@ -22,8 +23,8 @@ function fail(message) {
 }
 
 const vertexShader = `
-  attribute vec3 _radiance;
-  varying vec3 vRadiance;
+  in vec3 _radiance;
+  centroid out vec3 vRadiance;
   void main() {
     vRadiance = _radiance;
     gl_Position = projectionMatrix * modelViewMatrix * vec4(position, 1.0);
@@ -33,8 +34,9 @@ const vertexShader = `
 // pass then clamps to [0, 1] and applies the sRGB curve.
 const fragmentShader = `
   uniform float scale;
-  varying vec3 vRadiance;
-  void main() { gl_FragColor = vec4(max(vRadiance * scale, 0.0), 1.0); }`;
+  centroid in vec3 vRadiance;
+  out vec4 color;
+  void main() { color = vec4(max(vRadiance * scale, 0.0), 1.0); }`;
 const outputShader = `
   uniform sampler2D image;
   varying vec2 vUv;
@@ -42,6 +44,33 @@ const outputShader = `
     return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
   }
   void main() { gl_FragColor = vec4(srgb(clamp(texture2D(image, vUv).rgb, 0.0, 1.0)), 1.0); }`;
+
+// Lightmapped files (solve --export-gltf-lightmaps): the pages' linear radiance from their
+// OpenEXR files when the folder has them (baked = 1); else the glb's 8-bit pages, which hold
+// clamp(L · 2^exposure_at_export) sRGB-encoded: the GPU decodes them on sampling (sRGB
+// textures) and the shader undoes the export's exposure (baked = 2^exposure) before the
+// slider's.
+// Centroid interpolation: a multisample outside its triangle (at silhouettes, on faces seen
+// edge-on) takes the coordinate at the covered part's centre instead of extrapolating past the
+// chart's gutter into a neighbouring chart.
+const lightmapVertexShader = `
+  in vec2 lightmapUv;
+  centroid out vec2 vUv;
+  void main() {
+    vUv = lightmapUv;
+    gl_Position = projectionMatrix * modelViewMatrix * vec4(position, 1.0);
+  }`;
+const lightmapFragmentShader = `
+  uniform sampler2D lightmap;
+  uniform float scale;
+  uniform float baked;
+  uniform float flipV;
+  centroid in vec2 vUv;
+  out vec4 color;
+  void main() {
+    vec2 uv = vec2(vUv.x, mix(vUv.y, 1.0 - vUv.y, flipV));
+    color = vec4(texture(lightmap, uv).rgb * (scale / baked), 1.0);
+  }`;
 
 const canvas = document.getElementById('view');
 const renderer = new THREE.WebGLRenderer({ canvas, antialias: false, preserveDrawingBuffer: true });
@@ -62,6 +91,7 @@ const radianceMaterial = new THREE.ShaderMaterial({
   uniforms: { scale: { value: 1 } },
   vertexShader,
   fragmentShader,
+  glslVersion: THREE.GLSL3,
 });
 // Files without _RADIANCE: their COLOR_0 (linear) as it is.
 const colorMaterial = new THREE.MeshBasicMaterial({ vertexColors: true });
@@ -109,9 +139,11 @@ function makeClusterBoxes(boxes) {
   return lines;
 }
 
-const clock = new THREE.Clock();
+let lastFrame = performance.now();
 function render() {
-  const dt = clock.getDelta();
+  const now = performance.now();
+  const dt = (now - lastFrame) / 1000;
+  lastFrame = now;
   if (controls && document.getElementById('mode').value === 'fly' && keys.size) {
     const speed = home.reach * 0.3 * dt;
     const move = new THREE.Vector3(
@@ -140,9 +172,57 @@ async function main() {
     hasRadiance = hasRadiance && !!o.geometry.getAttribute('_radiance');
     elements += o.geometry.index ? o.geometry.index.count / 3 : 0;
   });
-  gltf.scene.traverse((o) => {
-    if (o.isMesh) o.material = hasRadiance ? radianceMaterial : colorMaterial;
-  });
+  // The lightmaps' linear files `wavelux view` copied into the folder.
+  const manifest = await (await fetch('./viewer.json')).json();
+  const copied = new Set(manifest.lightmaps ?? []);
+  const lightmaps = new Map();  // page → material
+  const pages = info.lightmaps?.pages ?? [];
+  const json = gltf.parser.json;
+  let lightmapped = 0, hdrPages = 0;
+  const pageOf = (mesh) => {
+    const a = gltf.parser.associations.get(mesh);
+    if (!a || a.meshes === undefined) return -1;
+    const prim = json.meshes[a.meshes].primitives[a.primitives ?? 0];
+    const tex = json.materials?.[prim.material]?.pbrMetallicRoughness?.baseColorTexture;
+    return tex && tex.texCoord === 1 ? tex.index : -1;
+  };
+  const meshes = [];
+  gltf.scene.traverse((o) => { if (o.isMesh) meshes.push(o); });
+  for (const o of meshes) {
+    const page = pageOf(o);
+    if (page >= 0 && o.material.map && o.geometry.getAttribute('uv1')) {
+      // The lightmap: its own attribute name, so three.js's built-in uv1 stays out of it.
+      o.geometry.setAttribute('lightmapUv', o.geometry.getAttribute('uv1'));
+      if (!lightmaps.has(page)) {
+        let map = o.material.map, baked = Math.pow(2, info.exposure ?? 0), flipV = 0;
+        const file = pages[page]?.file;
+        if (file && copied.has(file)) {
+          try {
+            map = await new EXRLoader().setDataType(THREE.HalfFloatType).loadAsync('./' + file);
+            // EXRLoader's rows run bottom to top; glTF's coordinates start at the top row.
+            flipV = 1;
+            map.magFilter = map.minFilter = THREE.LinearFilter;
+            map.generateMipmaps = false;
+            map.needsUpdate = true;
+            baked = 1;
+            ++hdrPages;
+          } catch (e) {
+            console.warn(`lightmap ${file}: ${e}; showing the 8-bit page`);
+          }
+        }
+        lightmaps.set(page, new THREE.ShaderMaterial({
+          uniforms: { lightmap: { value: map }, scale: radianceMaterial.uniforms.scale, baked: { value: baked }, flipV: { value: flipV } },
+          vertexShader: lightmapVertexShader,
+          fragmentShader: lightmapFragmentShader,
+          glslVersion: THREE.GLSL3,
+        }));
+      }
+      o.material = lightmaps.get(page);
+      ++lightmapped;
+    } else {
+      o.material = hasRadiance ? radianceMaterial : colorMaterial;
+    }
+  }
   scene.add(gltf.scene);
   const bounds = new THREE.Box3().setFromObject(gltf.scene);
   const reach = bounds.isEmpty() ? 1 : bounds.getSize(new THREE.Vector3()).length();
@@ -175,6 +255,7 @@ async function main() {
   document.getElementById('exposure').addEventListener('input', (e) => { setExposure(Number(e.target.value)); render(); });
   document.getElementById('wireframe').addEventListener('change', (e) => {
     radianceMaterial.wireframe = colorMaterial.wireframe = e.target.checked;
+    for (const m of lightmaps.values()) m.wireframe = e.target.checked;
     render();
   });
   if (Array.isArray(info.clusters) && info.clusters.length) {
@@ -193,7 +274,10 @@ async function main() {
 
   render();
   statusLine.textContent = `${info.source ?? 'scene.glb'}: ${info.elements ?? '?'} elements, ` +
-    `${elements} triangles${hasRadiance ? '' : ' (COLOR_0: no _RADIANCE attribute)'}`;
+    `${elements} triangles${lightmapped ? `, ${lightmaps.size} lightmap pages (${hdrPages} OpenEXR)` : ''}` +
+    `${hasRadiance || lightmapped ? '' : ' (COLOR_0: no _RADIANCE attribute)'}`;
+  state.lightmapPages = lightmaps.size;
+  state.hdrPages = hdrPages;
   state.ready = true;
 }
 

@@ -38,13 +38,14 @@ try {
   const page = await browser.newPage({ viewport: { width: 1024, height: 1024 }, deviceScaleFactor: 1 });
   page.on('console', (m) => { if (m.type() === 'error') problems.push(`console error: ${m.text()}`); });
   page.on('pageerror', (e) => problems.push(`uncaught exception: ${e.message}`));
-  page.on('requestfailed', (r) => problems.push(`request failed: ${r.url()}`));
+  page.on('requestfailed', (r) => problems.push(`request failed: ${r.url()} (${r.failure()?.errorText})`));
   page.on('response', (r) => { if (r.status() >= 400) problems.push(`HTTP ${r.status()}: ${r.url()}`); });
   await page.goto(url + '?capture');
   await page.waitForFunction(() => window.wavelux && (window.wavelux.ready || window.wavelux.error),
                              null, { timeout: 120000 });
   const state = await page.evaluate(() => window.wavelux);
   if (state.error) problems.push(`viewer error: ${state.error}`);
+  console.log(`state ${JSON.stringify(state)}`);
   await page.locator('#view').screenshot({ path: screenshot });
   console.log(`rendered ${url} → ${screenshot}`);
   if (framesJson) {
