@@ -1,8 +1,9 @@
-// `wavelux bench --suite export`: the glTF export of solved scenes (the Cornell box, a
-// generated 10^4-polygon city) and of a synthetic 10^6-element solution (a 10^4-polygon city
-// refined uniformly, radiosity set by hand: the export's cost does not depend on the values),
-// with the viewer's frame time for that file in headless Chromium when node, Chromium and the
-// viewer's npm packages are installed (software WebGL, so a lower bound on what a GPU does).
+// `wavelux bench --suite export`: the glTF export of solved scenes (the Cornell box, with and
+// without lightmaps, a generated 10^4-polygon city) and of a synthetic 10^6-element solution (a
+// 10^4-polygon city refined uniformly, radiosity set by hand: the export's cost does not depend on
+// the values), with the viewer's frame time for that file in headless Chromium when node, Chromium
+// and the viewer's npm packages are installed (software WebGL, so a lower bound on what a GPU
+// does).
 
 #include <unistd.h>
 
@@ -20,6 +21,8 @@
 #include "peak_rss.h"
 #include "pipeline/solve_run.h"
 #include "render/gltf_export.h"
+#include "render/lightmap_bake.h"
+#include "render/point_gather.h"
 #include "scene/loader.h"
 #include "system/radiosity_system.h"
 #include "util/timer.h"
@@ -104,11 +107,42 @@ nlohmann::json ViewerFrameTime(const std::string& glb) {
     return j;
 }
 
+// The Cornell box's lightmaps at the default budget, baked from the elements and by the final
+// gather, and the glb that embeds them.
+nlohmann::json LightmapExport() {
+    SolveSettings settings;
+    Scene scene = LoadScene("builtin:cornell");
+    const Camera camera = ImageCamera(settings, scene);
+    SolveRun run = RunSolve(std::move(scene), settings, nullptr);
+    const LightmapSettings ls = MakeLightmapSettings(settings);
+    Timer elements_timer;
+    const BakedLightmaps elements = BakeLightmaps(*run.system, ls, nullptr, 1, nullptr);
+    const double elements_seconds = elements_timer.Seconds();
+    Timer gather_timer;
+    const PointGather gather(*run.system, *run.visibility, MakeFinalGatherSettings(settings));
+    BakedLightmaps gathered = BakeLightmaps(*run.system, ls, &gather, 1, nullptr);
+    const double gather_seconds = gather_timer.Seconds();
+    GltfExportSettings gs;
+    gs.lightmaps = &gathered;
+    Timer t;
+    GltfExportSummary s;
+    BuildGlb(*run.system, camera, gs, nullptr, &s);
+    return {{"texels", gathered.atlas.Texels()},
+            {"pages", gathered.pages.size()},
+            {"spp_per_texel", ls.spp},
+            {"bake_elements_seconds", elements_seconds},
+            {"bake_gather_seconds", gather_seconds},
+            {"gather_texels_per_second", double(gathered.atlas.Texels()) / gather_seconds},
+            {"glb_seconds", t.Seconds()},
+            {"glb_bytes", s.bytes}};
+}
+
 }  // namespace
 
 std::vector<BenchCase> ExportCases() {
     std::vector<BenchCase> cases;
     cases.push_back({"cornell", [] { return SolvedExport(LoadScene("builtin:cornell"), 0); }});
+    cases.push_back({"cornell-lightmaps", LightmapExport});
     cases.push_back(
         {"city-10k",
          [] { return SolvedExport(GenerateLargeScene(LargeSceneKind::City, 10000, 1), 1e-3); }});
