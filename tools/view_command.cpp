@@ -18,10 +18,7 @@
 #include "terminal.h"
 #include "util/error.h"
 #include "util/log.h"
-
-#ifndef WAVELUX_VIEWER_DIR
-#define WAVELUX_VIEWER_DIR ""
-#endif
+#include "viewer_assets.h"
 
 namespace wavelux::tools {
 namespace {
@@ -52,11 +49,6 @@ const std::pair<const char*, const char*> kAssets[] = {
     {"node_modules/three/examples/jsm/libs/fflate.module.js", "three/addons/libs/fflate.module.js"},
 };
 constexpr const char* kMarker = ".wavelux-viewer";
-
-fs::path AssetDir() {
-    if (const char* env = std::getenv("WAVELUX_VIEWER_DIR"); env && *env) return env;
-    return WAVELUX_VIEWER_DIR;
-}
 
 // Checks that `path` is a binary glTF 2.0 file with a readable JSON chunk; returns the JSON.
 nlohmann::json ReadGlbJson(const std::string& path) {
@@ -117,7 +109,7 @@ std::vector<fs::path> LightmapFiles(const std::string& glb, const nlohmann::json
 }
 
 void WriteFolder(const std::string& glb, const std::vector<fs::path>& extra, const fs::path& out) {
-    const fs::path assets = AssetDir();
+    const fs::path assets = ViewerAssetDir();
     for (const auto& [from, to] : kAssets)
         if (!fs::is_regular_file(assets / from))
             throw SettingsError(fmt::format(
@@ -185,6 +177,15 @@ int RunViewCommand(const ViewOptions& opt) {
 }
 
 }  // namespace
+
+#ifndef WAVELUX_VIEWER_DIR
+#define WAVELUX_VIEWER_DIR ""
+#endif
+
+std::filesystem::path ViewerAssetDir() {
+    if (const char* env = std::getenv("WAVELUX_VIEWER_DIR"); env && *env) return env;
+    return WAVELUX_VIEWER_DIR;
+}
 
 void RegisterView(CLI::App& app, CommandRegistry& registry) {
     auto opt = std::make_shared<ViewOptions>();

@@ -26,10 +26,7 @@
 #include "scene/loader.h"
 #include "system/radiosity_system.h"
 #include "util/timer.h"
-
-#ifndef WAVELUX_VIEWER_DIR
-#define WAVELUX_VIEWER_DIR ""
-#endif
+#include "viewer_assets.h"
 
 namespace wavelux::tools {
 namespace {
@@ -70,9 +67,7 @@ nlohmann::json SolvedExport(Scene scene, double eps) {
 
 // The viewer's median frame time for `glb` in headless Chromium, or a note why not measured.
 nlohmann::json ViewerFrameTime(const std::string& glb) {
-    const fs::path viewer = std::getenv("WAVELUX_VIEWER_DIR") && *std::getenv("WAVELUX_VIEWER_DIR")
-                                ? fs::path(std::getenv("WAVELUX_VIEWER_DIR"))
-                                : fs::path(WAVELUX_VIEWER_DIR);
+    const fs::path viewer = ViewerAssetDir();
     const fs::path script = viewer / "tests" / "browser_test.mjs";
     if (!fs::exists(viewer / "node_modules" / "playwright-core") ||
         !fs::exists("/usr/bin/chromium") || std::system("command -v node >/dev/null 2>&1") != 0)
