@@ -285,6 +285,36 @@ TEST_CASE("OBJ export round-trips a scene", "[scene]") {
     }
 }
 
+TEST_CASE("OBJ export keeps shading normals", "[scene]") {
+    // A smooth MGF sphere (exact normals at every vertex) written as OBJ and loaded back: the
+    // same front faces, all smooth, with the same normals across every face (to the writer's
+    // nine significant digits). MGF materials are two-sided; the OBJ has the front faces only
+    // (MTL cannot say two-sided).
+    test::TempDir dir;
+    const std::string mgf =
+        dir.Write("ball.mgf", "m white =\n\tc\n\trd 0.5\nv c =\n\tp 0 0 0\nsph c 1\n");
+    const Scene original = LoadScene(mgf);
+    const std::string path = dir.File("ball.obj");
+    const ObjWriteStats st = WriteObj(original, path);
+    REQUIRE(st.smooth_faces > 0);
+    CHECK(st.smooth_faces == st.faces);
+    std::vector<std::uint32_t> fronts;
+    for (std::uint32_t i = 0; i < original.surfaces.size(); ++i)
+        if (!original.surfaces[i].back_side) fronts.push_back(i);
+    const Scene back = LoadScene(path);
+    REQUIRE(back.surfaces.size() == fronts.size());
+    double worst = 0;
+    for (std::uint32_t i = 0; i < back.surfaces.size(); ++i) {
+        const std::uint32_t o = fronts[i];
+        REQUIRE(back.surfaces[i].shading_normals >= 0);
+        REQUIRE(back.surfaces[i].shape.count == original.surfaces[o].shape.count);
+        for (const Vec2& uv : {Vec2{0, 0}, Vec2{0.5, 0.25}, Vec2{0.2, 0.7}})
+            worst =
+                std::max(worst, Length(back.ShadingNormal(i, uv) - original.ShadingNormal(o, uv)));
+    }
+    CHECK(worst < 1e-7);
+}
+
 TEST_CASE("shading normals: interpolation, orientation, back copies, flat faces", "[scene]") {
     Scene scene;
     Material two = test::MakeMaterial("two", 0.5f);

@@ -71,9 +71,19 @@ ObjWriteStats WriteObj(const Scene& scene, const std::string& obj_path) {
         for (int k = 0; k < s.shape.count; ++k)
             o += fmt::format("v {:.9g} {:.9g} {:.9g}\n", s.shape.v[k].x, s.shape.v[k].y,
                              s.shape.v[k].z);
+        // Shading normals as `vn`, one per vertex, in the face's own order.
+        const bool smooth = s.shading_normals >= 0;
+        if (smooth) {
+            const VertexNormals& n = scene.shading_normals[std::size_t(s.shading_normals)];
+            for (int k = 0; k < s.shape.count; ++k)
+                o += fmt::format("vn {:.9g} {:.9g} {:.9g}\n", n.n[k].x, n.n[k].y, n.n[k].z);
+            ++stats.smooth_faces;
+        }
         o += "f";
-        for (int k = 0; k < s.shape.count; ++k)
-            o += fmt::format(" {}", long(k) - long(s.shape.count));  // relative indices
+        for (int k = 0; k < s.shape.count; ++k) {
+            const long index = long(k) - long(s.shape.count);  // relative indices
+            o += smooth ? fmt::format(" {}//{}", index, index) : fmt::format(" {}", index);
+        }
         o += "\n";
         stats.vertices += std::size_t(s.shape.count);
         ++stats.faces;
