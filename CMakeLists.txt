@@ -31,6 +31,7 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(fmt CONFIG REQUIRED)
 find_package(PNG REQUIRED)
+find_package(meshoptimizer CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
 # Warnings for project code only (never for third-party headers, included as SYSTEM).

@@ -8,4 +8,4 @@ target_include_directories(wavelux_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(wavelux_core
   PUBLIC fmt::fmt TBB::tbb Threads::Threads
   PRIVATE wavelux_warnings embree OpenEXR::OpenEXR Imath::Imath tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF
-          nlohmann_json::nlohmann_json PNG::PNG Eigen3::Eigen)
+          nlohmann_json::nlohmann_json PNG::PNG Eigen3::Eigen meshoptimizer::meshoptimizer)

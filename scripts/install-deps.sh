@@ -9,7 +9,7 @@ $SUDO apt-get install -y -o DPkg::Lock::Timeout=600 --no-install-recommends \
   build-essential cmake ninja-build pkg-config \
   libembree-dev libeigen3-dev libopenvdb-dev libboost-iostreams-dev \
   libopenexr-dev libimath-dev catch2 libtbb-dev libtinyobjloader-dev libtinygltf-dev \
-  libcli11-dev nlohmann-json3-dev libfmt-dev libpng-dev \
+  libcli11-dev nlohmann-json3-dev libfmt-dev libpng-dev libmeshoptimizer-dev \
   clang libclang-rt-14-dev
 
 # The browser viewer and its tests: Debian's Chromium (headless, software WebGL), Node.js and

@@ -6,7 +6,8 @@ add_executable(wavelux_tests ${WAVELUX_TEST_SOURCES}
                ${PROJECT_SOURCE_DIR}/tools/large_scene_generator.cpp)
 target_include_directories(wavelux_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools)
 target_link_libraries(wavelux_tests PRIVATE wavelux_warnings wavelux::core wavelux::clustering
-                      wavelux::radiance wavelux::pipeline Catch2::Catch2WithMain nlohmann_json::nlohmann_json)
+                      wavelux::radiance wavelux::pipeline Catch2::Catch2WithMain nlohmann_json::nlohmann_json
+                      meshoptimizer::meshoptimizer)
 target_compile_definitions(wavelux_tests PRIVATE
   WAVELUX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # -w NoAssertions: a test that checks nothing fails; a discovered name that matches no test

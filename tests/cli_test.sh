@@ -307,6 +307,7 @@ refused 2 "view a missing file" "nothere.glb: cannot open" "$W" view "$T/nothere
 WAVELUX_VIEWER_DIR="$T/none" refused 2 "view without three.js" "run scripts/install-deps.sh" "$W" view "$T/lit.glb" --out "$T/v2"
 [ ! -e "$T/v2" ] && ok || bad "view without three.js wrote a folder"
 refused 2 "compare PNG with EXR" "not one of each" "$W" compare "$T/lit.png" "$T/lit.exr"
+refused 2 "unknown glTF compression" "--gltf-compression" "$W" solve --quiet --width 16 --out "$T/bad.exr" --export-gltf "$T/c.glb" --gltf-compression zstd
 refused 2 "lightmaps without glTF" "--export-gltf-lightmaps needs --export-gltf" "$W" solve --quiet --width 16 --out "$T/bad.exr" --export-gltf-lightmaps
 "$W" generate --kind city --polygons 2000 --seed 1 --out "$T/city.obj" >/dev/null 2>&1
 refused 2 "lightmap too small" "texels cannot hold" "$W" solve "$T/city.obj" --quiet --width 16 --out "$T/bad.exr" --export-gltf "$T/small.glb" --export-gltf-lightmaps --lightmap-texels 4096

@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <meshoptimizer.h>
 #include <cmath>
 #include <cstring>
 #include <nlohmann/json.hpp>
@@ -227,5 +228,64 @@ TEST_CASE("glTF export splits primitives at the vertex limit", "[gltf]") {
         CHECK(count == 50);
         for (std::size_t k = 0; k < g.doc["accessors"][idx]["count"].get<std::size_t>(); ++k)
             REQUIRE(Read(g, idx, k, 0) < double(count));
+    }
+}
+
+TEST_CASE("glTF export: meshopt-compressed views decode to the plain ones", "[gltf]") {
+    // EXT_meshopt_compression: every vertex and index view, decoded with meshoptimizer's own
+    // decoders, must give back the plain export's bytes exactly (the codecs are lossless; the
+    // index codec may rotate a triangle's corners, which keeps the triangle), and
+    // the views must describe that decoded layout in the data-less fallback buffer.
+    auto room = UniformRoom(2);
+    Hierarchy& h = room->system->hierarchy();
+    for (NodeId n = 0; n < h.size(); ++n)  // varied values, so the codecs have work to do
+        for (int c = 0; c < 3; ++c) room->system->solution().Bc(n, c)[0] = float(1 + 0.37 * n + c);
+    GltfExportSettings plain, packed;
+    plain.compression = GltfCompression::None;
+    packed.compression = GltfCompression::Meshopt;
+    const Glb a = Parse(BuildGlb(*room->system, room->scene.camera, plain, nullptr));
+    const Glb b = Parse(BuildGlb(*room->system, room->scene.camera, packed, nullptr));
+    CHECK(!a.doc.contains("extensionsRequired"));
+    REQUIRE(b.doc["extensionsRequired"] == json({"EXT_meshopt_compression"}));
+    REQUIRE(b.doc["buffers"].size() == 2);
+    CHECK(b.doc["buffers"][1]["extensions"]["EXT_meshopt_compression"]["fallback"] == true);
+    CHECK(b.doc["buffers"][1]["byteLength"] == a.bin.size());
+    CHECK(b.bin.size() < a.bin.size());
+    CHECK(b.doc["accessors"] == a.doc["accessors"]);
+    REQUIRE(b.doc["bufferViews"].size() == a.doc["bufferViews"].size());
+    for (std::size_t v = 0; v < a.doc["bufferViews"].size(); ++v) {
+        const json& view = b.doc["bufferViews"][v];
+        CHECK(view["buffer"] == 1);
+        CHECK(view["byteOffset"] == a.doc["bufferViews"][v]["byteOffset"]);
+        const json& ext = view["extensions"]["EXT_meshopt_compression"];
+        const std::size_t count = ext["count"], stride = ext["byteStride"];
+        const std::size_t offset = ext["byteOffset"], length = ext["byteLength"];
+        REQUIRE(offset + length <= b.bin.size());
+        std::string decoded(count * stride, '\0');
+        const auto* src = reinterpret_cast<const unsigned char*>(b.bin.data() + offset);
+        const int rc = ext["mode"] == "TRIANGLES"
+                           ? meshopt_decodeIndexBuffer(decoded.data(), count, stride, src, length)
+                           : meshopt_decodeVertexBuffer(decoded.data(), count, stride, src, length);
+        REQUIRE(rc == 0);
+        const std::size_t plain_offset = a.doc["bufferViews"][v]["byteOffset"];
+        const std::string want = a.bin.substr(plain_offset, count * stride);
+        if (ext["mode"] == "TRIANGLES") {
+            // The index codec may rotate a triangle's corners (keeping its winding).
+            REQUIRE(stride == 4);
+            std::vector<std::uint32_t> got(count), ref(count);
+            std::memcpy(got.data(), decoded.data(), count * 4);
+            std::memcpy(ref.data(), want.data(), count * 4);
+            int different = 0;
+            for (std::size_t t = 0; t < count; t += 3) {
+                bool same = false;
+                for (int r = 0; r < 3; ++r)
+                    same = same || (got[t] == ref[t + r] && got[t + 1] == ref[t + (r + 1) % 3] &&
+                                    got[t + 2] == ref[t + (r + 2) % 3]);
+                if (!same) ++different;
+            }
+            CHECK(different == 0);
+        } else {
+            CHECK((decoded == want));
+        }
     }
 }

@@ -38,6 +38,11 @@ run "solve cornell, lightmaps from the elements" "$W" solve --quiet --width 256 
 run "solve glossy, lightmaps from the final gather" "$W" solve "$S/cornell_glossy.json" --quiet --width 32 \
     --lightmap-texels 65536 --out "$T/glm.exr" --export-gltf "$T/glm.glb" --export-gltf-lightmaps
 [ -s "$T/lm.lightmap0.exr" ] && [ -s "$T/lm.lightmap0.png" ] && ok || bad "no lightmap page files beside lm.glb"
+# The same solve as cb.glb, meshopt-compressed (the validator cannot decode EXT_meshopt_compression;
+# the C++ tests decode it against the plain file, and the browser must show it like the display).
+run "solve cornell, meshopt" "$W" solve --quiet --width 256 --height 256 --render display --spp 64 \
+    --out "$T/mo.exr" --export-gltf "$T/mo.glb" --gltf-compression meshopt
+[ "$(stat -c %s "$T/mo.glb")" -lt "$(stat -c %s "$T/cb.glb")" ] && ok || bad "mo.glb is not smaller than cb.glb"
 for f in cb g m2 city mgf lm glm; do
     run "validator: $f.glb" node "$V/tests/validate.mjs" "$T/$f.glb"
 done
@@ -64,6 +69,7 @@ browser_matches() {  # glb display.png name
 }
 browser_matches "$T/cb.glb" "$T/cb.png" vertices
 browser_matches "$T/lm.glb" "$T/lm.png" lightmaps
+browser_matches "$T/mo.glb" "$T/mo.png" meshopt
 grep -q '"hdrPages":1' "$T/browser-lightmaps.log" && ok || bad "the viewer did not load the OpenEXR lightmap"
 
 echo "$pass passed, $fail failed"

@@ -39,6 +39,7 @@ struct SolveOptions {
     std::string report, mesh;
     std::string gltf;  // .glb path for the lit conforming mesh
     bool lightmaps = false;
+    std::string gltf_compression = "auto";
     bool quiet = false, verbose = false, stats = false;
 };
 
@@ -60,6 +61,10 @@ int RunSolveCommand(const SolveOptions& opt) {
         CheckOutputFile(opt.mesh, ".ply", "--export-mesh must name a .ply file: " + opt.mesh);
     if (!opt.gltf.empty())
         CheckOutputFile(opt.gltf, ".glb", "--export-gltf must name a .glb file: " + opt.gltf);
+    if (opt.gltf_compression != "auto" && opt.gltf_compression != "none" &&
+        opt.gltf_compression != "meshopt")
+        throw SettingsError("--gltf-compression: must be auto, none or meshopt (got '" +
+                            opt.gltf_compression + "')");
     if (opt.lightmaps && opt.gltf.empty())
         throw SettingsError("--export-gltf-lightmaps needs --export-gltf FILE.glb");
     CheckOutputDirectory(opt.report);
@@ -116,6 +121,9 @@ int RunSolveCommand(const SolveOptions& opt) {
     if (!opt.gltf.empty()) {
         GltfExportSettings gs;
         gs.exposure = settings.exposure;
+        gs.compression = opt.gltf_compression == "none"      ? GltfCompression::None
+                         : opt.gltf_compression == "meshopt" ? GltfCompression::Meshopt
+                                                             : GltfCompression::Auto;
         BakedLightmaps baked;
         if (opt.lightmaps) {
             Timer bake;
@@ -189,6 +197,10 @@ void RegisterSolve(CLI::App& app, CommandRegistry& registry) {
     sub->add_option("--export-gltf", opt->gltf,
                     "Write the lit scene as binary glTF (FILE.glb): the conforming leaf mesh with "
                     "radiance in COLOR_0 (unlit) and _RADIANCE, and the camera");
+    sub->add_option("--gltf-compression", opt->gltf_compression,
+                    "Vertex and index data of --export-gltf: none, meshopt "
+                    "(EXT_meshopt_compression) or auto (meshopt past 64 MiB of plain data)")
+        ->capture_default_str();
     sub->add_flag("--export-gltf-lightmaps", opt->lightmaps,
                   "With --export-gltf: bake lightmap atlases (TEXCOORD_1; FILE.lightmapN.exr "
                   "beside the glb, PNG textures in it), by the final gather with --render "

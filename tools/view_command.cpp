@@ -47,6 +47,8 @@ const std::pair<const char*, const char*> kAssets[] = {
      "three/addons/controls/OrbitControls.js"},
     {"node_modules/three/examples/jsm/loaders/EXRLoader.js", "three/addons/loaders/EXRLoader.js"},
     {"node_modules/three/examples/jsm/libs/fflate.module.js", "three/addons/libs/fflate.module.js"},
+    {"node_modules/three/examples/jsm/libs/meshopt_decoder.module.js",
+     "three/addons/libs/meshopt_decoder.module.js"},
 };
 constexpr const char* kMarker = ".wavelux-viewer";
 

@@ -1,5 +1,6 @@
 #include "render/gltf_export.h"
 
+#include <meshoptimizer.h>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -144,6 +145,30 @@ void Append(std::string& buffer, const std::vector<T>& values) {
 
 void PadTo4(std::string& s, char pad) {
     while (s.size() % 4) s.push_back(pad);
+}
+
+// The automatic rule: compress when the plain vertex and index data pass 64 MiB, so small
+// exports stay readable by every viewer and large ones stay small.
+bool UseMeshopt(GltfCompression compression, std::uint64_t plain_bytes) {
+    if (compression == GltfCompression::Auto) return plain_bytes > (std::uint64_t(1) << 26);
+    return compression == GltfCompression::Meshopt;
+}
+
+std::string EncodeVertices(const char* data, std::uint64_t count, std::size_t stride) {
+    std::string out(meshopt_encodeVertexBufferBound(count, stride), '\0');
+    out.resize(meshopt_encodeVertexBuffer(reinterpret_cast<unsigned char*>(out.data()), out.size(),
+                                          data, count, stride));
+    return out;
+}
+
+// Indices are triangle lists, local to their primitives (meshoptimizer encodes any list).
+std::string EncodeIndices(const char* data, std::uint64_t count) {
+    std::vector<unsigned int> indices(count);
+    std::memcpy(indices.data(), data, count * sizeof(unsigned int));
+    std::string out(meshopt_encodeIndexBufferBound(count, std::size_t(count)), '\0');
+    out.resize(meshopt_encodeIndexBuffer(reinterpret_cast<unsigned char*>(out.data()), out.size(),
+                                         indices.data(), count));
+    return out;
 }
 
 std::uint16_t Unorm16(float x) {
@@ -323,17 +348,43 @@ std::string BuildGlb(const RadiositySystem& system, const Camera& camera,
     Append(bin, index_data);
     Append(bin, parameters);
     json buffer_views = json::array();
+    const bool meshopt = UseMeshopt(settings.compression, bin.size());
+    // EXT_meshopt_compression: each view's bytes encoded by meshoptimizer into the GLB's
+    // buffer; the views themselves describe the decoded layout in a second, data-less
+    // fallback buffer.
+    std::string packed;
     std::uint64_t offset = 0;
     // Vertex views are shared by many accessors, which glTF allows only with a byte stride.
-    const int strides[5] = {12, 8, 12, 0, 8};
+    const int strides[5] = {12, 8, 12, 4, 8};
     for (int v = 0; v < (atlas ? 5 : 4); ++v) {
-        json view = {{"buffer", 0},
+        json view = {{"buffer", meshopt ? 1 : 0},
                      {"byteOffset", offset},
                      {"byteLength", views[v]},
                      {"target", v == 3 ? kElementArrayBuffer : kArrayBuffer}};
-        if (strides[v]) view["byteStride"] = strides[v];
+        if (v != 3) view["byteStride"] = strides[v];
+        if (meshopt) {
+            const std::uint64_t count = views[v] / std::uint64_t(strides[v]);
+            const std::string encoded =
+                v == 3 ? EncodeIndices(bin.data() + offset, count)
+                       : EncodeVertices(bin.data() + offset, count, std::size_t(strides[v]));
+            view["extensions"] = {{"EXT_meshopt_compression",
+                                   {{"buffer", 0},
+                                    {"byteOffset", packed.size()},
+                                    {"byteLength", encoded.size()},
+                                    {"byteStride", strides[v]},
+                                    {"count", count},
+                                    {"mode", v == 3 ? "TRIANGLES" : "ATTRIBUTES"}}}};
+            packed += encoded;
+            PadTo4(packed, '\0');
+        }
         buffer_views.push_back(view);
         offset += views[v];
+    }
+    const std::uint64_t decoded_bytes = bin.size();
+    if (meshopt) {
+        bin = std::move(packed);
+        doc["extensionsUsed"].push_back("EXT_meshopt_compression");
+        doc["extensionsRequired"] = {"EXT_meshopt_compression"};
     }
     if (atlas && !accessors.empty()) {
         // The pages as PNG (the display's tone curve at `exposure`), embedded; sampled
@@ -362,6 +413,10 @@ std::string BuildGlb(const RadiositySystem& system, const Camera& camera,
         doc["accessors"] = accessors;
         doc["bufferViews"] = buffer_views;
         doc["buffers"] = {{{"byteLength", bin.size()}}};
+        if (meshopt)
+            doc["buffers"].push_back(
+                {{"byteLength", decoded_bytes},
+                 {"extensions", {{"EXT_meshopt_compression", {{"fallback", true}}}}}});
         doc["meshes"] = meshes;
     }
     doc["cameras"] = cameras;
@@ -423,6 +478,7 @@ std::string BuildGlb(const RadiositySystem& system, const Camera& camera,
         summary->meshes = groups.size();
         summary->primitives = primitive_count;
         summary->bytes = glb.size();
+        summary->compressed = meshopt;
     }
     return glb;
 }

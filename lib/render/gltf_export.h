@@ -22,12 +22,18 @@ class Interrupter;
 struct Camera;
 struct BakedLightmaps;
 
+// How vertex and index data are stored: plain, or EXT_meshopt_compression (meshoptimizer's
+// codecs; three.js, Babylon.js and gltfpack read it, viewers without it refuse the file); auto
+// compresses when the plain data pass 64 MiB.
+enum class GltfCompression : std::uint8_t { Auto, None, Meshopt };
+
 struct GltfExportSettings {
     double exposure = 0;  // stops, applied to COLOR_0
     // Most vertices one primitive holds; larger groups are split into several primitives.
     // The largest 32-bit index, 2^32 − 1, is reserved by glTF (primitive restart).
     std::uint64_t max_primitive_vertices = 0xFFFFFFFFull;
-    int extra_levels = -1;   // display sub-cells per leaf side (log 2); −1: as the display
+    int extra_levels = -1;  // display sub-cells per leaf side (log 2); −1: as the display
+    GltfCompression compression = GltfCompression::Auto;
     int cluster_levels = 4;  // cluster boxes of levels 0..cluster_levels − 1 go to the extras
     // With lightmaps: TEXCOORD_1 into their pages, the pages embedded as PNG base-colour
     // textures of the unlit materials (one material per scene material and page) and no
@@ -40,6 +46,7 @@ struct GltfExportSettings {
 struct GltfExportSummary {
     std::uint64_t cells = 0, vertices = 0, triangles = 0, meshes = 0, primitives = 0;
     std::uint64_t bytes = 0;
+    bool compressed = false;  // EXT_meshopt_compression
 };
 
 // The GLB's bytes. Throws SettingsError when the file would pass GLB's 4 GiB limit, naming

@@ -47,22 +47,11 @@ nlohmann::json ExportMetrics(const RadiositySystem& system, const Camera& camera
             {"meshes", s.meshes},
             {"primitives", s.primitives},
             {"bytes", s.bytes},
+            {"compressed", s.compressed},
             {"export_seconds", seconds},
             {"seconds_per_million_elements", seconds / millions},
             {"mb_per_million_elements", double(s.bytes) / 1e6 / millions},
             {"bytes_per_element", double(s.bytes) / double(s.cells)}};
-}
-
-nlohmann::json SolvedExport(Scene scene, double eps) {
-    SolveSettings settings;
-    if (eps > 0) settings.eps = eps;
-    const Camera camera = ImageCamera(settings, scene);
-    SolveRun run = RunSolve(std::move(scene), settings, nullptr);
-    nlohmann::json j = ExportMetrics(*run.system, camera);
-    double solve = 0;
-    for (const auto& [phase, seconds] : run.times) solve += seconds;
-    j["solve_seconds"] = solve;
-    return j;
 }
 
 // The viewer's median frame time for `glb` in headless Chromium, or a note why not measured.
@@ -99,6 +88,25 @@ nlohmann::json ViewerFrameTime(const std::string& glb) {
     fs::remove_all(dir, ec);
     fs::remove(frames, ec);
     fs::remove(dir.string() + "-shot.png", ec);
+    return j;
+}
+
+nlohmann::json SolvedExport(Scene scene, double eps, double memory_budget = 0) {
+    SolveSettings settings;
+    if (eps > 0) settings.eps = eps;
+    settings.memory_budget = memory_budget;
+    const Camera camera = ImageCamera(settings, scene);
+    SolveRun run = RunSolve(std::move(scene), settings, nullptr);
+    const std::string glb = (fs::temp_directory_path() /
+                             ("wavelux_bench_export_" + std::to_string(::getpid()) + ".glb"))
+                                .string();
+    nlohmann::json j = ExportMetrics(*run.system, camera, glb);
+    if (run.system->hierarchy().size() > 500000) j.update(ViewerFrameTime(glb));
+    std::error_code ec;
+    fs::remove(glb, ec);
+    double solve = 0;
+    for (const auto& [phase, seconds] : run.times) solve += seconds;
+    j["solve_seconds"] = solve;
     return j;
 }
 
@@ -141,6 +149,12 @@ std::vector<BenchCase> ExportCases() {
     cases.push_back(
         {"city-10k",
          [] { return SolvedExport(GenerateLargeScene(LargeSceneKind::City, 10000, 1), 1e-3); }});
+    // The generated 10^6-polygon city solved at the defaults with --memory-budget 4 (about
+    // 2 minutes and 3 GB on 2 cores): every element its own surface, 4 vertices each, so the
+    // export passes 64 MiB and is meshopt-compressed.
+    cases.push_back(
+        {"city-1M",
+         [] { return SolvedExport(GenerateLargeScene(LargeSceneKind::City, 1000000, 1), 0, 4); }});
     cases.push_back({"uniform-1M", [] {
                          Scene scene = GenerateLargeScene(LargeSceneKind::City, 10000, 1);
                          const Camera camera = scene.camera;

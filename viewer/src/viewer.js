@@ -9,6 +9,7 @@ import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { EXRLoader } from 'three/addons/loaders/EXRLoader.js';
+import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 
 const state = (window.wavelux = { ready: false, error: null, frameMs: null, lightmapPages: 0, hdrPages: 0 });
 const params = new URLSearchParams(location.search);
@@ -164,7 +165,8 @@ function render() {
 }
 
 async function main() {
-  const gltf = await new GLTFLoader().loadAsync('./scene.glb');
+  // Large exports come with EXT_meshopt_compression (solve --gltf-compression).
+  const gltf = await new GLTFLoader().setMeshoptDecoder(MeshoptDecoder).loadAsync('./scene.glb');
   const info = gltf.scene.userData.wavelux || {};
   let elements = 0, hasRadiance = true;
   gltf.scene.traverse((o) => {
