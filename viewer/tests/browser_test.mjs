@@ -38,12 +38,22 @@ try {
   const page = await browser.newPage({ viewport: { width: 1024, height: 1024 }, deviceScaleFactor: 1 });
   page.on('console', (m) => { if (m.type() === 'error') problems.push(`console error: ${m.text()}`); });
   page.on('pageerror', (e) => problems.push(`uncaught exception: ${e.message}`));
-  page.on('requestfailed', (r) => problems.push(`request failed: ${r.url()} (${r.failure()?.errorText})`));
+  // three.js's loaders read a response as a stream and may cancel it once Content-Length bytes
+  // arrived, before the server's close: Chromium then reports net::ERR_ABORTED for a request
+  // whose whole response (status 200) the page has. Any other failure is a problem.
+  const failures = [];
+  page.on('requestfailed', (r) => failures.push(r));
   page.on('response', (r) => { if (r.status() >= 400) problems.push(`HTTP ${r.status()}: ${r.url()}`); });
   await page.goto(url + '?capture');
   await page.waitForFunction(() => window.wavelux && (window.wavelux.ready || window.wavelux.error),
                              null, { timeout: 120000 });
   const state = await page.evaluate(() => window.wavelux);
+  for (const r of failures) {
+    const response = await r.response();
+    const benign = r.failure()?.errorText === 'net::ERR_ABORTED' && response && response.status() === 200;
+    if (!benign) problems.push(`request failed: ${r.url()} (${r.failure()?.errorText})`);
+    else console.log(`cancelled after its whole response: ${r.url()}`);
+  }
   if (state.error) problems.push(`viewer error: ${state.error}`);
   console.log(`state ${JSON.stringify(state)}`);
   await page.locator('#view').screenshot({ path: screenshot });
