@@ -8,7 +8,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         // Flatland segments lie in the z = 0 plane.
         if (!scene.flatland) return;
         for (const wavelux::Surface& s : scene.surfaces)
-            wavelux::fuzz::Require(s.shape.v[0].z == 0 && s.shape.v[1].z == 0,
+            wavelux::fuzz::Assert(s.shape.v[0].z == 0 && s.shape.v[1].z == 0,
                                    "flatland segments lie in z = 0");
     });
 }

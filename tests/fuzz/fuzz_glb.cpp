@@ -6,9 +6,9 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     return wavelux::fuzz::LoadInput(data, size, ".glb", [](const wavelux::Scene& scene) {
         // GLB holds a glTF document: triangle lists, each surface naming its primitive.
-        wavelux::fuzz::Require(wavelux::fuzz::AllPolygons(scene, true), "GLB gives triangles");
+        wavelux::fuzz::Assert(wavelux::fuzz::AllPolygons(scene, true), "GLB gives triangles");
         for (const wavelux::Surface& s : scene.surfaces)
-            wavelux::fuzz::Require(s.origin.json_path.find("/meshes/") == 0,
+            wavelux::fuzz::Assert(s.origin.json_path.find("/meshes/") == 0,
                                    "GLB surfaces name their primitive");
     });
 }

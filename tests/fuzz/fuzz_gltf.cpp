@@ -5,9 +5,9 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     return wavelux::fuzz::LoadInput(data, size, ".gltf", [](const wavelux::Scene& scene) {
         // glTF primitives are triangle lists, and every surface names its primitive's JSON path.
-        wavelux::fuzz::Require(wavelux::fuzz::AllPolygons(scene, true), "glTF gives triangles");
+        wavelux::fuzz::Assert(wavelux::fuzz::AllPolygons(scene, true), "glTF gives triangles");
         for (const wavelux::Surface& s : scene.surfaces)
-            wavelux::fuzz::Require(s.origin.json_path.find("/meshes/") == 0,
+            wavelux::fuzz::Assert(s.origin.json_path.find("/meshes/") == 0,
                                    "glTF surfaces name their primitive");
     });
 }

@@ -40,14 +40,14 @@ inline const std::string& WorkDirectory() {
 // materials with diffuse reflectance in [0, 1), finite non-negative emission; names that are valid
 // UTF-8.
 // Aborts, naming `rule`, unless it holds: the harnesses' assertion.
-inline void Require(bool holds, const char* rule) {
+inline void Assert(bool holds, const char* rule) {
     if (holds) return;
     std::fprintf(stderr, "loaded scene breaks its contract: %s\n", rule);
     std::abort();
 }
 
 inline void CheckLoadedScene(const Scene& scene) {
-    auto fail = [](const char* rule) { Require(false, rule); };
+    auto fail = [](const char* rule) { Assert(false, rule); };
     for (std::size_t i = 0; i < scene.surfaces.size(); ++i) {
         const Surface& s = scene.surfaces[i];
         if (s.material >= scene.materials.size()) fail("material index in range");
@@ -94,7 +94,7 @@ int LoadInput(const std::uint8_t* data, std::size_t size, const char* extension,
     try {
         const Scene scene = LoadScene(path, SceneLimits{kFuzzMaxSurfaces});
         CheckLoadedScene(scene);
-        Require(scene.surfaces.size() <= 2 * kFuzzMaxSurfaces, "the surface cap holds");
+        Assert(scene.surfaces.size() <= 2 * kFuzzMaxSurfaces, "the surface cap holds");
         check(scene);
     } catch (const SceneError&) {
     } catch (const IoError&) {

@@ -54,7 +54,7 @@ nlohmann::json ExportMetrics(const RadiositySystem& system, const Camera& camera
             {"bytes_per_element", double(s.bytes) / double(s.cells)}};
 }
 
-// The viewer's median frame time for `glb` in headless Chromium, or a note why not measured.
+// Runs the viewer on `glb` in headless Chromium: its frame-time metrics, or why they are absent.
 nlohmann::json ViewerFrameTime(const std::string& glb) {
     const fs::path viewer = ViewerAssetDir();
     const fs::path script = viewer / "tests" / "browser_test.mjs";
