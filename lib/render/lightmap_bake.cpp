@@ -40,6 +40,8 @@ BakedLightmaps BakeLightmaps(const RadiositySystem& system, const LightmapSettin
         const bool glossy = directional && directional->IsDirectional(s);
         Rng rng(seed, s);
         GatherCounts counts;
+        NodeId mean_leaf = kNoNode;
+        Rgb mean;
         for (int j = c.y; j < c.y + c.height; ++j) {
             for (int i = c.x; i < c.x + c.width; ++i) {
                 Rgb sum;
@@ -57,9 +59,15 @@ BakedLightmaps BakeLightmaps(const RadiositySystem& system, const LightmapSettin
                         Rgb l = gather ? gather->Diffuse(s, shape.At(u, v), rng, counts)
                                        : field.RadiosityAt(s, u, v) * float(kInvPi);
                         if (glossy) {
+                            // One leaf's mean holds for all its texels: computed once per leaf
+                            // met in a row.
                             const NodeId leaf = h.Locate(s, u, v);
-                            l += MeanDirectionalRadiance(system, *directional, leaf,
-                                                         scene.surfaces[s].normal);
+                            if (leaf != mean_leaf) {
+                                mean_leaf = leaf;
+                                mean = MeanDirectionalRadiance(system, *directional, leaf,
+                                                               scene.surfaces[s].normal);
+                            }
+                            l += mean;
                         }
                         sum += l;
                     }
