@@ -306,6 +306,23 @@ refused 2 "view a truncated glb" "cut.glb: the GLB header says" "$W" view "$T/cu
 refused 2 "view a missing file" "nothere.glb: cannot open" "$W" view "$T/nothere.glb"
 WAVELUX_VIEWER_DIR="$T/none" refused 2 "view without three.js" "run scripts/install-deps.sh" "$W" view "$T/lit.glb" --out "$T/v2"
 [ ! -e "$T/v2" ] && ok || bad "view without three.js wrote a folder"
+python3 - "$T" <<'PY'
+import struct, sys
+def glb(path, text, version=2):
+    body = text.encode() + b' ' * (-len(text) % 4)
+    data = b'glTF' + struct.pack('<II', version, 20 + len(body)) + struct.pack('<I', len(body)) + b'JSON' + body
+    open(path, 'wb').write(data)
+glb(sys.argv[1] + '/v1.glb', '{"asset": {"version": "1.0"}, "meshes": []}', version=1)
+glb(sys.argv[1] + '/empty.glb', '{"asset": {"version": "2.0"}}')
+glb(sys.argv[1] + '/badjson.glb', '{"asset": ')
+PY
+refused 2 "view a version-1 glb" "v1.glb: glTF container version 1" "$W" view "$T/v1.glb"
+refused 2 "view a glb without meshes" "empty.glb: the glTF has no meshes" "$W" view "$T/empty.glb"
+refused 2 "view a glb whose JSON is broken" "badjson.glb: the GLB's JSON chunk does not parse" "$W" view "$T/badjson.glb"
+for f in v1 empty badjson; do [ ! -e "$T/$f-viewer" ] && ok || bad "view of $f.glb wrote a folder"; done
+refused 2 "view --serve past 65535" "--serve takes a port number up to 65535" "$W" view "$T/lit.glb" --out "$T/v3" --serve 70000
+[ ! -e "$T/v3" ] && ok || bad "view with a bad port wrote a folder"
+refused 2 "compare PNGs with --layer" "--layer applies to OpenEXR files" "$W" compare "$T/lit.png" "$T/lit.png" --layer display
 refused 2 "compare PNG with EXR" "not one of each" "$W" compare "$T/lit.png" "$T/lit.exr"
 refused 2 "unknown glTF compression" "--gltf-compression" "$W" solve --quiet --width 16 --out "$T/bad.exr" --export-gltf "$T/c.glb" --gltf-compression zstd
 refused 2 "lightmaps without glTF" "--export-gltf-lightmaps needs --export-gltf" "$W" solve --quiet --width 16 --out "$T/bad.exr" --export-gltf-lightmaps
