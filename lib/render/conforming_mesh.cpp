@@ -393,10 +393,6 @@ SurfaceMesh MeshSurface(const RadiositySystem& system, const SolutionField& fiel
 
 }  // namespace
 
-int DisplayExtraLevels(const RadiositySystem& system) {
-    return system.basis().order() > 1 ? 2 : 0;
-}
-
 ConformingMesh BuildConformingMesh(const RadiositySystem& system, int extra_levels,
                                    Interrupter* interrupter) {
     const Hierarchy& h = system.hierarchy();

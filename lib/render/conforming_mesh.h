@@ -48,7 +48,4 @@ struct ConformingMesh {
 ConformingMesh BuildConformingMesh(const RadiositySystem& system, int extra_levels,
                                    Interrupter* interrupter);
 
-// The extra levels the display uses for `system`'s basis.
-int DisplayExtraLevels(const RadiositySystem& system);
-
 }  // namespace wavelux

@@ -67,7 +67,7 @@ Image RenderDisplay(const RadiositySystem& system, const Visibility& visibility,
                     const Camera& camera, const DisplaySettings& settings,
                     Interrupter* interrupter) {
     const CameraRays rays(camera);
-    const SolutionField field(system, system.basis().order() > 1 ? 2 : 0);
+    const SolutionField field(system, DisplayExtraLevels(system));
     const Scene& scene = system.scene();
     Image image(camera.width, camera.height);
     const int grid = std::max(1, int(std::ceil(std::sqrt(double(std::max(1, settings.spp))))));

@@ -13,6 +13,7 @@
 #include "render/camera_rays.h"
 #include "render/conforming_mesh.h"
 #include "render/lightmap_bake.h"
+#include "render/solution_field.h"
 #include "scene/scene.h"
 #include "system/radiosity_system.h"
 #include "util/error.h"

@@ -189,7 +189,7 @@ struct PointGather::Impl {
           visibility_(visibility),
           settings_(settings),
           plan_(MakePlan(system, settings)),
-          weak_(system, plan_.weak_radiosity, system.basis().order() > 1 ? 2 : 0),
+          weak_(system, plan_.weak_radiosity, DisplayExtraLevels(system)),
           glossy_(system, visibility, settings.directional_resolution),
           ray_offset_(SurfaceRayOffset(system.scene())) {}
 

@@ -8,6 +8,10 @@
 #include "system/radiosity_system.h"
 
 namespace wavelux {
+
+int DisplayExtraLevels(const RadiositySystem& system) {
+    return system.basis().order() > 1 ? 2 : 0;
+}
 namespace {
 // Probe directions into the cells around a grid vertex, in parameter space. Quads: the four
 // diagonals.

@@ -15,6 +15,10 @@ namespace wavelux {
 
 class RadiositySystem;
 
+// The extra levels the display's reconstruction uses for `system`'s basis: 2 for polynomial
+// bases (their variation inside a leaf), 0 for constant ones.
+int DisplayExtraLevels(const RadiositySystem& system);
+
 class SolutionField {
   public:
     // Reconstructs the solved radiosity B. `extra_levels` refines the display grid below the
